@@ -1,0 +1,121 @@
+"""BatchedMujocoEnv: a TorchRL EnvBase over a batched MuJoCo task.
+
+batch_size = [num_envs].  One ``_step`` advances every simulation through the
+task (physics and rays in C, task math vectorised in NumPy); ``_reset`` honours
+the ``_reset`` mask and resets only the finished sims.  Every info value the
+task reports appears under ``("info", ...)`` so loggers and the evaluator read
+reward terms and events instead of recomputing them.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
+from torchrl.envs import EnvBase
+
+from torchrl_nav.envs.task import MujocoTask
+
+_INFO_DTYPES = {np.dtype(bool): torch.bool, np.dtype(np.int64): torch.int64}
+
+
+def _nest(flat: dict[str, np.ndarray]) -> dict:
+    """{"reward/alive": x} -> {"reward": {"alive": x}}."""
+    out: dict = {}
+    for key, value in flat.items():
+        *parents, leaf = key.split("/")
+        node = out
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return out
+
+
+class BatchedMujocoEnv(EnvBase):
+    """N simulations of one task in one process, as one TorchRL env."""
+
+    def __init__(self, task: MujocoTask, device: str | torch.device = "cpu"):
+        super().__init__(device=device, batch_size=torch.Size([task.num_envs]))
+        self.task = task
+        n = task.num_envs
+        self.observation_spec = Composite(
+            observation=Unbounded(shape=(n, task.obs_dim), dtype=torch.float32, device=device),
+            shape=(n,), device=device)
+        if task.action_mode == "discrete":
+            self.action_spec = OneHot(n=len(task.discrete_actions), shape=(n, len(task.discrete_actions)),
+                                      dtype=torch.long, device=device)
+        else:
+            self.action_spec = Bounded(low=-1.0, high=1.0, shape=(n, task.action_dim),
+                                       dtype=torch.float32, device=device)
+        reward = Unbounded(shape=(n, 1), dtype=torch.float32, device=device)
+        self.full_done_spec = Composite(
+            done=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
+            terminated=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
+            truncated=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
+            shape=(n,), device=device)
+        # info describes a transition, like the reward: it rides in the reward spec so it appears
+        # under "next" only, and TorchRL's partial-reset merge does not touch it
+        self._info_spec = self._make_info_spec()
+        self.full_reward_spec = Composite(reward=reward, info=self._info_spec, shape=(n,), device=device)
+
+    def _make_info_spec(self) -> Composite:
+        # one probe step of a scratch copy would cost a sim; instead the task lists its keys and
+        # the core adds its own, all scalar per env
+        n = self.task.num_envs
+        keys = {k: torch.float32 for k in self.task.info_keys}
+        keys.update({"sim_reset": torch.bool, "episode_return": torch.float32, "episode_length": torch.int64})
+        for k in ("hits", "score"):
+            if k in keys:
+                keys[k] = torch.int64
+        for k in ("crashed", "out", "success"):
+            if k in keys:
+                keys[k] = torch.bool
+        self._info_dtypes = keys
+        self._info_groups: dict[torch.dtype, list[str]] = {}
+        for key, dtype in keys.items():
+            self._info_groups.setdefault(dtype, []).append(key)
+        spec = Composite(shape=(n,), device=self.device)
+        for key, dtype in keys.items():
+            spec[tuple(key.split("/"))] = Unbounded(shape=(n,), dtype=dtype, device=self.device)
+        return spec
+
+    def _info_td(self, info: dict[str, np.ndarray]) -> TensorDict:
+        # one tensor per dtype, handed out as columns: a few conversions per step instead of one per key
+        tensors = {}
+        for dtype, keys in self._info_groups.items():
+            stacked = torch.as_tensor(np.stack([info[k] for k in keys], axis=1), dtype=dtype, device=self.device)
+            tensors.update({k: stacked[:, j] for j, k in enumerate(keys)})
+        return TensorDict(_nest(tensors), batch_size=self.batch_size, device=self.device)
+
+    # ---- EnvBase ---------------------------------------------------------
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        ids = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            ids = np.flatnonzero(tensordict["_reset"].reshape(-1).cpu().numpy())
+        obs = torch.as_tensor(self.task.reset(ids), device=self.device)
+        # done flags left out are filled in by TorchRL (False for the reset rows)
+        return TensorDict({"observation": obs}, batch_size=self.batch_size, device=self.device)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict["action"]
+        if self.task.action_mode == "discrete":
+            action = action.argmax(-1)
+        result = self.task.step(action.detach().cpu().numpy())
+        terminated = torch.as_tensor(result.terminated, device=self.device).unsqueeze(-1)
+        truncated = torch.as_tensor(result.truncated, device=self.device).unsqueeze(-1)
+        return TensorDict({
+            "observation": torch.as_tensor(result.obs, device=self.device),
+            "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
+            "terminated": terminated, "truncated": truncated, "done": terminated | truncated,
+            "info": self._info_td(result.info),
+        }, batch_size=self.batch_size, device=self.device)
+
+    def _set_seed(self, seed: int | None) -> None:
+        self.task.seed(0 if seed is None else int(seed))
+
+    # ---- checkpointing (the env's random streams) -------------------------
+    def state_dict(self, *args, **kwargs) -> dict:
+        return self.task.state_dict()
+
+    def load_state_dict(self, state_dict: dict, *args, **kwargs):
+        self.task.load_state_dict(state_dict)

@@ -1,0 +1,179 @@
+"""drone2d: a planar quadrotor pops balloons (../shared/papers/drone2d.md).
+
+Scale (see envs_mjcf/drone2d.xml): the game's frame of 1/60 s is kept and
+1 m = 29.358 px, which makes the game's gravity of 0.08 px/frame^2 equal to
+9.81 m/s^2.  Hover thrust is m g / 2 per rotor, full thrust twice that, and the
+pitch inertia is chosen so that a thrust difference turns the drone exactly as
+the game's a'' = arm (Tr - Tl) / m does.  Rewards stay in the paper's units
+(distances in pixels) so returns compare with its 950 and 1200.
+
+Two modes: ``train`` (20-s episodes that end on a crash) and ``game`` (the 100-s
+balloon game: a crash puts the drone out for 3 s, then it respawns at the start
+at rest; the score is the number of balloons). The 3 s are rounded up to whole
+5-frame steps, so the drone is out for at most 4 frames (67 ms) longer.  Balloon k of episode e of env i
+is a fixed draw of (seed, i, e, k), so every agent faces the same sequence.
+
+Observation (a cleaner equivalent of the paper's 7 values): balloon offset in
+the world frame and in the body frame (/ 6.81 m), velocity (/ 5 m/s),
+sin and cos of the pitch angle, pitch rate (/ 5 rad/s).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from torchrl_nav.envs.task import MujocoTask, load_mjcf
+from torchrl_nav.errors import ConfigError
+
+PAPER_HOVER = 0.04  # the paper's hover thrust per rotor, px/frame^2
+
+
+@dataclass
+class Drone2DParams:
+    mode: str = "train"              # train | game
+    episode_seconds: float = 20.0    # paper: 20-s training episodes
+    game_seconds: float = 100.0      # paper: the 100-s balloon game
+    respawn_seconds: float = 3.0     # paper: out for 3 s after a crash
+    frame_skip: int = 5              # paper: each action held for 5 frames of 1/60 s
+    differential: float = 0.003      # paper's d (hover = 0.04): 0.0006 (SAC run 2) or 0.003 (SAC_2)
+    discrete_differential: float = 0.0006  # the DQN tilt actions (0.0406, 0.0394)
+    gravity: float = 9.81            # m/s^2 (0.08 px/frame^2)
+    px_per_m: float = 29.358         # the length scale, for the pixel-based reward
+    hit_radius: float = 1.703        # 50 px
+    crash_distance: float = 34.06    # 1000 px from the balloon
+    balloon_half_extent: float = 6.81  # balloons uniform in [200, 600) px = +-200 px around the start
+    reward: dict = field(default_factory=lambda: {
+        "alive": 1.0 / 60.0,            # per frame alive
+        "distance": -1.0 / (100 * 60),  # per frame per px of distance to the balloon
+        "balloon": 100.0,               # per balloon
+        "crash": -1000.0,               # on a crash (ends a training episode)
+    })
+
+
+class Drone2DTask(MujocoTask):
+    name = "drone2d"
+    obs_dim = 9
+    action_dim = 2
+    # the paper's five DQN actions as (a0, a1) of the thrust formula, with d = discrete_differential
+    discrete_actions = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    forward_on_reset = False  # observations read qpos/qvel only
+    info_keys = ("reward/alive", "reward/distance", "reward/balloon", "reward/crash",
+                 "hits", "crashed", "score", "out")
+
+    def __init__(self, params: Drone2DParams, num_envs: int, seed: int = 0, nthread: int = 0,
+                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "drone2d.xml"):
+        if params.mode not in ("train", "game"):
+            raise ConfigError("env.mode", params.mode, "choose train or game")
+        if params.frame_skip < 1:
+            raise ConfigError("env.frame_skip", params.frame_skip, "it must be an integer >= 1")
+        unknown = set(params.reward) - {"alive", "distance", "balloon", "crash"}
+        if unknown:
+            raise ConfigError("env.reward", sorted(unknown), "reward terms are alive, distance, balloon, crash")
+        model = load_mjcf(mjcf)
+        model.opt.gravity[:] = (0.0, 0.0, -params.gravity)
+        self.p = params
+        self.frame_skip = params.frame_skip
+        seconds = params.game_seconds if params.mode == "game" else params.episode_seconds
+        self.frames_per_second = round(1.0 / model.opt.timestep)
+        self.max_steps = int(round(seconds * self.frames_per_second / self.frame_skip))
+        super().__init__(model, num_envs, seed, nthread, env_offset, action_mode)
+        mass = float(model.body("drone").mass[0])
+        self.hover_force = mass * params.gravity / 2.0
+        d = params.discrete_differential if action_mode == "discrete" else params.differential
+        self.diff_force = self.hover_force * d / PAPER_HOVER
+        self.mocap_pos = self.batch.bind("mocap_pos")
+        n = self.num_envs
+        self.balloon = np.zeros((n, 2))
+        self.score = np.zeros(n, np.int64)
+        self.out_steps = np.zeros(n, np.int64)
+        self.respawn_steps = int(np.ceil(params.respawn_seconds * self.frames_per_second / self.frame_skip))
+        self._frames = np.arange(self.frame_skip)[None, :]
+        self._left_right = np.array([[1.0, -1.0]])
+        self.rw = {k: float(params.reward.get(k, 0.0)) for k in ("alive", "distance", "balloon", "crash")}
+
+    # ---- hooks -----------------------------------------------------------
+    def _new_balloons(self, ids: np.ndarray) -> None:
+        h = self.p.balloon_half_extent
+        self.balloon[ids] = (self.streams.uniform("balloon", ids, 2) * 2.0 - 1.0) * h
+        self.mocap_pos[ids, 0, 0] = self.balloon[ids, 0]
+        self.mocap_pos[ids, 0, 2] = self.balloon[ids, 1]
+
+    def _reset_sims(self, ids: np.ndarray) -> None:
+        self.streams.restart("balloon", ids, self.episodes[ids])
+        self.score[ids] = 0
+        self.out_steps[ids] = 0
+        self._new_balloons(ids)  # the drone starts at the origin, at rest (MuJoCo's reset state)
+
+    def thrusts(self, action: np.ndarray) -> np.ndarray:
+        """The paper's thrust formula: T = hover (1 + a0) +- d a1, left then right, in N."""
+        common = self.hover_force * (1.0 + action[:, :1])
+        return common + self.diff_force * action[:, 1:] * self._left_right
+
+    def _simulate(self, action: np.ndarray):
+        """Hold the thrusts for frame_skip frames and score every frame, as the game does.
+
+        Physics runs in one C call that records the pose after each frame; the
+        game rules then look at every frame at once (balloons never affect the
+        dynamics, so they can be scored after the fact).
+        """
+        self.ctrl[:] = self.thrusts(action)
+        traj = self.physics_rollout(self.frame_skip)  # (n, F, nq): x, z, pitch after each frame
+        px, pz = traj[:, :, 0], traj[:, :, 1]
+        frames = self._frames
+        in_game = (self.out_steps == 0)[:, None]
+        dist = np.hypot(self.balloon[:, :1] - px, self.balloon[:, 1:] - pz)
+        hits = np.zeros(self.num_envs, np.int64)
+        hit = in_game & (dist < self.p.hit_radius)
+        while hit.any():  # one pass per balloon reached within this step (rarely more than one)
+            ids = np.flatnonzero(hit.any(axis=1))
+            at = hit[ids].argmax(axis=1)
+            hits[ids] += 1
+            self._new_balloons(ids)
+            later = frames > at[:, None]  # frames after the hit are scored against the new balloon
+            new = np.hypot(self.balloon[ids, :1] - px[ids], self.balloon[ids, 1:] - pz[ids])
+            dist[ids] = np.where(later, new, dist[ids])
+            hit = np.zeros_like(hit)
+            hit[ids] = in_game[ids] & later & (new < self.p.hit_radius)
+        far = in_game & (dist > self.p.crash_distance)
+        crashed = far.any(axis=1)
+        crash_frame = np.where(crashed, far.argmax(axis=1), self.frame_skip)
+        active = in_game & (frames <= crash_frame[:, None])  # the crash frame still counts, later ones do not
+        self._after_crash(crashed)
+        self.score += hits
+        terms = {"alive": self.rw["alive"] * active.sum(axis=1),
+                 "distance": self.rw["distance"] * self.p.px_per_m * (dist * active).sum(axis=1),
+                 "balloon": self.rw["balloon"] * hits,
+                 "crash": self.rw["crash"] * crashed}
+        reward = terms["alive"] + terms["distance"] + terms["balloon"] + terms["crash"]
+        terminated = crashed if self.p.mode == "train" else np.zeros(self.num_envs, bool)
+        info = {f"reward/{k}": v for k, v in terms.items()}
+        info.update(hits=hits, crashed=crashed, score=self.score.copy(), out=self.out_steps > 0)
+        return reward, terminated, info
+
+    def _after_crash(self, crashed: np.ndarray) -> None:
+        """Game mode: a crashed drone is out for respawn_seconds (rounded up to whole steps),
+        held at the start, then flies again from rest."""
+        if self.p.mode != "game":
+            return
+        self.out_steps = np.maximum(self.out_steps - 1, 0)
+        self.out_steps[crashed] = self.respawn_steps
+        held = crashed | (self.out_steps > 0)
+        self.qpos[held] = 0.0
+        self.qvel[held] = 0.0
+
+    def _observe(self) -> np.ndarray:
+        x, z, angle = self.qpos[:, 0], self.qpos[:, 1], self.qpos[:, 2]
+        vx, vz, omega = self.qvel[:, 0], self.qvel[:, 1], self.qvel[:, 2]
+        ox, oz = self.balloon[:, 0] - x, self.balloon[:, 1] - z
+        s, c = np.sin(angle), np.cos(angle)
+        h = self.p.balloon_half_extent
+        return np.stack([ox / h, oz / h, (ox * c + oz * s) / h, (-ox * s + oz * c) / h,
+                         vx / 5.0, vz / 5.0, s, c, omega / 5.0], axis=1).astype(np.float32)
+
+    # ---- scene -----------------------------------------------------------
+    def scene_state(self) -> dict[str, np.ndarray]:
+        """World-frame state for the Rerun scene recorder and the viewer."""
+        return {"drone_pos": self.qpos[:, :2].copy(), "drone_angle": self.qpos[:, 2].copy(),
+                "thrust": np.asarray(self.ctrl).copy(), "balloon_pos": self.balloon.copy(),
+                "score": self.score.copy(), "out": self.out_steps > 0}

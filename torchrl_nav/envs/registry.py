@@ -1,0 +1,54 @@
+"""Task names -> task classes and their parameter dataclasses, used by the config layer."""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable
+
+import gymnasium as gym
+
+from torchrl_nav.envs.batched import BatchedMujocoEnv
+from torchrl_nav.envs.drone2d import Drone2DParams, Drone2DTask
+from torchrl_nav.envs.task import MujocoTask
+from torchrl_nav.errors import ConfigError
+
+TASKS: dict[str, tuple[type[MujocoTask], type]] = {
+    "drone2d": (Drone2DTask, Drone2DParams),
+}
+GYM_IDS = {"drone2d": "torchrl_nav/Drone2D-v0"}
+
+
+def task_params(name: str, params: dict[str, Any]):
+    """The task's parameter dataclass from a config mapping, rejecting unknown keys."""
+    if name not in TASKS:
+        raise ConfigError("env.name", name, f"choose one of {', '.join(sorted(TASKS))}")
+    cls = TASKS[name][1]
+    fields = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(params) - fields)
+    if unknown:
+        raise ConfigError(f"env.{unknown[0]}", params[unknown[0]], f"{name} takes {', '.join(sorted(fields))}")
+    return cls(**params)
+
+
+def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, nthread: int = 0,
+              env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None) -> MujocoTask:
+    task_cls, _ = TASKS[name] if name in TASKS else (None, None)
+    p = task_params(name, params)
+    extra = {"mjcf": mjcf} if mjcf else {}
+    return task_cls(p, num_envs=num_envs, seed=seed, nthread=nthread, env_offset=env_offset,
+                    action_mode=action_mode, **extra)
+
+
+def env_factory(name: str, params: dict[str, Any], num_envs: int, seed: int, nthread: int = 0,
+                env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None) -> Callable[[], BatchedMujocoEnv]:
+    """A picklable-by-closure callable that builds the batched env (for collector workers)."""
+    params = dict(params)
+
+    def make() -> BatchedMujocoEnv:
+        return BatchedMujocoEnv(make_task(name, params, num_envs, seed, nthread, env_offset, action_mode, mjcf))
+
+    return make
+
+
+for _name, _gym_id in GYM_IDS.items():
+    if _gym_id not in gym.registry:
+        gym.register(_gym_id, entry_point="torchrl_nav.envs.gym_env:TaskGymEnv", kwargs={"task_name": _name})

@@ -1,0 +1,76 @@
+"""Per-env random streams that are vectorised and checkpointable.
+
+Each env of a batch owns independent streams keyed by (run seed, global env id,
+stream name).  A draw is a pure function of that key and a per-env counter
+(SplitMix64), so a batch of envs can sample in one NumPy call, results do not
+depend on num_envs or on how envs are split across workers, and the whole RNG
+state is a small integer array that goes into checkpoints.
+"""
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+
+
+def _mix(x: np.ndarray) -> np.ndarray:
+    """SplitMix64 finaliser on uint64 arrays (wrapping arithmetic)."""
+    with np.errstate(over="ignore"):
+        x = x + _GOLDEN
+        x = (x ^ (x >> np.uint64(30))) * _M1
+        x = (x ^ (x >> np.uint64(27))) * _M2
+    return x ^ (x >> np.uint64(31))
+
+
+class EnvStreams:
+    """Independent uniform streams for envs ``env_offset .. env_offset + n``.
+
+    ``uniform(name, ids, k)`` returns ``(len(ids), k)`` floats in [0, 1) from
+    stream ``name`` of each listed env and advances only those envs' counters.
+    """
+
+    def __init__(self, seed: int, num_envs: int, env_offset: int = 0):
+        self.seed = int(seed)
+        self.env_ids = np.arange(env_offset, env_offset + num_envs, dtype=np.uint64)
+        self.counters: dict[str, np.ndarray] = {}
+        self._keys: dict[str, np.ndarray] = {}
+
+    def _key(self, name: str, ids: np.ndarray) -> np.ndarray:
+        keys = self._keys.get(name)
+        if keys is None:
+            salt = np.uint64(zlib.crc32(name.encode()))
+            base = _mix(np.uint64(self.seed & 0xFFFFFFFFFFFFFFFF) ^ (salt << np.uint64(32)))
+            keys = self._keys[name] = _mix(base ^ _mix(self.env_ids))
+        return keys[ids]
+
+    def uniform(self, name: str, ids: np.ndarray, k: int = 1) -> np.ndarray:
+        ids = np.asarray(ids, dtype=np.int64)
+        counter = self.counters.setdefault(name, np.zeros(len(self.env_ids), np.uint64))
+        start = counter[ids]
+        draws = start[:, None] + np.arange(k, dtype=np.uint64)[None, :]
+        bits = _mix(self._key(name, ids)[:, None] ^ _mix(draws))
+        counter[ids] = start + np.uint64(k)
+        # top 53 bits -> float64 in [0, 1)
+        return (bits >> np.uint64(11)).astype(np.float64) * (1.0 / (1 << 53))
+
+    def restart(self, name: str, ids: np.ndarray, block: np.ndarray) -> None:
+        """Jump envs ``ids`` of stream ``name`` to the start of block ``block``.
+
+        Keying a stream by (env, episode) this way makes episode k of env i see
+        the same draws whatever happened in earlier episodes (e.g. the balloon
+        sequence of a game does not depend on how well the agent played before).
+        """
+        counter = self.counters.setdefault(name, np.zeros(len(self.env_ids), np.uint64))
+        counter[np.asarray(ids, np.int64)] = np.asarray(block, np.uint64) << np.uint64(32)
+
+    def state_dict(self) -> dict:
+        return {"seed": self.seed, "counters": {k: v.copy() for k, v in self.counters.items()}}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.seed = int(state["seed"])
+        self._keys = {}
+        self.counters = {k: np.asarray(v, np.uint64).copy() for k, v in state["counters"].items()}

@@ -1,0 +1,188 @@
+"""The NumPy-level batched task core shared by the TorchRL and Gymnasium envs.
+
+A task is N MuJoCo simulations in one ``mujoco.batch.Batch`` plus vectorised
+NumPy for observations, rewards and termination.  ``MujocoTask`` owns what every
+task needs (model loading, the batch, per-env random streams, masked resets,
+time limits, episode statistics, divergence recovery); a subclass fills in the
+hooks ``_reset_sims``, ``_simulate`` and ``_observe``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from torchrl_nav.envs.streams import EnvStreams
+from torchrl_nav.errors import ConfigError
+
+MJCF_DIR = Path(__file__).resolve().parents[2] / "envs_mjcf"
+
+
+def load_mjcf(path: str | Path, key: str = "env.mjcf") -> mujoco.MjModel:
+    """Compile an MJCF file, with a one-sentence error for a missing or malformed file."""
+    path = Path(path)
+    if not path.is_absolute() and not path.exists():
+        path = MJCF_DIR / path
+    if not path.is_file():
+        raise ConfigError(key, str(path), "expected an existing MJCF .xml file (the models ship in envs_mjcf/)")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as err:  # mujoco reports parse and compile errors as ValueError
+        first_line = str(err).strip().splitlines()[0] if str(err).strip() else "unknown error"
+        raise ConfigError(key, str(path), f"the file must be valid MJCF, MuJoCo said: {first_line}") from None
+
+
+@dataclass
+class StepResult:
+    obs: np.ndarray          # (n, obs_dim) float32
+    reward: np.ndarray       # (n,) float64
+    terminated: np.ndarray   # (n,) bool
+    truncated: np.ndarray    # (n,) bool
+    info: dict[str, np.ndarray]  # name -> (n,) array; "a/b" names nest as ("info", "a", "b")
+
+
+class MujocoTask:
+    """N simulations of one task, stepped together.
+
+    Subclasses set ``obs_dim``, ``action_dim``, ``discrete_actions`` (an
+    ``(K, action_dim)`` array of continuous actions, or ``None``),
+    ``info_keys`` and implement the hooks.  Actions reaching ``step`` are
+    ``(n, action_dim)`` floats in [-1, 1], or ``(n,)`` indices into
+    ``discrete_actions`` when ``action_mode == "discrete"``.
+    """
+
+    name = "task"
+    obs_dim: int
+    action_dim: int
+    discrete_actions: np.ndarray | None = None
+    info_keys: tuple[str, ...] = ()
+    max_steps: int
+    frame_skip: int = 1  # physics substeps per env step
+    forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
+
+    def __init__(self, model: mujoco.MjModel, num_envs: int, seed: int = 0, nthread: int = 0,
+                 env_offset: int = 0, action_mode: str = "continuous"):
+        if int(num_envs) < 1:
+            raise ConfigError("env.num_envs", num_envs, "it must be an integer >= 1")
+        if action_mode not in ("continuous", "discrete"):
+            raise ConfigError("env.action_mode", action_mode, "choose continuous or discrete")
+        if action_mode == "discrete" and self.discrete_actions is None:
+            raise ConfigError("env.action_mode", action_mode, f"task {self.name} has no discrete action set")
+        self.model = model
+        self.num_envs = int(num_envs)
+        self.action_mode = action_mode
+        self.batch = mujoco.batch.Batch(model, nsim=self.num_envs, nthread=int(nthread))
+        self.qpos = self.batch.bind("qpos")
+        self.qvel = self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        self.sim_time = self.batch.bind("time")
+        self._sim_errors = np.zeros(self.num_envs, bool)
+        self._rollout_buffers: dict[str, np.ndarray] = {}
+        self.env_offset = env_offset
+        self.streams = EnvStreams(seed, self.num_envs, env_offset)
+        self.steps = np.zeros(self.num_envs, np.int64)
+        self.episodes = np.zeros(self.num_envs, np.int64)  # episodes started per env (keys per-episode draws)
+        self.episode_return = np.zeros(self.num_envs)
+        self.sim_resets = 0
+        self._all = np.arange(self.num_envs)
+
+    # ---- hooks -----------------------------------------------------------
+    def _reset_sims(self, ids: np.ndarray) -> None:
+        """Write a fresh episode's state for sims ``ids`` (after a MuJoCo reset)."""
+        raise NotImplementedError
+
+    def _simulate(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+        """Apply ``action`` and advance physics; return (reward, terminated, info)."""
+        raise NotImplementedError
+
+    def _observe(self) -> np.ndarray:
+        raise NotImplementedError
+
+    # ---- core ------------------------------------------------------------
+    def seed(self, seed: int) -> None:
+        self.streams = EnvStreams(seed, self.num_envs, self.env_offset)
+        self.episodes[:] = 0
+
+    def reset(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """Reset sims ``ids`` (all if None) and return the whole batch's observation."""
+        ids = self._all if ids is None else np.asarray(ids, np.int64)
+        if len(ids):
+            self.batch.reset(ids=ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+            self.steps[ids] = 0
+            self.episodes[ids] += 1
+            self.episode_return[ids] = 0.0
+            self._reset_sims(ids)
+            if self.forward_on_reset:
+                self.batch.forward(ids=ids)
+        return self._observe()
+
+    def to_action(self, action: np.ndarray) -> np.ndarray:
+        """Continuous (n, action_dim) action in [-1, 1] from either action mode."""
+        if self.action_mode == "discrete":
+            return self.discrete_actions[np.asarray(action, np.int64)]
+        return np.clip(np.asarray(action, np.float64), -1.0, 1.0)
+
+    def step(self, action: np.ndarray) -> StepResult:
+        reward, terminated, info = self._simulate(self.to_action(action))
+        diverged = self._diverged()
+        self.steps += 1
+        truncated = (self.steps >= self.max_steps) & ~terminated
+        if diverged.any():
+            # a blown-up sim ends its episode alone; the others are untouched
+            self.sim_resets += int(diverged.sum())
+            reward = np.where(diverged, 0.0, reward)
+            terminated = terminated & ~diverged
+            truncated = truncated | diverged
+        self.episode_return += reward
+        info["sim_reset"] = diverged
+        info["episode_return"] = self.episode_return.copy()
+        info["episode_length"] = self.steps.copy()
+        obs = self._observe()
+        if diverged.any():
+            obs[diverged] = 0.0
+        return StepResult(obs.astype(np.float32), reward, terminated, truncated, info)
+
+    def _diverged(self) -> np.ndarray:
+        """Sims that blew up during this step.
+
+        MuJoCo resets an unstable sim by itself (warning "simulation is
+        unstable") and carries on from the initial state; its clock then lags
+        the clock the step count implies, which is how we notice it.
+        """
+        expected = (self.steps + 1) * self.frame_skip * self.model.opt.timestep
+        lagging = np.abs(self.sim_time - expected) > 0.5 * self.model.opt.timestep
+        finite = np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1)
+        bad = lagging | ~finite | self._sim_errors
+        self._sim_errors[:] = False
+        return bad
+
+    def physics_step(self, nstep: int = 1) -> None:
+        """Advance all sims; a sim MuJoCo reports as failed is flagged, the rest go on."""
+        try:
+            self.batch.step(nstep=nstep)
+        except mujoco.batch.SimulationError as err:
+            self._sim_errors[np.asarray(err.ids, np.int64)] = True
+
+    def physics_rollout(self, nstep: int, field: str = "qpos") -> np.ndarray:
+        """Advance all sims ``nstep`` substeps in one C call; return ``field`` after each, (n, nstep, ...)."""
+        buf = self._rollout_buffers.get(field)
+        if buf is None or buf.shape[1] != nstep:
+            buf = self._rollout_buffers[field] = np.zeros((self.num_envs, nstep, *self.batch.bind(field).shape[1:]))
+        try:
+            self.batch.rollout(nstep, record=(field,), out={field: buf})
+        except mujoco.batch.SimulationError as err:
+            self._sim_errors[np.asarray(err.ids, np.int64)] = True
+        return buf
+
+    # ---- checkpointing ---------------------------------------------------
+    def state_dict(self) -> dict:
+        return {"streams": self.streams.state_dict(), "sim_resets": self.sim_resets,
+                "episodes": self.episodes.copy()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.streams.load_state_dict(state["streams"])
+        self.sim_resets = int(state["sim_resets"])
+        self.episodes[:] = state["episodes"]
