@@ -112,10 +112,3 @@ class BatchedMujocoEnv(EnvBase):
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(0 if seed is None else int(seed))
-
-    # ---- checkpointing (the env's random streams) -------------------------
-    def state_dict(self, *args, **kwargs) -> dict:
-        return self.task.state_dict()
-
-    def load_state_dict(self, state_dict: dict, *args, **kwargs):
-        self.task.load_state_dict(state_dict)

@@ -139,7 +139,7 @@ class Drone2DTask(MujocoTask):
         crashed = far.any(axis=1)
         crash_frame = np.where(crashed, far.argmax(axis=1), self.frame_skip)
         active = in_game & (frames <= crash_frame[:, None])  # the crash frame still counts, later ones do not
-        self._after_crash(crashed)
+        self._after_crash(crashed, ~in_game[:, 0])
         self.score += hits
         terms = {"alive": self.rw["alive"] * active.sum(axis=1),
                  "distance": self.rw["distance"] * self.p.px_per_m * (dist * active).sum(axis=1),
@@ -148,17 +148,18 @@ class Drone2DTask(MujocoTask):
         reward = terms["alive"] + terms["distance"] + terms["balloon"] + terms["crash"]
         terminated = crashed if self.p.mode == "train" else np.zeros(self.num_envs, bool)
         info = {f"reward/{k}": v for k, v in terms.items()}
-        info.update(hits=hits, crashed=crashed, score=self.score.copy(), out=self.out_steps > 0)
+        # out: the drone spent this step out of the game (or crashed in it), as the reward shows
+        info.update(hits=hits, crashed=crashed, score=self.score.copy(), out=~in_game[:, 0] | crashed)
         return reward, terminated, info
 
-    def _after_crash(self, crashed: np.ndarray) -> None:
+    def _after_crash(self, crashed: np.ndarray, was_out: np.ndarray) -> None:
         """Game mode: a crashed drone is out for respawn_seconds (rounded up to whole steps),
         held at the start, then flies again from rest."""
         if self.p.mode != "game":
             return
         self.out_steps = np.maximum(self.out_steps - 1, 0)
         self.out_steps[crashed] = self.respawn_steps
-        held = crashed | (self.out_steps > 0)
+        held = crashed | was_out  # every step spent out ends at the start, at rest
         self.qpos[held] = 0.0
         self.qvel[held] = 0.0
 
@@ -170,6 +171,15 @@ class Drone2DTask(MujocoTask):
         h = self.p.balloon_half_extent
         return np.stack([ox / h, oz / h, (ox * c + oz * s) / h, (-ox * s + oz * c) / h,
                          vx / 5.0, vz / 5.0, s, c, omega / 5.0], axis=1).astype(np.float32)
+
+    # ---- evaluation --------------------------------------------------------
+    eval_params = {"mode": "game"}
+    headline_metric = "balloons_per_100s"
+
+    def episode_metrics(self, info):
+        out = super().episode_metrics(info)
+        out["balloons_per_100s"] = info["score"] * (100.0 / self.p.game_seconds)
+        return out
 
     # ---- scene -----------------------------------------------------------
     def scene_state(self) -> dict[str, np.ndarray]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import zlib
 
 import numpy as np
+import torch
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -68,9 +69,11 @@ class EnvStreams:
         counter[np.asarray(ids, np.int64)] = np.asarray(block, np.uint64) << np.uint64(32)
 
     def state_dict(self) -> dict:
-        return {"seed": self.seed, "counters": {k: v.copy() for k, v in self.counters.items()}}
+        # counters travel as int64 tensors (same bits) so torch.load(weights_only=True) reads them
+        return {"seed": self.seed,
+                "counters": {k: torch.from_numpy(v.view(np.int64).copy()) for k, v in self.counters.items()}}
 
     def load_state_dict(self, state: dict) -> None:
         self.seed = int(state["seed"])
         self._keys = {}
-        self.counters = {k: np.asarray(v, np.uint64).copy() for k, v in state["counters"].items()}
+        self.counters = {k: torch.as_tensor(v).numpy().view(np.uint64).copy() for k, v in state["counters"].items()}

@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import mujoco.batch
 import numpy as np
+import torch
 
 from torchrl_nav.envs.streams import EnvStreams
 from torchrl_nav.errors import ConfigError
@@ -177,12 +178,26 @@ class MujocoTask:
             self._sim_errors[np.asarray(err.ids, np.int64)] = True
         return buf
 
+    # ---- evaluation ------------------------------------------------------
+    eval_params: dict = {}  # parameter overrides for evaluation episodes (e.g. drone2d's 100-s game)
+    headline_metric = "return"  # the eval metric the learning curve and the progress bar show
+
+    def episode_metrics(self, info: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Per-episode values from the info of each episode's last step."""
+        out = {"return": info["episode_return"], "length": info["episode_length"]}
+        if "success" in info:
+            out["success"] = info["success"].astype(np.float64)
+        return out
+
+    def log_scene(self, recorder, rows: np.ndarray, agents: list[str] | None = None) -> None:
+        """Log the current scene of sims ``rows`` to a Rerun scene recorder (tasks override)."""
+
     # ---- checkpointing ---------------------------------------------------
     def state_dict(self) -> dict:
         return {"streams": self.streams.state_dict(), "sim_resets": self.sim_resets,
-                "episodes": self.episodes.copy()}
+                "episodes": torch.from_numpy(self.episodes.copy())}
 
     def load_state_dict(self, state: dict) -> None:
         self.streams.load_state_dict(state["streams"])
         self.sim_resets = int(state["sim_resets"])
-        self.episodes[:] = state["episodes"]
+        self.episodes[:] = torch.as_tensor(state["episodes"]).numpy()

@@ -1,0 +1,1 @@
+"""Peer implementations of drone2d, written without torchrl_nav, for the throughput benchmark."""

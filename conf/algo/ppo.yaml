@@ -1,0 +1,15 @@
+# PPO: TorchRL ClipPPOLoss + GAE.
+name: ppo
+frames_per_batch: 16384      # env steps per iteration (num_envs x rollout length)
+lr: 3.0e-4
+gamma: 0.99
+gae_lambda: 0.95
+clip_epsilon: 0.2
+entropy_coeff: 0.001
+critic_coeff: 0.5
+epochs: 4
+minibatch_size: 4096
+grad_clip: 1.0
+reward_scale: 0.01           # rewards seen by the loss (logged returns stay raw)
+hidden: [64, 64]
+activation: tanh

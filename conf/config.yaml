@@ -1,0 +1,40 @@
+# torchrl_nav training: python launch/train.py [group=option ...] [key=value ...]
+# With no arguments: PPO on drone2d, a few minutes on a 2-core laptop CPU.
+defaults:
+  - env: drone2d
+  - algo: ppo
+  - curriculum: none
+  - collector: sync
+  - logger: default
+  - _self_
+  - experiment: null
+  - override hydra/job_logging: stdout
+  - override hydra/help: torchrl_nav
+
+seed: 0
+total_frames: 4_000_000      # env steps (one step = env.frame_skip physics frames)
+torch_threads: 2             # torch intra-op threads for the learner (the env has its own, env.nthread)
+progress: true               # tqdm bar: frames, fps, return, score
+# every run gets its own folder; an existing one is never overwritten (continue it with resume=)
+run_dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}_${env.name}_${algo.name}_s${seed}
+resume: null                 # a run folder to continue from its newest checkpoint
+init_from: null              # a run folder or checkpoint whose network weights start this run
+
+checkpoint:
+  interval: 10               # iterations between checkpoints (a crash loses at most this many)
+  keep_last: 2
+eval:
+  interval: 10               # iterations between evaluations
+  episodes: 20               # one episode per env, the same cases for every agent
+  seed: 1000                 # evaluation episodes are drawn from this seed, not the training seed
+  record_envs: 3             # episodes recorded to rollouts/*.rrd at the end
+
+hydra:
+  run:
+    dir: .                   # the run folder is ours (run_dir), created only after the config is checked
+  output_subdir: null
+  job:
+    chdir: false
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}

@@ -1,0 +1,2 @@
+# no curriculum: the env parameters stay as configured
+name: none

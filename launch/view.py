@@ -1,0 +1,57 @@
+"""Open a run's newest Rerun recording in the viewer.
+
+    python launch/view.py RUN_DIR_OR_FILE.rrd            # native viewer
+    python launch/view.py RUN_DIR --web [--port 9090]    # web viewer on http://127.0.0.1:PORT
+
+A run directory opens the newest .rrd under RUN_DIR/rollouts/ (or, without a rollouts/
+folder, the newest .rrd under RUN_DIR). The web viewer is served on 127.0.0.1 only; the
+recording streams to it over gRPC on --grpc-port (default 9876). Stop it with Ctrl-C.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+
+from torchrl_nav.logging.rerun import RrdNotFoundError, find_newest_rrd, viewer_command, web_viewer_url
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Open the newest .rrd of a run in the Rerun viewer.")
+    parser.add_argument("target", help="a run directory (its rollouts/ is searched) or an .rrd file")
+    parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1 instead")
+    parser.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")
+    parser.add_argument("--grpc-port", type=int, default=9876, help="gRPC port of the served recording (with --web)")
+    args = parser.parse_args(argv)
+    try:
+        rrd = find_newest_rrd(args.target)
+        cmd = viewer_command(rrd, web=args.web, port=args.port, grpc_port=args.grpc_port)
+    except RrdNotFoundError as err:
+        print(err, file=sys.stderr)
+        return 2
+    print(f"opening {rrd}", flush=True)
+    if args.web:
+        print(f"web viewer: {web_viewer_url(args.port, args.grpc_port)}", flush=True)
+    # the venv's `rerun` is a Python wrapper around the viewer binary: run both in their own
+    # process group, so that Ctrl-C or a SIGTERM to this script (`kill PID`) stops the two
+    viewer = subprocess.Popen(cmd, start_new_session=True)
+
+    def stop(*_):
+        try:
+            os.killpg(viewer.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        return viewer.wait()
+    except KeyboardInterrupt:
+        stop()
+        viewer.wait()
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

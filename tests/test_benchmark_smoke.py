@@ -1,0 +1,40 @@
+"""The benchmark's plain Gymnasium peer is a valid env and models drone2d as ours does (fast; no timing)."""
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+from gymnasium.utils.env_checker import check_env
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.peers.drone2d_plain_gym import PlainDrone2DEnv, thrusts  # noqa: E402
+from torchrl_nav.envs.registry import make_task  # noqa: E402
+
+
+def test_plain_gym_peer_passes_check_env():
+    env = PlainDrone2DEnv()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # unbounded Box and no render modes are fine here
+        check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (9,) and obs.dtype == np.float32
+
+
+def test_plain_gym_peer_matches_our_thrusts_and_rules():
+    task = make_task("drone2d", {}, num_envs=4, seed=0)
+    a = np.array([[0.0, 0.0], [1.0, -1.0], [-0.5, 1.0], [0.3, 0.7]])
+    left, right = thrusts(a[:, 0], a[:, 1])
+    np.testing.assert_allclose(np.stack([left, right], axis=1), task.thrusts(a), rtol=1e-12)
+
+    env = PlainDrone2DEnv()
+    env.reset(seed=1)
+    assert env.model.nq == task.model.nq == 3 and env.model.nu == 2
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, _ = env.step(np.array([1.0, 1.0], np.float32))  # full thrust, spinning
+        steps += 1
+    assert terminated != truncated and steps <= 240
+    assert terminated == (np.hypot(*env.data.qpos[:2]) > 34.0)

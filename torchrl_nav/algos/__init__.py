@@ -1,0 +1,17 @@
+"""Algorithm names -> agent classes, and which action space each one needs."""
+from __future__ import annotations
+
+from torchrl_nav.algos.base import Agent
+from torchrl_nav.algos.ddpg import DDPGAgent
+from torchrl_nav.algos.dqn import DQNAgent
+from torchrl_nav.algos.ppo import PPOAgent
+from torchrl_nav.algos.sac import SACAgent
+
+ALGOS: dict[str, type[Agent]] = {"ppo": PPOAgent, "sac": SACAgent, "dqn": DQNAgent, "ddpg": DDPGAgent}
+# the action space each algorithm runs on; PPO runs on both and defaults to continuous
+ACTION_MODES: dict[str, tuple[str, ...]] = {"ppo": ("continuous", "discrete"), "sac": ("continuous",),
+                                            "dqn": ("discrete",), "ddpg": ("continuous",)}
+
+
+def make_agent(cfg, env) -> Agent:
+    return ALGOS[cfg.name](cfg, env)

@@ -1,0 +1,108 @@
+"""What every algorithm gives the training loop: policies, an update step, checkpoint parts.
+
+An algorithm builds its networks from the env's specs and never imports a task.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.envs import EnvBase
+from torchrl.objectives import LossModule, SoftUpdate
+
+
+def obs_dim(env: EnvBase) -> int:
+    return int(env.observation_spec["observation"].shape[-1])
+
+
+def is_discrete(env: EnvBase) -> bool:
+    return not env.action_spec.dtype.is_floating_point
+
+
+def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:
+    """A shallow copy whose ("next", "reward") is multiplied by ``scale`` (logged returns stay raw)."""
+    if scale == 1.0:
+        return batch
+    batch = batch.copy()
+    batch["next"] = batch["next"].copy()
+    batch["next", "reward"] = batch["next", "reward"] * scale
+    return batch
+
+
+def adam(groups: list[tuple[Any, float]], grad_clip: float | None = None) -> torch.optim.Adam:
+    return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups])
+
+
+class Agent:
+    """Base of the algorithms: ``policy`` explores (collectors run it), ``eval_policy`` is
+    deterministic, ``update(batch)`` learns from one collected batch and returns scalar losses."""
+
+    name = "agent"
+    on_policy = True
+    policy: TensorDictModuleBase
+    eval_policy: TensorDictModuleBase
+
+    def update(self, batch: TensorDictBase) -> dict[str, float]:
+        raise NotImplementedError
+
+    def components(self) -> dict[str, Any]:
+        """Objects with state_dict/load_state_dict that a checkpoint must hold."""
+        raise NotImplementedError
+
+
+def total_loss(loss_td: TensorDictBase) -> torch.Tensor:
+    return sum(v for k, v in loss_td.items() if k.startswith("loss"))
+
+
+class OffPolicyAgent(Agent):
+    """Replay buffer, warm-up, updates-to-data ratio and target networks, shared by SAC, DQN and DDPG.
+
+    TorchRL's losses detach the critic inside the actor loss, so one optimiser over the
+    summed loss terms (with one learning rate per parameter group) is exact.
+    """
+
+    on_policy = False
+
+    def __init__(self, cfg, loss: LossModule, optimizer: torch.optim.Optimizer, exploration=None):
+        self.cfg = cfg
+        self.loss = loss
+        self.optimizer = optimizer
+        self.exploration = exploration
+        self.target_updater = SoftUpdate(loss, tau=cfg.tau)
+        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(int(cfg.buffer_size)),
+                                             batch_size=int(cfg.batch_size))
+        self.frames_seen = 0
+
+    def update(self, batch: TensorDictBase) -> dict[str, float]:
+        flat = batch.reshape(-1)
+        self.buffer.extend(flat)
+        self.frames_seen += flat.numel()
+        if self.exploration is not None:
+            self.exploration.step(flat.numel())
+        if self.frames_seen < self.cfg.warmup_frames:
+            return {}
+        n_updates = max(1, round(flat.numel() * self.cfg.utd_ratio))
+        sums: dict[str, float] = {}
+        for _ in range(n_updates):
+            sample = scaled_reward(self.buffer.sample(), self.cfg.reward_scale)
+            loss_td = self.loss(sample)
+            loss = total_loss(loss_td)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            if self.cfg.grad_clip:
+                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
+            self.optimizer.step()
+            self.target_updater.step()
+            for k, v in loss_td.items():
+                if k.startswith("loss") or k in ("alpha", "entropy"):
+                    sums[k] = sums.get(k, 0.0) + float(v.detach().mean())
+        return {k: v / n_updates for k, v in sums.items()}
+
+    def components(self) -> dict[str, Any]:
+        parts = {"loss": self.loss, "optimizer": self.optimizer, "replay_buffer": self.buffer}
+        if self.exploration is not None:
+            parts["exploration"] = self.exploration
+        return parts

@@ -1,0 +1,29 @@
+"""DDPG: TorchRL's DDPGLoss with Ornstein-Uhlenbeck exploration on continuous actions."""
+from __future__ import annotations
+
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torch import nn
+from torchrl.modules import Actor, OrnsteinUhlenbeckProcessModule
+from torchrl.objectives import DDPGLoss
+
+from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.sac import make_q_network
+from torchrl_nav.models.mlp import mlp
+
+
+class DDPGAgent(OffPolicyAgent):
+    name = "ddpg"
+
+    def __init__(self, cfg, env):
+        net = nn.Sequential(mlp(obs_dim(env), env.action_spec.shape[-1], cfg.hidden, cfg.activation), nn.Tanh())
+        self.actor = Actor(net, in_keys=["observation"], spec=env.action_spec)
+        loss = DDPGLoss(self.actor, make_q_network(cfg, env), loss_function="l2", delay_actor=True, delay_value=True)
+        loss.make_value_estimator(gamma=cfg.gamma)
+        noise = OrnsteinUhlenbeckProcessModule(env.action_spec, sigma=cfg.ou_sigma, theta=cfg.ou_theta,
+                                               annealing_num_steps=int(cfg.noise_annealing_frames),
+                                               eps_end=cfg.noise_end)
+        optimizer = adam([(loss.actor_network_params.values(True, True), cfg.actor_lr),
+                          (loss.value_network_params.values(True, True), cfg.critic_lr)])
+        super().__init__(cfg, loss, optimizer, exploration=noise)
+        self.policy = TensorDictSequential(self.actor, noise)
+        self.eval_policy = self.actor

@@ -1,0 +1,70 @@
+"""PPO: TorchRL's ClipPPOLoss with GAE, for continuous (tanh-Gaussian) or discrete actions."""
+from __future__ import annotations
+
+import torch
+from tensordict.nn import NormalParamExtractor, TensorDictModule
+from torch import nn
+from torchrl.modules import OneHotCategorical, ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from torchrl_nav.algos.base import Agent, adam, is_discrete, obs_dim, scaled_reward
+from torchrl_nav.models.mlp import mlp
+
+
+def make_stochastic_actor(cfg, env) -> ProbabilisticActor:
+    n_obs = obs_dim(env)
+    if is_discrete(env):
+        net = mlp(n_obs, env.action_spec.shape[-1], cfg.hidden, cfg.activation)
+        module = TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
+        return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
+                                  distribution_class=OneHotCategorical, return_log_prob=True)
+    n_act = env.action_spec.shape[-1]
+    net = nn.Sequential(mlp(n_obs, 2 * n_act, cfg.hidden, cfg.activation), NormalParamExtractor())
+    module = TensorDictModule(net, in_keys=["observation"], out_keys=["loc", "scale"])
+    return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
+                              distribution_class=TanhNormal,
+                              distribution_kwargs={"low": env.action_spec.space.low,
+                                                   "high": env.action_spec.space.high},
+                              return_log_prob=True)
+
+
+class PPOAgent(Agent):
+    name = "ppo"
+    on_policy = True
+
+    def __init__(self, cfg, env):
+        self.cfg = cfg
+        self.actor = make_stochastic_actor(cfg, env)
+        self.critic = ValueOperator(mlp(obs_dim(env), 1, cfg.hidden, cfg.activation), in_keys=["observation"])
+        self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
+        self.loss = ClipPPOLoss(self.actor, self.critic, clip_epsilon=cfg.clip_epsilon,
+                                entropy_coeff=cfg.entropy_coeff, critic_coeff=cfg.critic_coeff,
+                                loss_critic_type="l2", normalize_advantage=True)
+        self.optimizer = adam([(self.loss.parameters(), cfg.lr)])
+        self.policy = self.actor
+        self.eval_policy = self.actor  # deterministic under ExplorationType.DETERMINISTIC
+
+    def update(self, batch):
+        batch = scaled_reward(batch, self.cfg.reward_scale)
+        sums: dict[str, float] = {}
+        n = 0
+        for _ in range(self.cfg.epochs):
+            with torch.no_grad():
+                batch = self.advantage(batch)  # recomputed each epoch with the current critic
+            flat = batch.reshape(-1)
+            for idx in torch.randperm(flat.numel()).split(self.cfg.minibatch_size):
+                loss_td = self.loss(flat[idx])
+                loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
+                self.optimizer.step()
+                for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy"):
+                    if k in loss_td.keys():
+                        sums[k] = sums.get(k, 0.0) + float(loss_td[k].detach().mean())
+                n += 1
+        return {k: v / n for k, v in sums.items()}
+
+    def components(self):
+        return {"loss": self.loss, "optimizer": self.optimizer}

@@ -1,0 +1,46 @@
+"""SAC: TorchRL's SACLoss (twin Q, learned temperature) on continuous actions."""
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.modules import ValueOperator
+from torchrl.objectives import SACLoss
+
+from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.ppo import make_stochastic_actor
+from torchrl_nav.models.mlp import mlp
+
+
+class _Concat(nn.Module):
+    """Q(s, a) from the observation and the action."""
+
+    def __init__(self, net: nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, observation, action):
+        return self.net(torch.cat([observation, action.to(observation.dtype)], -1))
+
+
+def make_q_network(cfg, env, out_features: int = 1, out_key: str = "state_action_value") -> TensorDictModule:
+    n_in = obs_dim(env) + env.action_spec.shape[-1]
+    return ValueOperator(_Concat(mlp(n_in, out_features, cfg.hidden, cfg.activation)),
+                         in_keys=["observation", "action"], out_keys=[out_key])
+
+
+class SACAgent(OffPolicyAgent):
+    name = "sac"
+
+    def __init__(self, cfg, env):
+        self.actor = make_stochastic_actor(cfg, env)
+        qvalue = make_q_network(cfg, env)
+        loss = SACLoss(self.actor, qvalue, num_qvalue_nets=2, loss_function="l2",
+                       alpha_init=cfg.alpha_init, delay_qvalue=True, action_spec=env.action_spec)
+        loss.make_value_estimator(gamma=cfg.gamma)
+        optimizer = adam([(loss.actor_network_params.values(True, True), cfg.actor_lr),
+                          (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
+                          ([loss.log_alpha], cfg.alpha_lr)])
+        super().__init__(cfg, loss, optimizer)
+        self.policy = self.actor
+        self.eval_policy = self.actor

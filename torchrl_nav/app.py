@@ -1,0 +1,88 @@
+"""Entry-point logic behind launch/*.py: config checks, one-line errors, resume."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from torchrl_nav.errors import ConfigError
+
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment")
+
+
+def fail(message: str) -> None:
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def check_group_overrides(argv: list[str]) -> None:
+    """Reject an unknown group option (env=foo) in one sentence, before Hydra composes anything."""
+    for arg in argv:
+        key, sep, value = arg.lstrip("+~").partition("=")
+        if not sep or key not in GROUPS or value in ("null", ""):
+            continue
+        options = sorted(p.stem for p in (CONF_DIR / key).glob("*.yaml"))
+        for choice in value.split(","):  # multirun: env=a,b
+            if choice not in options:
+                fail(str(ConfigError(key, choice, f"choose one of {', '.join(options)}")))
+
+
+def resolve_resume(cfg: DictConfig) -> DictConfig:
+    """``resume=<run dir>``: the saved config of that run, with this command's other overrides on top."""
+    from hydra.core.hydra_config import HydraConfig
+    from torchrl.checkpoint import resolve_checkpoint_path, resume_config
+
+    run_dir = Path(cfg.resume)
+    ckpts = run_dir / "checkpoints"
+    if not ckpts.is_dir():
+        raise ConfigError("resume", cfg.resume, "it must be a run folder holding checkpoints/")
+    try:
+        ckpt = resolve_checkpoint_path(ckpts)
+    except FileNotFoundError:
+        raise ConfigError("resume", cfg.resume, "its checkpoints/ folder holds no checkpoint yet") from None
+    overrides = [o for o in HydraConfig.get().overrides.task
+                 if not o.startswith(("resume=", "run_dir=")) and o.split("=")[0] not in GROUPS]
+    resumed = resume_config(cfg, ckpt, overrides=overrides)
+    resumed.run_dir = str(run_dir)
+    resumed.resume = str(run_dir)
+    return resumed
+
+
+def unique_run_dir(cfg: DictConfig) -> None:
+    """In a multirun, jobs started in the same second get their job number in the folder name."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    hc = HydraConfig.get()
+    if hc.mode == RunMode.MULTIRUN and cfg.get("resume") is None:
+        cfg.run_dir = f"{cfg.run_dir}_job{hc.job.num}"
+
+
+def train_main(cfg: DictConfig) -> float | None:
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.train import run_training
+
+    try:
+        if cfg.get("resume"):
+            cfg = resolve_resume(cfg)
+        else:
+            cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+            unique_run_dir_safe(cfg)
+        plan = plan_run(cfg)
+    except ConfigError as err:
+        fail(str(err))
+    print(f"run folder: {plan.run_dir}")
+    final = run_training(plan)
+    headline = [k for k in final if not k.endswith("_ci95")]
+    for k in sorted(headline):
+        print(f"{k} = {final[k]:.3f} +- {final.get(k + '_ci95', float('nan')):.3f} (95% CI)")
+    return final.get("eval/return")
+
+
+def unique_run_dir_safe(cfg: DictConfig) -> None:
+    try:
+        unique_run_dir(cfg)
+    except ValueError:  # not inside a Hydra app (tests call train_main directly)
+        pass

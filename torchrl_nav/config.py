@@ -1,0 +1,119 @@
+"""Turns a composed Hydra config into a checked run plan, before any work starts.
+
+Every bad value stops here with one sentence naming the key, the value and what
+is allowed (``ConfigError``); nothing is created before these checks pass.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from torchrl_nav.algos import ACTION_MODES, ALGOS
+from torchrl_nav.envs.registry import TASKS, task_params
+from torchrl_nav.envs.task import load_mjcf
+from torchrl_nav.errors import ConfigError
+
+ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
+COLLECTORS = ("sync", "multisync")
+LOGGER_BACKENDS = ("csv", "rerun")
+
+
+def task_overrides(env_cfg: DictConfig) -> dict:
+    """The task's own parameters: every env key but the core ones."""
+    d = OmegaConf.to_container(env_cfg, resolve=True)
+    return {k: v for k, v in d.items() if k not in ENV_CORE_KEYS}
+
+
+def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
+    allowed = ACTION_MODES[algo_name]
+    has_discrete = TASKS[env_cfg.name][0].discrete_actions is not None
+    mode = env_cfg.get("action_mode", "auto")
+    if mode not in ("auto", "continuous", "discrete"):
+        raise ConfigError("env.action_mode", mode, "choose auto, continuous or discrete")
+    if mode == "auto":
+        mode = "continuous" if "continuous" in allowed else "discrete"
+    if mode not in allowed:
+        raise ConfigError("env.action_mode", mode, f"algo {algo_name} runs on {' or '.join(allowed)} actions")
+    if mode == "discrete" and not has_discrete:
+        raise ConfigError("algo.name", algo_name, f"{algo_name} needs discrete actions and env {env_cfg.name} "
+                          f"has a continuous action space with no discrete action set; choose "
+                          f"{', '.join(a for a, m in ACTION_MODES.items() if 'continuous' in m)}")
+    return mode
+
+
+def _positive_int(key: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(key, value, "it must be an integer >= 1")
+    return value
+
+
+def check_env(env_cfg: DictConfig) -> None:
+    if env_cfg.get("name") not in TASKS:
+        raise ConfigError("env.name", env_cfg.get("name"), f"choose one of {', '.join(sorted(TASKS))}")
+    _positive_int("env.num_envs", env_cfg.get("num_envs"))
+    nthread = env_cfg.get("nthread", 0)
+    if not isinstance(nthread, int) or nthread < 0:
+        raise ConfigError("env.nthread", nthread, "it must be an integer >= 0 (0 = all CPUs)")
+    task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
+    load_mjcf(env_cfg.mjcf)
+
+
+def check_algo(algo_cfg: DictConfig) -> None:
+    if algo_cfg.get("name") not in ALGOS:
+        raise ConfigError("algo.name", algo_cfg.get("name"), f"choose one of {', '.join(sorted(ALGOS))}")
+    for key, value in algo_cfg.items():
+        if str(key).endswith("lr") and (not isinstance(value, (int, float)) or value <= 0):
+            raise ConfigError(f"algo.{key}", value, "a learning rate must be a number > 0")
+    _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
+
+
+def check_writable_dir(key: str, path: Path) -> None:
+    """The nearest existing ancestor of ``path`` must be a writable folder."""
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(key, str(path), f"the folder {probe} is not writable; choose a writable location")
+
+
+@dataclass
+class RunPlan:
+    cfg: DictConfig
+    run_dir: Path
+    action_mode: str
+    resume: bool
+
+
+def plan_run(cfg: DictConfig) -> RunPlan:
+    """Check everything a training run needs; return where and how it will run."""
+    check_env(cfg.env)
+    check_algo(cfg.algo)
+    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
+    if cfg.collector.name not in COLLECTORS:
+        raise ConfigError("collector.name", cfg.collector.name, f"choose one of {', '.join(COLLECTORS)}")
+    workers = _positive_int("collector.num_workers", cfg.collector.get("num_workers", 1))
+    per_batch = cfg.env.num_envs * workers
+    if cfg.algo.frames_per_batch % per_batch:
+        raise ConfigError("algo.frames_per_batch", cfg.algo.frames_per_batch,
+                          f"it must be a multiple of env.num_envs x collector.num_workers = {per_batch}")
+    _positive_int("total_frames", cfg.total_frames)
+    for backend in cfg.logger.backends:
+        if backend not in LOGGER_BACKENDS:
+            raise ConfigError("logger.backends", backend, f"choose from {', '.join(LOGGER_BACKENDS)}")
+    if cfg.get("curriculum", {}).get("name", "none") != "none":
+        raise ConfigError("curriculum", cfg.curriculum.name, "the only curriculum available yet is none")
+    run_dir = Path(cfg.run_dir)
+    resume = cfg.get("resume") is not None
+    if resume:
+        if not (run_dir / "checkpoints").is_dir():
+            raise ConfigError("resume", cfg.resume, "it must be a run folder holding checkpoints/")
+    elif run_dir.exists() and any(run_dir.iterdir()):
+        raise ConfigError("run_dir", str(run_dir), "that folder already holds a run; choose a new run_dir "
+                          "or continue it with resume=<run dir>")
+    check_writable_dir("run_dir", run_dir)
+    if cfg.get("init_from") and not Path(cfg.init_from).exists():
+        raise ConfigError("init_from", cfg.init_from, "it must be an existing checkpoint or run folder")
+    return RunPlan(cfg, run_dir, action_mode, resume)

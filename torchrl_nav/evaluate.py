@@ -1,0 +1,73 @@
+"""Scores a policy on a task's evaluation episodes, with 95% confidence intervals.
+
+One episode per env of a fresh batch seeded with the evaluation seed: env i
+always faces the same episode (for drone2d, the same balloon sequence), so every
+agent is scored on identical cases.  The values come from the env's info keys at
+each episode's last step; nothing is recomputed here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from omegaconf import DictConfig
+from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
+
+from torchrl_nav.config import task_overrides
+from torchrl_nav.envs.batched import BatchedMujocoEnv
+from torchrl_nav.envs.registry import TASKS, make_task
+from torchrl_nav.logging.metrics import mean_ci95
+
+
+@dataclass
+class EvalResult:
+    per_episode: dict[str, np.ndarray]
+    headline: str
+
+    def summary(self) -> dict[str, tuple[float, float]]:
+        return {k: mean_ci95(v) for k, v in self.per_episode.items()}
+
+    def scalars(self, prefix: str = "eval/") -> dict[str, float]:
+        out = {}
+        for k, (mean, half) in self.summary().items():
+            out[prefix + k] = mean
+            out[prefix + k + "_ci95"] = half
+        return out
+
+
+def make_eval_env(env_cfg: DictConfig, episodes: int, seed: int, action_mode: str) -> BatchedMujocoEnv:
+    params = {**task_overrides(env_cfg), **TASKS[env_cfg.name][0].eval_params}
+    task = make_task(env_cfg.name, params, num_envs=episodes, seed=seed, nthread=env_cfg.nthread,
+                     action_mode=action_mode, mjcf=env_cfg.mjcf)
+    return BatchedMujocoEnv(task)
+
+
+@torch.no_grad()
+def evaluate(policy, env: BatchedMujocoEnv, recorder=None, record_rows: int = 0,
+             agents: list[str] | None = None) -> EvalResult:
+    """Run every env of ``env`` to the end of its first episode under ``policy``."""
+    task = env.task
+    env.set_seed(task.streams.seed)  # restart the streams: the same episodes on every call
+    td = env.reset()
+    finished = np.zeros(task.num_envs, bool)
+    last: dict[str, np.ndarray] = {}
+    rows = np.arange(min(record_rows, task.num_envs))
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        for t in range(task.max_steps):
+            td = env.step(policy(td))
+            if recorder is not None and len(rows):
+                recorder.set_time(step=t)
+                task.log_scene(recorder, rows, agents)
+            done = td["next", "done"].reshape(-1).numpy()
+            newly = done & ~finished
+            if newly.any():
+                info = td["next", "info"].flatten_keys("/")
+                for k, v in info.items():
+                    arr = last.setdefault(k, np.zeros(task.num_envs, v.numpy().dtype))
+                    arr[newly] = v.numpy()[newly]
+            finished |= done
+            if finished.all():
+                break
+            td = step_mdp(td)
+    return EvalResult(task.episode_metrics(last), task.headline_metric)

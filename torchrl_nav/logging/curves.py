@@ -1,0 +1,30 @@
+"""learning_curve.png: training return and the task's headline evaluation metric over frames."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: runs write files, never open windows
+import matplotlib.pyplot as plt  # noqa: E402
+
+from torchrl_nav.logging.metrics import MetricsTable  # noqa: E402
+
+
+def plot_learning_curve(metrics: MetricsTable, path: Path, headline: str, title: str = "") -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    frames, ret = metrics.column("train/return")
+    ax.plot(frames, ret, color="tab:blue", alpha=0.8, label="train/return")
+    ax.set_xlabel("frames")
+    ax.set_ylabel("episode return (training episodes)", color="tab:blue")
+    ef, ev = metrics.column(f"eval/{headline}")
+    if len(ef):
+        ax2 = ax.twinx()
+        _, ci = metrics.column(f"eval/{headline}_ci95")
+        ax2.errorbar(ef, ev, yerr=ci if len(ci) == len(ev) else None, color="tab:red", marker="o",
+                     capsize=3, label=f"eval/{headline}")
+        ax2.set_ylabel(f"eval/{headline} (95% CI)", color="tab:red")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,203 @@
+"""The training loop shared by every task and algorithm.
+
+Hydra config -> checked plan -> batched env(s) -> TorchRL collector -> agent
+update -> metrics.csv / loggers / checkpoints, with evaluation every K
+iterations.  Builders live in their own modules; this file wires them.
+"""
+from __future__ import annotations
+
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
+from torchrl.collectors import Collector, MultiSyncCollector
+from tqdm import tqdm
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.config import RunPlan, task_overrides
+from torchrl_nav.envs.registry import env_factory
+from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.logging.curves import plot_learning_curve
+from torchrl_nav.logging.loggers import make_loggers
+from torchrl_nav.logging.metrics import MetricsTable
+from torchrl_nav.logging.rerun import SceneRecorder
+
+
+class RunProgress:
+    """Iterations and frames done; a checkpoint component."""
+
+    def __init__(self):
+        self.iteration = 0
+        self.frames = 0
+        self.sim_resets = 0
+
+    def state_dict(self) -> dict:
+        return {"iteration": self.iteration, "frames": self.frames, "sim_resets": self.sim_resets}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.iteration, self.frames = int(state["iteration"]), int(state["frames"])
+        self.sim_resets = int(state.get("sim_resets", 0))
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def batch_metrics(batch) -> dict[str, float]:
+    """Episode statistics and reward terms read from the env's info keys of one batch."""
+    nxt = batch["next"]
+    done = nxt["done"].squeeze(-1)
+    info = nxt["info"]
+    out: dict[str, float] = {}
+    if done.any():
+        out["train/return"] = float(info["episode_return"][done].float().mean())
+        out["train/episode_length"] = float(info["episode_length"][done].float().mean())
+        out["train/episodes"] = float(done.sum())
+        for key in ("score", "success"):
+            if key in info.keys():
+                out[f"train/{key}"] = float(info[key][done].float().mean())
+    if "reward" in info.keys():
+        for term, value in info["reward"].items():
+            out[f"reward/{term}"] = float(value.float().mean())
+    return out
+
+
+def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, main_env):
+    workers = cfg.collector.num_workers
+    if cfg.collector.name == "sync":
+        collector = Collector(main_env, policy, frames_per_batch=cfg.algo.frames_per_batch,
+                              total_frames=frames_left)
+        collector.update_policy_weights_()
+        return collector
+    # each worker: its own batched env over a disjoint range of global env ids, and an equal share
+    # of the CPU threads, so results do not depend on the worker layout
+    n = cfg.env.num_envs
+    nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
+    factories = [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n,
+                             plan.action_mode, cfg.env.mjcf) for w in range(workers)]
+    collector = MultiSyncCollector(factories, policy, frames_per_batch=cfg.algo.frames_per_batch,
+                                   total_frames=frames_left, cat_results="stack")
+    collector.update_policy_weights_()
+    return collector
+
+
+def _cpus() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0))
+
+
+def run_training(plan: RunPlan) -> dict[str, float]:
+    """Train; return the final evaluation's scalars."""
+    cfg = plan.cfg
+    run_dir = plan.run_dir
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "rollouts").mkdir(exist_ok=True)
+    if not plan.resume:
+        OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    torch.set_num_threads(cfg.torch_threads)
+    seed_everything(cfg.seed)
+
+    main_env = env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed,
+                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf)()
+    main_env.set_seed(cfg.seed)
+    agent = make_agent(cfg.algo, main_env)
+    if cfg.get("init_from"):
+        load_agent_weights(agent, cfg.init_from)
+    progress = RunProgress()
+    components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
+                  "rng": GlobalRNGState(), **agent.components()}
+    if cfg.collector.name == "sync":
+        components["env"] = main_env.task  # the env's random streams (workers own theirs otherwise)
+    checkpointer = RunCheckpointer(Checkpoint(**components), directory=run_dir / "checkpoints",
+                                   interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
+                                   resume_path=run_dir / "checkpoints" if plan.resume else None)
+    metrics = MetricsTable(run_dir / "metrics.csv")
+    if plan.resume:
+        checkpointer.restore()
+        metrics.truncate(progress.iteration)
+
+    loggers = make_loggers(cfg, run_dir)
+    eval_env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    frames_left = cfg.total_frames - progress.frames
+    bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
+               disable=not cfg.progress, desc=f"{cfg.env.name}/{cfg.algo.name}")
+    last_eval: dict[str, float] = {}
+    if frames_left > 0:
+        collector = make_collector(cfg, plan, agent.policy, frames_left, main_env)
+        t_last = time.perf_counter()
+        with StopOnSignal() as stop:
+            for batch in collector:
+                progress.iteration += 1
+                progress.frames += batch.numel()
+                progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
+                row = {"iteration": progress.iteration, "frames": progress.frames}
+                row.update(batch_metrics(batch))
+                row.update({f"loss/{k}": v for k, v in agent.update(batch).items()})
+                if cfg.collector.name != "sync":
+                    collector.update_policy_weights_()
+                now = time.perf_counter()
+                row["perf/fps"] = batch.numel() / max(now - t_last, 1e-9)
+                row["perf/sim_resets"] = progress.sim_resets
+                t_last = now
+                if progress.iteration % cfg.eval.interval == 0:
+                    last_eval = evaluate(agent.eval_policy, eval_env).scalars()
+                    row.update(last_eval)
+                    t_last = time.perf_counter()  # evaluation time is not training throughput
+                metrics.append(row)
+                for logger in loggers:
+                    for k, v in row.items():
+                        if k not in ("iteration", "frames"):
+                            logger.log_scalar(k, v, step=progress.frames)
+                bar.update(batch.numel())
+                bar.set_postfix(_postfix(row, last_eval, eval_env.task.headline_metric), refresh=False)
+                checkpointer.save(progress.iteration)
+                if stop.requested:
+                    break
+        collector.shutdown()
+    bar.close()
+    checkpointer.save(progress.iteration, force=True)
+
+    final = final_evaluation(cfg, agent, eval_env, run_dir, progress)
+    metrics.update_last(final)
+    plot_learning_curve(metrics, run_dir / "learning_curve.png", eval_env.task.headline_metric,
+                        title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}")
+    return final
+
+
+def _postfix(row: dict, last_eval: dict, headline: str) -> dict:
+    out = {"fps": f"{row.get('perf/fps', 0):.0f}"}
+    if "train/return" in row:
+        out["return"] = f"{row['train/return']:.1f}"
+    if "train/score" in row:
+        out["score"] = f"{row['train/score']:.2f}"
+    if f"eval/{headline}" in last_eval:
+        out[headline] = f"{last_eval[f'eval/{headline}']:.1f}"
+    return out
+
+
+def final_evaluation(cfg, agent, eval_env, run_dir: Path, progress: RunProgress) -> dict[str, float]:
+    """Evaluate the final policy and record the first few episodes as a Rerun scene."""
+    path = run_dir / "rollouts" / f"eval_{progress.iteration:06d}.rrd"
+    recorder = SceneRecorder(path, app_id=f"torchrl_nav/{cfg.env.name}")
+    try:
+        result = evaluate(agent.eval_policy, eval_env, recorder=recorder, record_rows=cfg.eval.record_envs)
+    finally:
+        recorder.close()
+    return result.scalars()
+
+
+def load_agent_weights(agent, path: str | Path) -> None:
+    """Initialise an agent's networks from another run's checkpoint (fine-tuning)."""
+    from torchrl.checkpoint import resolve_checkpoint_path
+
+    path = Path(path)
+    if (path / "checkpoints").is_dir():
+        path = path / "checkpoints"
+    Checkpoint(loss=agent.loss).load(resolve_checkpoint_path(path), components={"loss"})
