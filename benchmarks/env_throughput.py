@@ -140,11 +140,11 @@ def bench_task(num_envs: int) -> Bench:
                  extra=lambda: {"env_resets_per_env_step": counts["resets"] / (counts["steps"] * num_envs)})
 
 
-def _make_ours_env(num_envs: int):
+def _make_ours_env(num_envs: int, nthread: int = 0):
     from torchrl_nav.envs.batched import BatchedMujocoEnv
     from torchrl_nav.envs.registry import make_task
 
-    return BatchedMujocoEnv(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0))
+    return BatchedMujocoEnv(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=nthread))
 
 
 def _torchrl_loop(env):
@@ -161,9 +161,11 @@ def _torchrl_loop(env):
     return run
 
 
-def bench_torchrl(num_envs: int) -> Bench:
-    env = _make_ours_env(num_envs)
-    bench = Bench("ours/torchrl", "BatchedMujocoEnv step_and_maybe_reset", num_envs, _torchrl_loop(env), num_envs)
+def bench_torchrl(num_envs: int, nthread: int = 0) -> Bench:
+    env = _make_ours_env(num_envs, nthread)
+    key = "ours/torchrl" if nthread == 0 else f"ours/torchrl/nthread={nthread}"
+    bench = Bench(key, f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset", num_envs, _torchrl_loop(env),
+                  num_envs)
     bench.env = env  # for the breakdown pass
     return bench
 
@@ -321,21 +323,26 @@ def build_ratios(rows: dict[str, dict]) -> list[dict]:
         row = rows.get(key)
         return None if row is None or row.get("steps_per_s") is None else row["steps_per_s"]
 
-    sb3 = {k: r for k, r in rows.items() if k.startswith("sb3/") and r.get("steps_per_s") is not None}
-    sb3_best_key = max(sb3, key=lambda k: sb3[k]["steps_per_s"]) if sb3 else None
+    def best_of(prefix):
+        found = {k: r for k, r in rows.items() if k.startswith(prefix) and r.get("steps_per_s") is not None}
+        return max(found, key=lambda k: found[k]["steps_per_s"]) if found else None
+
+    sb3 = best_of("sb3/")
+    raw = best_of("raw/")  # on a loaded machine the 1-thread batch can beat the 2-thread one
     specs = [
-        ("ours-TorchRL / raw-batch", "ours/torchrl", "raw/nthread=0", 0.5, "target >= 0.5, goal 0.8"),
-        ("ours-collector / raw-batch", "ours/collector", "raw/nthread=0", None, ""),
-        ("ours-numpy / raw-batch", "ours/numpy", "raw/nthread=0", None, "(reference)"),
-        (f"ours-TorchRL / SB3-best ({sb3_best_key})", "ours/torchrl", sb3_best_key, 3.0, "target >= 3"),
-        (f"raw-batch / SB3-best ({sb3_best_key})", "raw/nthread=0", sb3_best_key, None,
-         "(reference: the ceiling of ours/SB3)"),
+        ("ours-TorchRL / raw-batch (nthread=0)", "ours/torchrl", "raw/nthread=0", 0.5, "target >= 0.5, goal 0.8"),
+        (f"ours-TorchRL / raw-batch-best ({raw})", "ours/torchrl", raw, 0.5, "target >= 0.5, goal 0.8"),
+        ("ours-collector / raw-batch (nthread=0)", "ours/collector", "raw/nthread=0", None, ""),
+        (f"ours-collector / raw-batch-best ({raw})", "ours/collector", raw, None, ""),
+        (f"ours-numpy / raw-batch-best ({raw})", "ours/numpy", raw, None, "(reference)"),
+        (f"ours-TorchRL / SB3-best ({sb3})", "ours/torchrl", sb3, 3.0, "target >= 3"),
+        ("raw-batch-best / SB3-best", raw, sb3, None, "(reference: the ceiling of ours/SB3)"),
         ("ours-TorchRL / TorchRL-MujocoEnv-ParallelEnv", "ours/torchrl", "torchrl-mujocoenv/parallel", 20.0,
          "target >= 20"),
     ]
     out = []
     for name, num, den, target, note in specs:
-        a, b = sps(num), sps(den) if den else None
+        a, b = (sps(num) if num else None), (sps(den) if den else None)
         value = a / b if a is not None and b else None
         out.append({"name": name, "numerator": num, "denominator": den, "value": value, "target": target,
                     "met": None if target is None or value is None else value >= target, "note": note})
@@ -395,7 +402,7 @@ def main(argv=None) -> dict:
 
     torch.set_num_threads(1)
     cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
-           else {"target_s": 1.0, "repeats": 3, "warm_s": 0.3})
+           else {"target_s": 1.5, "repeats": 3, "warm_s": 0.3})
     n = args.num_envs
     info = machine_info()
     t_start = time.perf_counter()
@@ -404,6 +411,7 @@ def main(argv=None) -> dict:
 
     builders = [(f"raw/nthread={t}", bench_raw_batch, (n, t)) for t in (0, 1)]
     builders += [("ours/numpy", bench_task, (n,)), ("ours/torchrl", bench_torchrl, (n,)),
+                 ("ours/torchrl/nthread=1", bench_torchrl, (n, 1)),  # reference: the pool's worth here
                  ("ours/collector", bench_collector, (n,))]
     for gym_id, tag in ((OURS_GYM_ID, "ours-gym"), (PLAIN_GYM_ID, "plain-gym")):
         for vec, k in (("DummyVecEnv", 8), ("SubprocVecEnv", 2), ("SubprocVecEnv", 8)):

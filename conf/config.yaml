@@ -13,7 +13,7 @@ defaults:
 
 seed: 0
 total_frames: 4_000_000      # env steps (one step = env.frame_skip physics frames)
-torch_threads: 2             # torch intra-op threads for the learner (the env has its own, env.nthread)
+torch_threads: 1             # torch threads for the learner; more fight MuJoCo's pool on 2 cores (measured 15x slower updates)
 progress: true               # tqdm bar: frames, fps, return, score
 # every run gets its own folder; an existing one is never overwritten (continue it with resume=)
 run_dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}_${env.name}_${algo.name}_s${seed}

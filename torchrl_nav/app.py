@@ -86,3 +86,14 @@ def unique_run_dir_safe(cfg: DictConfig) -> None:
         unique_run_dir(cfg)
     except ValueError:  # not inside a Hydra app (tests call train_main directly)
         pass
+
+
+def evaluate_main(cfg: DictConfig) -> None:
+    from torchrl_nav.scoring import format_table, score
+
+    try:
+        result, rrd, label = score(cfg)
+    except ConfigError as err:
+        fail(str(err))
+    print(format_table(result, label))
+    print(f"recording: {rrd}")

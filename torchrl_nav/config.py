@@ -6,6 +6,7 @@ is allowed (``ConfigError``); nothing is created before these checks pass.
 from __future__ import annotations
 
 import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,12 +72,19 @@ def check_algo(algo_cfg: DictConfig) -> None:
 
 
 def check_writable_dir(key: str, path: Path) -> None:
-    """The nearest existing ancestor of ``path`` must be a writable folder."""
-    probe = path
+    """The nearest existing ancestor of ``path`` must be a folder we can really write in
+    (tried with a scratch file, since permission bits say little to root)."""
+    probe = path.absolute()
     while not probe.exists():
         probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(key, str(path), f"the folder {probe} is not writable; choose a writable location")
+    try:
+        if not probe.is_dir():
+            raise OSError
+        fd, scratch = tempfile.mkstemp(dir=probe, prefix=".write_test_")
+        os.close(fd)
+        os.remove(scratch)
+    except OSError:
+        raise ConfigError(key, str(path), f"{probe} is not writable; choose a writable location") from None
 
 
 @dataclass

@@ -72,7 +72,7 @@ def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, mai
     workers = cfg.collector.num_workers
     if cfg.collector.name == "sync":
         collector = Collector(main_env, policy, frames_per_batch=cfg.algo.frames_per_batch,
-                              total_frames=frames_left)
+                              total_frames=frames_left, auto_register_policy_transforms=True)
         collector.update_policy_weights_()
         return collector
     # each worker: its own batched env over a disjoint range of global env ids, and an equal share
@@ -82,7 +82,8 @@ def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, mai
     factories = [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n,
                              plan.action_mode, cfg.env.mjcf) for w in range(workers)]
     collector = MultiSyncCollector(factories, policy, frames_per_batch=cfg.algo.frames_per_batch,
-                                   total_frames=frames_left, cat_results="stack")
+                                   total_frames=frames_left, cat_results="stack",
+                                   auto_register_policy_transforms=True)
     collector.update_policy_weights_()
     return collector
 
@@ -185,7 +186,7 @@ def _postfix(row: dict, last_eval: dict, headline: str) -> dict:
 def final_evaluation(cfg, agent, eval_env, run_dir: Path, progress: RunProgress) -> dict[str, float]:
     """Evaluate the final policy and record the first few episodes as a Rerun scene."""
     path = run_dir / "rollouts" / f"eval_{progress.iteration:06d}.rrd"
-    recorder = SceneRecorder(path, app_id=f"torchrl_nav/{cfg.env.name}")
+    recorder = SceneRecorder(path, app_id=f"torchrl_nav_{cfg.env.name}", blueprint=eval_env.task.scene_blueprint())
     try:
         result = evaluate(agent.eval_policy, eval_env, recorder=recorder, record_rows=cfg.eval.record_envs)
     finally:

@@ -187,3 +187,15 @@ class Drone2DTask(MujocoTask):
         return {"drone_pos": self.qpos[:, :2].copy(), "drone_angle": self.qpos[:, 2].copy(),
                 "thrust": np.asarray(self.ctrl).copy(), "balloon_pos": self.balloon.copy(),
                 "score": self.score.copy(), "out": self.out_steps > 0}
+
+    def scene_blueprint(self):
+        from torchrl_nav.envs.drone2d_scene import drone2d_blueprint
+
+        return drone2d_blueprint()
+
+    def log_scene(self, recorder, rows, agents=None) -> None:
+        from torchrl_nav.envs.drone2d_scene import log_drone2d_scene  # rerun only when recording
+
+        state = {k: v[rows] for k, v in self.scene_state().items()}
+        state["episode"] = self.episodes[rows]
+        log_drone2d_scene(recorder, state, agents)

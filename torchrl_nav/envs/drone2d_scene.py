@@ -43,6 +43,7 @@ HIT_RADIUS = 1.703      # balloon hit radius (m)
 HALF_EXTENT = 6.81      # balloons appear in x, z in [-HALF_EXTENT, HALF_EXTENT]
 THRUST_M_PER_N = 0.2    # arrow length per newton of rotor thrust
 TRAIL_POINTS = 360      # positions kept per drone path (30 s of 12 steps/s)
+JUMP_BREAK = 3.0        # a move longer than this in one step is a reset: the path breaks there (m)
 LABEL_OFFSET = -0.9     # the name and score are written this far above the drone (m; below: < 0)
 
 PALETTE = np.array([
@@ -83,7 +84,10 @@ class _Trails:
             if segs[-1]:
                 segs.append([])
             return
-        segs[-1].append(np.array(point, dtype=np.float64))
+        point = np.array(point, dtype=np.float64)
+        if segs[-1] and np.hypot(*(point - segs[-1][-1])) > JUMP_BREAK:  # teleported: a reset
+            segs.append([])
+        segs[-1].append(point)
         self.count[i] += 1
         while self.count[i] > self.max_points:
             segs[0].pop(0)
@@ -132,6 +136,9 @@ def log_drone2d_scene(recorder, state: dict, agents: list[str] | None = None, st
         agents: one name per row (entity ``agents/<name>``); default ``env0``, ``env1``...
         static: log this frame as static data (a snapshot with no time), e.g. for a single
             picture; the score series is then not logged. The arena is always logged once.
+
+    An optional ``state["episode"]`` (N,) restarts a row's path when its episode changes;
+    without it a path restarts when the score drops, and breaks wherever the drone jumps.
     """
     rec: rr.RecordingStream = recorder.rec
     pos = np.asarray(state["drone_pos"], dtype=np.float64).reshape(-1, 2)
@@ -154,15 +161,21 @@ def log_drone2d_scene(recorder, state: dict, agents: list[str] | None = None, st
         scratch["agents"] = agents
         scratch["trails"] = _Trails(n, TRAIL_POINTS)
         scratch["last_score"] = score.copy()
+        scratch["last_episode"] = None
     trails: _Trails = scratch["trails"]
     last_score = scratch["last_score"]
+    episode = state.get("episode")
+    episode = None if episode is None else np.asarray(episode).reshape(n)
+    last_episode = scratch["last_episode"]
 
     ex = np.stack([np.cos(angle), np.sin(angle)], axis=1)   # body x axis in the world
     up = np.stack([-np.sin(angle), np.cos(angle)], axis=1)  # body up axis (thrust direction)
     for i, name in enumerate(agents):
         color = agent_color(i)
         alpha = OUT_ALPHA if out[i] else 255
-        if score[i] < last_score[i]:  # a new episode: start the path afresh
+        new_episode = (score[i] < last_score[i] if episode is None or last_episode is None
+                       else episode[i] != last_episode[i])
+        if new_episode:  # start the path afresh
             trails.reset(i)
         trails.add(i, pos[i], bool(out[i]))
         p, e, u = pos[i], ex[i], up[i]
@@ -204,6 +217,7 @@ def log_drone2d_scene(recorder, state: dict, agents: list[str] | None = None, st
         if not static:
             rec.log(["scores", name], rr.Scalars(float(score[i])))
     scratch["last_score"] = score.copy()
+    scratch["last_episode"] = None if episode is None else episode.copy()
 
 
 def drone2d_blueprint(agents_view_range: float = HALF_EXTENT + 3.0) -> rrb.Blueprint:

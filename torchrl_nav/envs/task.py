@@ -192,6 +192,10 @@ class MujocoTask:
     def log_scene(self, recorder, rows: np.ndarray, agents: list[str] | None = None) -> None:
         """Log the current scene of sims ``rows`` to a Rerun scene recorder (tasks override)."""
 
+    def scene_blueprint(self):
+        """The Rerun blueprint (views and layout) of this task's scene, or None."""
+        return None
+
     # ---- checkpointing ---------------------------------------------------
     def state_dict(self) -> dict:
         return {"streams": self.streams.state_dict(), "sim_resets": self.sim_resets,

@@ -14,6 +14,6 @@ def make_loggers(cfg, run_dir: Path) -> list[Logger]:
     if "csv" in cfg.logger.backends:
         loggers.append(CSVLogger(exp_name=name, log_dir=str(run_dir / "logs")))
     if "rerun" in cfg.logger.backends:
-        loggers.append(RerunLogger(exp_name="metrics", log_dir=str(run_dir / "rollouts"),
-                                   app_id=f"torchrl_nav/{cfg.env.name}"))
+        loggers.append(RerunLogger(exp_name="metrics", log_dir=str(run_dir),
+                                   app_id=f"torchrl_nav_{cfg.env.name}"))
     return loggers

@@ -1,0 +1,21 @@
+# python launch/evaluate.py run=<run dir> [episodes=500]      score a trained run
+# python launch/evaluate.py env=drone2d policy=pid            score a scripted policy
+defaults:
+  - env: drone2d
+  - _self_
+  - override hydra/job_logging: stdout
+
+run: null             # a training run folder: its config and its newest checkpoint are used
+checkpoint: null      # a specific checkpoint folder (default: the run's newest)
+policy: trained       # trained (needs run=) | random | an expert of the task (drone2d: pid)
+episodes: 20          # one episode per env; env i is the same case for every policy
+seed: 1000            # evaluation seed (the training runs' eval.seed)
+record_envs: 3        # episodes drawn in the Rerun recording
+out: null             # the .rrd to write (default: <run>/rollouts/eval_<policy>_<time>.rrd, or outputs/eval/)
+
+hydra:
+  run:
+    dir: .
+  output_subdir: null
+  job:
+    chdir: false

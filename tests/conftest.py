@@ -1,0 +1,34 @@
+"""Shared fixtures: Hydra-composed configs for in-process runs, small and fast."""
+from __future__ import annotations
+
+import os
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from torchrl_nav.app import CONF_DIR
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+torch.set_num_threads(1)
+
+
+def make_cfg(overrides: list[str]):
+    """The config `python launch/train.py <overrides>` would compose, resolved."""
+    with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
+        cfg = compose(config_name="config", overrides=overrides)
+    return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+
+
+# a tiny run: 32 drones, short batches, no progress bar, no extra loggers
+TINY = ["env.num_envs=32", "progress=false", "logger=none", "eval.episodes=8", "eval.record_envs=1",
+        "checkpoint.interval=2"]
+
+
+@pytest.fixture
+def tiny_cfg(tmp_path):
+    def build(*extra: str):
+        return make_cfg(TINY + [f"run_dir={tmp_path / 'run'}", *extra])
+
+    return build

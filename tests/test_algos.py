@@ -1,0 +1,36 @@
+"""One tiny training run per algorithm, each of which must beat a random policy."""
+from __future__ import annotations
+
+import pytest
+from torchrl.envs.utils import RandomPolicy
+
+from torchrl_nav.config import plan_run
+from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.train import run_training
+
+# small but real: the same code path as a full run, sized to train for a few seconds
+TINY_ALGOS = {
+    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
+            "total_frames=120000"],
+    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
+            "algo.hidden=[64,64]", "total_frames=30000"],
+    "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
+            "algo.hidden=[64,64]", "algo.eps_annealing_frames=15000", "algo.lr=1e-3", "total_frames=30000"],
+    "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
+             "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000", "total_frames=30000"],
+}
+
+
+@pytest.mark.parametrize("algo", sorted(TINY_ALGOS))
+def test_tiny_run_beats_random(algo, tiny_cfg):
+    cfg = tiny_cfg(*TINY_ALGOS[algo], "eval.interval=1000")
+    plan = plan_run(cfg)
+    final = run_training(plan)
+    env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    random_return = evaluate(RandomPolicy(env.action_spec), env).summary()["return"][0]
+    # a random drone crashes every few seconds (-1000 each); learning to stay up is the first win
+    assert final["eval/return"] > random_return + 0.25 * abs(random_return), (final, random_return)
+    run = plan.run_dir
+    for name in ("config.yaml", "metrics.csv", "learning_curve.png"):
+        assert (run / name).is_file()
+    assert list((run / "rollouts").glob("eval_*.rrd")) and list((run / "checkpoints").iterdir())

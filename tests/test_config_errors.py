@@ -1,0 +1,106 @@
+"""Bad input stops before any work with one sentence naming the key, the value and what is allowed."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from torchrl_nav.config import plan_run, resolve_action_mode
+from torchrl_nav.envs import registry
+from torchrl_nav.errors import ConfigError
+
+from conftest import make_cfg
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def plan_error(tmp_path, *overrides: str) -> str:
+    cfg = make_cfg([f"run_dir={tmp_path / 'run'}", *overrides])
+    with pytest.raises(ConfigError) as err:
+        plan_run(cfg)
+    message = str(err.value)
+    assert "\n" not in message
+    assert not (tmp_path / "run").exists()  # nothing was created
+    return message
+
+
+def test_unknown_group_option_is_one_line_from_the_cli():
+    for arg, key in (("env=moon", "env='moon'"), ("algo=a3c", "algo='a3c'")):
+        out = subprocess.run([sys.executable, "launch/train.py", arg], cwd=ROOT, capture_output=True, text=True)
+        assert out.returncode == 2
+        lines = out.stderr.strip().splitlines()
+        assert len(lines) == 1 and key in lines[0] and "choose one of" in lines[0]
+
+
+def test_num_envs_below_one(tmp_path):
+    msg = plan_error(tmp_path, "env.num_envs=0")
+    assert "env.num_envs=0" in msg and ">= 1" in msg
+
+
+def test_negative_learning_rate(tmp_path):
+    msg = plan_error(tmp_path, "algo.lr=-0.001")
+    assert "algo.lr=-0.001" in msg and "> 0" in msg
+    msg = plan_error(tmp_path, "algo=sac", "algo.critic_lr=-1")
+    assert "algo.critic_lr=-1" in msg
+
+
+def test_missing_mjcf(tmp_path):
+    msg = plan_error(tmp_path, "env.mjcf=no_such_model.xml")
+    assert "env.mjcf=" in msg and "no_such_model.xml" in msg and "MJCF" in msg
+
+
+def test_malformed_mjcf(tmp_path):
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body><geom type='sphere'></body></mujoco>")
+    msg = plan_error(tmp_path, f"env.mjcf={bad}")
+    assert str(bad) in msg and "valid MJCF" in msg
+
+
+def test_unknown_task_parameter(tmp_path):
+    msg = plan_error(tmp_path, "+env.wind=3")
+    assert "env.wind=3" in msg and "differential" in msg
+
+
+def test_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    cfg = make_cfg([f"run_dir={blocker / 'run'}"])
+    with pytest.raises(ConfigError, match="run_dir=.*not writable"):
+        plan_run(cfg)
+    assert blocker.read_text() == "not a folder"
+
+
+def test_existing_run_folder_is_never_overwritten(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "metrics.csv").write_text("iteration,frames\n1,10\n")
+    cfg = make_cfg([f"run_dir={run}"])
+    with pytest.raises(ConfigError, match="already holds a run"):
+        plan_run(cfg)
+    assert (run / "metrics.csv").read_text() == "iteration,frames\n1,10\n"
+
+
+def test_dqn_needs_discrete_actions(tmp_path, monkeypatch):
+    msg = plan_error(tmp_path, "algo=dqn", "env.action_mode=continuous")
+    assert "env.action_mode='continuous'" in msg and "discrete" in msg
+
+    class ContinuousOnly(registry.TASKS["drone2d"][0]):
+        discrete_actions = None
+
+    monkeypatch.setitem(registry.TASKS, "drone2d", (ContinuousOnly, registry.TASKS["drone2d"][1]))
+    cfg = make_cfg(["algo=dqn"])
+    with pytest.raises(ConfigError) as err:
+        resolve_action_mode(cfg.env, "dqn")
+    assert "algo.name='dqn'" in str(err.value) and "no discrete action set" in str(err.value)
+
+
+def test_dqn_picks_the_papers_discrete_actions(tmp_path):
+    cfg = make_cfg([f"run_dir={tmp_path / 'run'}", "algo=dqn"])
+    assert plan_run(cfg).action_mode == "discrete"
+
+
+def test_frames_per_batch_must_fit_the_envs(tmp_path):
+    msg = plan_error(tmp_path, "env.num_envs=100", "algo.frames_per_batch=1050")
+    assert "algo.frames_per_batch=1050" in msg and "multiple of" in msg

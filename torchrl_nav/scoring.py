@@ -1,0 +1,78 @@
+"""Scoring a saved run, a checkpoint or a scripted policy (behind launch/evaluate.py)."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
+from torchrl.envs.utils import RandomPolicy
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.config import check_env, resolve_action_mode
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.evaluate import EvalResult, evaluate, make_eval_env
+from torchrl_nav.experts.registry import EXPERT_POLICIES
+from torchrl_nav.logging.rerun import SceneRecorder
+
+
+def load_trained_policy(run: str | Path, checkpoint: str | Path | None = None):
+    """(env config, action mode, deterministic policy) of a training run's checkpoint."""
+    run = Path(run)
+    if not (run / "config.yaml").is_file():
+        raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
+    cfg = OmegaConf.load(run / "config.yaml")
+    try:
+        path = resolve_checkpoint_path(checkpoint or run / "checkpoints")
+    except FileNotFoundError:
+        raise ConfigError("checkpoint", str(checkpoint or run / "checkpoints"),
+                          "it must be a checkpoint folder (or a run with checkpoints/)") from None
+    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
+    probe = make_eval_env(cfg.env, 1, 0, action_mode)
+    agent = make_agent(cfg.algo, probe)
+    Checkpoint(loss=agent.loss).load(path, components={"loss"})
+    return cfg.env, action_mode, agent.eval_policy, path
+
+
+def score(cfg: DictConfig) -> tuple[EvalResult, Path, str]:
+    """Evaluate what ``cfg`` names; return the result, the .rrd written and a label."""
+    if cfg.policy == "trained":
+        if not cfg.run and not cfg.checkpoint:
+            raise ConfigError("run", None, "policy=trained needs run=<run dir> (or checkpoint=<path>)")
+        run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
+        env_cfg, action_mode, policy, ckpt = load_trained_policy(run, cfg.checkpoint)
+        label = f"{env_cfg.name}/{run.name}/{ckpt.name}"
+        out_dir = run / "rollouts"
+    else:
+        check_env(cfg.env)
+        env_cfg = cfg.env
+        experts = EXPERT_POLICIES.get(env_cfg.name, {})
+        if cfg.policy != "random" and cfg.policy not in experts:
+            raise ConfigError("policy", cfg.policy, f"choose trained, random or {', '.join(experts) or '(none)'}")
+        action_mode = "continuous"
+        label = f"{env_cfg.name}/{cfg.policy}"
+        out_dir = Path("outputs") / "eval"
+        policy = None if cfg.policy == "random" else experts[cfg.policy](env_cfg)
+    if not isinstance(cfg.episodes, int) or cfg.episodes < 1:
+        raise ConfigError("episodes", cfg.episodes, "it must be an integer >= 1")
+    env = make_eval_env(env_cfg, cfg.episodes, cfg.seed, action_mode)
+    if policy is None:
+        policy = RandomPolicy(env.action_spec)
+    out = Path(cfg.out) if cfg.out else out_dir / f"eval_{cfg.policy}_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    recorder = SceneRecorder(out, app_id=f"torchrl_nav_{env_cfg.name}", blueprint=env.task.scene_blueprint())
+    try:
+        result = evaluate(policy, env, recorder=recorder, record_rows=cfg.record_envs,
+                          agents=[f"{cfg.policy}_{i}" for i in range(min(cfg.record_envs, cfg.episodes))])
+    finally:
+        recorder.close()
+    return result, out, label
+
+
+def format_table(result: EvalResult, label: str) -> str:
+    n = len(next(iter(result.per_episode.values())))
+    lines = [f"{label}: {n} episodes (mean +- 95% CI)", f"{'metric':<24}{'mean':>12}{'ci95':>10}"]
+    for name, (mean, half) in result.summary().items():
+        mark = " *" if name == result.headline else ""
+        lines.append(f"{name:<24}{mean:>12.3f}{half:>10.3f}{mark}")
+    return "\n".join(lines)
