@@ -5,7 +5,7 @@
 //
 //   apt-get install -y chromium
 //   mkdir -p /tmp/shot && (cd /tmp/shot && npm install playwright-core)
-//   .venv/bin/python -m torchrl_nav.envs.drone2d_scene /tmp/run/rollouts/demo.rrd --seconds 10
+//   .venv/bin/python launch/evaluate.py policy=pid episodes=3 out=/tmp/run/rollouts/demo.rrd
 //   .venv/bin/python launch/view.py /tmp/run --web --port 9090 &      # prints the URL
 //   NODE_PATH=/tmp/shot/node_modules node benchmarks/web_screenshot.mjs \
 //       "http://127.0.0.1:9090/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9876%2Fproxy" \

@@ -29,9 +29,8 @@ def check_group_overrides(argv: list[str]) -> None:
                 fail(str(ConfigError(key, choice, f"choose one of {', '.join(options)}")))
 
 
-def resolve_resume(cfg: DictConfig) -> DictConfig:
+def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
     """``resume=<run dir>``: the saved config of that run, with this command's other overrides on top."""
-    from hydra.core.hydra_config import HydraConfig
     from torchrl.checkpoint import resolve_checkpoint_path, resume_config
 
     run_dir = Path(cfg.resume)
@@ -42,7 +41,13 @@ def resolve_resume(cfg: DictConfig) -> DictConfig:
         ckpt = resolve_checkpoint_path(ckpts)
     except FileNotFoundError:
         raise ConfigError("resume", cfg.resume, "its checkpoints/ folder holds no checkpoint yet") from None
-    overrides = [o for o in HydraConfig.get().overrides.task
+    if overrides is None:
+        from hydra.core.hydra_config import HydraConfig
+
+        overrides = list(HydraConfig.get().overrides.task)
+    # the saved run fixes the groups and the folder; plain key=value overrides (a larger
+    # total_frames, say) apply on top
+    overrides = [o for o in overrides
                  if not o.startswith(("resume=", "run_dir=")) and o.split("=")[0] not in GROUPS]
     resumed = resume_config(cfg, ckpt, overrides=overrides)
     resumed.run_dir = str(run_dir)

@@ -24,13 +24,10 @@ down, so every point is logged as (x, -z). Entities:
 A drone that is out of the game (crashed, waiting 3 s to respawn) is drawn faded at the
 start and without thrust arrows.
 
-``python -m torchrl_nav.envs.drone2d_scene OUT.rrd [--seconds 10]`` records a short demo
-game (two PD chasers and random actions) to try the viewer with.
+``python launch/evaluate.py policy=pid`` records a PID game to try the viewer with.
 """
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
 
 import numpy as np
 import rerun as rr
@@ -236,59 +233,3 @@ def drone2d_blueprint(agents_view_range: float = HALF_EXTENT + 3.0) -> rrb.Bluep
         rrb.SelectionPanel(state="collapsed"),
         rrb.TimePanel(timeline="step", state="collapsed"),
     )
-
-
-# ---- a demo game ---------------------------------------------------------------------
-def chase_actions(obs: np.ndarray, gain: float = 1.0, gravity: float = 9.81) -> np.ndarray:
-    """A small PD controller towards the balloon, from drone2d observations (for demos);
-    ``gain`` scales its position gains (below 1: a gentler, slower chaser)."""
-    h = HALF_EXTENT
-    ox, oz = obs[:, 0] * h, obs[:, 1] * h
-    vx, vz = obs[:, 4] * 5.0, obs[:, 5] * 5.0
-    s, c, omega = obs[:, 6], obs[:, 7], obs[:, 8] * 5.0
-    angle = np.arctan2(s, c)
-    ax = gain * 1.2 * ox - 1.8 * vx
-    want = -np.clip(ax / gravity, -0.5, 0.5)  # x'' = -T sin(a) / m: tilt positive to go -x
-    # more left thrust (a1 > 0) turns the drone clockwise, i.e. lowers the angle
-    a1 = np.clip(-(4.0 * (want - angle) - 1.0 * omega), -1.0, 1.0)
-    az = gain * 1.5 * oz - 2.0 * vz
-    a0 = np.clip((gravity + az) / gravity / np.maximum(c, 0.3) - 1.0, -1.0, 1.0)  # T = hover (1 + a0)
-    return np.stack([a0, a1], axis=1)
-
-
-def record_demo(path: str | Path, seconds: float = 10.0, seed: int = 0) -> Path:
-    """Record a short drone2d game of three agents to ``path``: ``pd`` and ``pd_gentle``
-    (:func:`chase_actions` with gains 1 and 0.3) and ``random`` (uniform actions)."""
-    from torchrl_nav.envs.registry import make_task
-    from torchrl_nav.logging.rerun import SceneRecorder
-
-    agents = ["pd", "pd_gentle", "random"]
-    task = make_task("drone2d", {"mode": "game"}, num_envs=len(agents), seed=seed, nthread=1)
-    rng = np.random.default_rng(seed)
-    obs = task.reset()
-    steps = int(round(seconds * task.frames_per_second / task.frame_skip))
-    with SceneRecorder(path, "torchrl_nav", blueprint=drone2d_blueprint(), name="drone2d demo") as rec:
-        rec.set_time(0, episode=0)
-        log_drone2d_scene(rec, task.scene_state(), agents)
-        for t in range(1, steps + 1):
-            action = np.zeros((len(agents), 2))
-            action[0] = chase_actions(obs[:1])[0]
-            action[1] = chase_actions(obs[1:2], gain=0.3)[0]
-            action[2] = rng.uniform(-1.0, 1.0, 2)
-            obs = task.step(action).obs
-            rec.set_time(t, episode=0)
-            log_drone2d_scene(rec, task.scene_state(), agents)
-    return Path(path)
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="Record a short drone2d demo game to an .rrd file.")
-    parser.add_argument("out", help="the .rrd file to write")
-    parser.add_argument("--seconds", type=float, default=10.0)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args(argv)
-    print(record_demo(args.out, args.seconds, args.seed))
-
-
-if __name__ == "__main__":
-    main()

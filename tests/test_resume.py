@@ -1,0 +1,62 @@
+"""resume=<run dir> continues the same run: frames, optimiser, replay buffer, env streams, metrics."""
+from __future__ import annotations
+
+import csv
+
+import torch
+from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.app import resolve_resume
+from torchrl_nav.config import plan_run
+from torchrl_nav.envs.registry import make_task
+from torchrl_nav.train import RunProgress, run_training
+
+SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
+       "algo.hidden=[32,32]", "eval.interval=1000", "checkpoint.interval=2"]
+
+
+def saved_state(cfg, run_dir):
+    """Progress, Adam step count, replay-buffer length and env streams of the newest checkpoint."""
+    from torchrl_nav.envs.batched import BatchedMujocoEnv
+
+    env = BatchedMujocoEnv(make_task("drone2d", {}, cfg.env.num_envs, 0, 1))
+    agent = make_agent(cfg.algo, env)
+    progress = RunProgress()
+    Checkpoint(progress=progress, optimizer=agent.optimizer, replay_buffer=agent.buffer, env=env.task).load(
+        resolve_checkpoint_path(run_dir / "checkpoints"))
+    steps = {int(s["step"]) for s in agent.optimizer.state_dict()["state"].values()}
+    return progress, steps, len(agent.buffer), env.task.streams.counters
+
+
+def test_resume_continues_where_the_checkpoint_left_off(tiny_cfg):
+    cfg = tiny_cfg(*SAC, "total_frames=1024")  # 4 iterations of 256 frames
+    plan = plan_run(cfg)
+    run_training(plan)
+    progress, steps, buffered, _ = saved_state(cfg, plan.run_dir)
+    assert (progress.iteration, progress.frames, buffered) == (4, 1024, 1024)
+    assert steps == {4 * 5}  # round(256 * 0.02) = 5 updates per iteration
+
+    resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"), overrides=["total_frames=2048"])
+    assert resumed.algo.name == "sac" and resumed.total_frames == 2048
+    plan2 = plan_run(resumed)
+    assert plan2.resume and plan2.run_dir == plan.run_dir
+    run_training(plan2)
+
+    progress, steps, buffered, counters = saved_state(cfg, plan.run_dir)
+    assert (progress.iteration, progress.frames, buffered) == (8, 2048, 2048)
+    assert steps == {8 * 5}  # the optimiser went on counting: its state was restored
+    assert counters["balloon"].max() > 0
+    with open(plan.run_dir / "metrics.csv") as f:
+        iterations = [int(r["iteration"]) for r in csv.DictReader(f)]
+    assert iterations == list(range(1, 9))  # no duplicated or missing iterations
+
+
+def test_resume_without_checkpoints_is_refused(tiny_cfg, tmp_path):
+    import pytest
+
+    from torchrl_nav.errors import ConfigError
+
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ConfigError, match="resume="):
+        resolve_resume(tiny_cfg(f"resume={tmp_path / 'empty'}"), overrides=[])
