@@ -22,7 +22,7 @@ train: $(STAMP)
 	$(PY) launch/train.py $(ARGS)
 
 test: $(STAMP)
-	$(PY) -m pytest -q $(ARGS)
+	$(PY) -m pytest $(ARGS)
 
 bench: $(STAMP)
 	$(PY) benchmarks/env_throughput.py

@@ -36,23 +36,29 @@ class EvalResult:
         return out
 
 
-def make_eval_env(env_cfg: DictConfig, episodes: int, seed: int, action_mode: str) -> BatchedMujocoEnv:
+def make_eval_env(env_cfg: DictConfig, episodes: int, seed: int, action_mode: str,
+                  copies: int = 1) -> BatchedMujocoEnv:
+    """``episodes`` evaluation cases; with ``copies`` > 1, that many rows play each case
+    (row ``k * episodes + i`` plays case i), for tournaments."""
     params = {**task_overrides(env_cfg), **TASKS[env_cfg.name][0].eval_params}
-    task = make_task(env_cfg.name, params, num_envs=episodes, seed=seed, nthread=env_cfg.nthread,
-                     action_mode=action_mode, mjcf=env_cfg.mjcf)
+    env_ids = np.tile(np.arange(episodes), copies) if copies > 1 else None
+    task = make_task(env_cfg.name, params, num_envs=episodes * copies, seed=seed, nthread=env_cfg.nthread,
+                     action_mode=action_mode, mjcf=env_cfg.mjcf, env_ids=env_ids)
     return BatchedMujocoEnv(task)
 
 
 @torch.no_grad()
-def evaluate(policy, env: BatchedMujocoEnv, recorder=None, record_rows: int = 0,
+def evaluate(policy, env: BatchedMujocoEnv, recorder=None, record_rows: int | list[int] = 0,
              agents: list[str] | None = None) -> EvalResult:
-    """Run every env of ``env`` to the end of its first episode under ``policy``."""
+    """Run every env of ``env`` to the end of its first episode under ``policy``;
+    ``record_rows`` (a count from row 0, or row indices) are drawn into ``recorder``."""
     task = env.task
     env.set_seed(task.streams.seed)  # restart the streams: the same episodes on every call
     td = env.reset()
     finished = np.zeros(task.num_envs, bool)
     last: dict[str, np.ndarray] = {}
-    rows = np.arange(min(record_rows, task.num_envs))
+    rows = (np.arange(min(record_rows, task.num_envs)) if isinstance(record_rows, int)
+            else np.asarray(record_rows, np.int64))
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         for t in range(task.max_steps):
             td = env.step(policy(td))

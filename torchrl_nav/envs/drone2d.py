@@ -62,7 +62,8 @@ class Drone2DTask(MujocoTask):
                  "hits", "crashed", "score", "out")
 
     def __init__(self, params: Drone2DParams, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "drone2d.xml"):
+                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "drone2d.xml",
+                 env_ids: np.ndarray | None = None):
         if params.mode not in ("train", "game"):
             raise ConfigError("env.mode", params.mode, "choose train or game")
         if params.frame_skip < 1:
@@ -77,7 +78,7 @@ class Drone2DTask(MujocoTask):
         seconds = params.game_seconds if params.mode == "game" else params.episode_seconds
         self.frames_per_second = round(1.0 / model.opt.timestep)
         self.max_steps = int(round(seconds * self.frames_per_second / self.frame_skip))
-        super().__init__(model, num_envs, seed, nthread, env_offset, action_mode)
+        super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
         mass = float(model.body("drone").mass[0])
         self.hover_force = mass * params.gravity / 2.0
         d = params.discrete_differential if action_mode == "discrete" else params.differential

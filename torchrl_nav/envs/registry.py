@@ -30,10 +30,13 @@ def task_params(name: str, params: dict[str, Any]):
 
 
 def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, nthread: int = 0,
-              env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None) -> MujocoTask:
-    task_cls, _ = TASKS[name] if name in TASKS else (None, None)
-    p = task_params(name, params)
+              env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None,
+              env_ids=None) -> MujocoTask:
+    p = task_params(name, params)  # also rejects an unknown task name
+    task_cls = TASKS[name][0]
     extra = {"mjcf": mjcf} if mjcf else {}
+    if env_ids is not None:
+        extra["env_ids"] = env_ids
     return task_cls(p, num_envs=num_envs, seed=seed, nthread=nthread, env_offset=env_offset,
                     action_mode=action_mode, **extra)
 

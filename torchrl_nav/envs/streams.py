@@ -28,15 +28,20 @@ def _mix(x: np.ndarray) -> np.ndarray:
 
 
 class EnvStreams:
-    """Independent uniform streams for envs ``env_offset .. env_offset + n``.
+    """Independent uniform streams for envs ``env_offset .. env_offset + n`` (or ``env_ids``).
+
+    Giving several rows the same env id makes them see the same draws: a
+    tournament uses that to play every agent on the same balloon sequence.
 
     ``uniform(name, ids, k)`` returns ``(len(ids), k)`` floats in [0, 1) from
     stream ``name`` of each listed env and advances only those envs' counters.
     """
 
-    def __init__(self, seed: int, num_envs: int, env_offset: int = 0):
+    def __init__(self, seed: int, num_envs: int, env_offset: int = 0, env_ids: np.ndarray | None = None):
         self.seed = int(seed)
-        self.env_ids = np.arange(env_offset, env_offset + num_envs, dtype=np.uint64)
+        if env_ids is None:
+            env_ids = np.arange(env_offset, env_offset + num_envs)
+        self.env_ids = np.asarray(env_ids, dtype=np.uint64)
         self.counters: dict[str, np.ndarray] = {}
         self._keys: dict[str, np.ndarray] = {}
 

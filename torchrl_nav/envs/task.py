@@ -65,7 +65,7 @@ class MujocoTask:
     forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous"):
+                 env_offset: int = 0, action_mode: str = "continuous", env_ids: np.ndarray | None = None):
         if int(num_envs) < 1:
             raise ConfigError("env.num_envs", num_envs, "it must be an integer >= 1")
         if action_mode not in ("continuous", "discrete"):
@@ -83,7 +83,8 @@ class MujocoTask:
         self._sim_errors = np.zeros(self.num_envs, bool)
         self._rollout_buffers: dict[str, np.ndarray] = {}
         self.env_offset = env_offset
-        self.streams = EnvStreams(seed, self.num_envs, env_offset)
+        self.env_ids = env_ids  # the streams' global env ids (default: env_offset + row)
+        self.streams = EnvStreams(seed, self.num_envs, env_offset, env_ids)
         self.steps = np.zeros(self.num_envs, np.int64)
         self.episodes = np.zeros(self.num_envs, np.int64)  # episodes started per env (keys per-episode draws)
         self.episode_return = np.zeros(self.num_envs)
@@ -104,7 +105,7 @@ class MujocoTask:
 
     # ---- core ------------------------------------------------------------
     def seed(self, seed: int) -> None:
-        self.streams = EnvStreams(seed, self.num_envs, self.env_offset)
+        self.streams = EnvStreams(seed, self.num_envs, self.env_offset, self.env_ids)
         self.episodes[:] = 0
 
     def reset(self, ids: np.ndarray | None = None) -> np.ndarray:
