@@ -1,8 +1,10 @@
 # python launch/evaluate.py run=<run dir> [episodes=500]      score a trained run
 # python launch/evaluate.py env=drone2d policy=pid            score a scripted policy
+# python launch/evaluate.py tournament=drone2d                 several policies, the same games
 defaults:
   - env: drone2d
   - _self_
+  - tournament: null
   - override hydra/job_logging: stdout
 
 run: null             # a training run folder: its config and its newest checkpoint are used

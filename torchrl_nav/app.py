@@ -9,7 +9,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl_nav.errors import ConfigError
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
-GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment")
+GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment", "tournament")
 
 
 def fail(message: str) -> None:
@@ -94,11 +94,15 @@ def unique_run_dir_safe(cfg: DictConfig) -> None:
 
 
 def evaluate_main(cfg: DictConfig) -> None:
-    from torchrl_nav.scoring import format_table, score
+    from torchrl_nav.scoring import format_table, score, tournament
 
     try:
-        result, rrd, label = score(cfg)
+        if cfg.get("tournament"):
+            text, rrd = tournament(cfg)
+        else:
+            result, rrd, label = score(cfg)
+            text = format_table(result, label)
     except ConfigError as err:
         fail(str(err))
-    print(format_table(result, label))
+    print(text)
     print(f"recording: {rrd}")

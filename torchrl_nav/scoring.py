@@ -76,3 +76,23 @@ def format_table(result: EvalResult, label: str) -> str:
         mark = " *" if name == result.headline else ""
         lines.append(f"{name:<24}{mean:>12.3f}{half:>10.3f}{mark}")
     return "\n".join(lines)
+
+
+def tournament(cfg: DictConfig) -> tuple[str, Path]:
+    """Play ``cfg.tournament.policies`` on the same games; return the table and the .rrd."""
+    from torchrl_nav.tournament import format_tournament, run_tournament
+
+    check_env(cfg.env)
+    t = cfg.tournament
+    out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    from torchrl_nav.envs.registry import TASKS
+
+    blueprint = TASKS[cfg.env.name][0].scene_blueprint()
+    recorder = SceneRecorder(out, app_id=f"torchrl_nav_{cfg.env.name}", blueprint=blueprint)
+    try:
+        results = run_tournament(list(t.policies), cfg.env, t.episodes, cfg.seed, recorder)
+    finally:
+        recorder.close()
+    reference = dict(t.reference) if t.get("reference") else None
+    return format_tournament(results, reference), out

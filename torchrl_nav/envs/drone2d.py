@@ -106,6 +106,11 @@ class Drone2DTask(MujocoTask):
         self.out_steps[ids] = 0
         self._new_balloons(ids)  # the drone starts at the origin, at rest (MuJoCo's reset state)
 
+    def discrete_as_continuous(self) -> np.ndarray:
+        # the DQN tilts use d = discrete_differential; in continuous mode a1 is scaled by d
+        scale = np.array([1.0, self.p.discrete_differential / self.p.differential])
+        return self.discrete_actions * scale
+
     def thrusts(self, action: np.ndarray) -> np.ndarray:
         """The paper's thrust formula: T = hover (1 + a0) +- d a1, left then right, in N."""
         common = self.hover_force * (1.0 + action[:, :1])
@@ -189,7 +194,8 @@ class Drone2DTask(MujocoTask):
                 "thrust": np.asarray(self.ctrl).copy(), "balloon_pos": self.balloon.copy(),
                 "score": self.score.copy(), "out": self.out_steps > 0}
 
-    def scene_blueprint(self):
+    @classmethod
+    def scene_blueprint(cls):
         from torchrl_nav.envs.drone2d_scene import drone2d_blueprint
 
         return drone2d_blueprint()

@@ -179,6 +179,11 @@ class MujocoTask:
             self._sim_errors[np.asarray(err.ids, np.int64)] = True
         return buf
 
+    def discrete_as_continuous(self) -> np.ndarray:
+        """(K, action_dim): the continuous action that does what each discrete action does
+        (lets a discrete-action agent play in a continuous-action batch, e.g. a tournament)."""
+        return self.discrete_actions
+
     # ---- evaluation ------------------------------------------------------
     eval_params: dict = {}  # parameter overrides for evaluation episodes (e.g. drone2d's 100-s game)
     headline_metric = "return"  # the eval metric the learning curve and the progress bar show
@@ -193,7 +198,8 @@ class MujocoTask:
     def log_scene(self, recorder, rows: np.ndarray, agents: list[str] | None = None) -> None:
         """Log the current scene of sims ``rows`` to a Rerun scene recorder (tasks override)."""
 
-    def scene_blueprint(self):
+    @classmethod
+    def scene_blueprint(cls):
         """The Rerun blueprint (views and layout) of this task's scene, or None."""
         return None
 

@@ -1,0 +1,95 @@
+"""A tournament: several policies play the same evaluation cases in one batch.
+
+Row ``k * games + i`` is agent k playing case i, and rows of the same case share
+their env id, so every agent faces the same episodes (for drone2d, the same
+balloon sequence).  Game 0 of every agent is drawn into one Rerun scene.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs.utils import RandomPolicy
+
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.evaluate import EvalResult, evaluate, make_eval_env
+from torchrl_nav.experts.registry import EXPERT_POLICIES
+from torchrl_nav.logging.metrics import mean_ci95
+
+
+@dataclass
+class Entrant:
+    name: str
+    policy: object
+    discrete: bool  # emits one-hot actions of the task's discrete set
+
+
+class RoutedPolicy(TensorDictModuleBase):
+    """Each agent's policy acts on its own rows of the batch."""
+
+    in_keys = ["observation"]
+    out_keys = ["action"]
+
+    def __init__(self, entrants: list[Entrant], games: int, discrete_table: np.ndarray | None):
+        super().__init__()
+        self.entrants, self.games = entrants, games
+        self.table = None if discrete_table is None else torch.as_tensor(discrete_table, dtype=torch.float32)
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        actions = []
+        for k, e in enumerate(self.entrants):
+            sub = e.policy(td[k * self.games:(k + 1) * self.games].clone())
+            a = sub["action"]
+            actions.append(self.table[a.argmax(-1)] if e.discrete else a.float())
+        td["action"] = torch.cat(actions)
+        return td
+
+
+def make_entrant(spec: str, env_cfg) -> Entrant:
+    """``pid`` / ``random`` / an expert of the task, or a run (or pretrained) folder."""
+    from torchrl_nav.scoring import load_trained_policy
+
+    experts = EXPERT_POLICIES.get(env_cfg.name, {})
+    if spec in experts:
+        return Entrant(spec, experts[spec](env_cfg), False)
+    if spec == "random":
+        return Entrant("random", None, False)
+    path = Path(spec)
+    if not path.exists():
+        raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
+                          "or a run folder")
+    run_env, action_mode, policy, _ = load_trained_policy(path)
+    if run_env.name != env_cfg.name:
+        raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
+    return Entrant(path.name, policy, action_mode == "discrete")
+
+
+def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:
+    entrants = [make_entrant(s, env_cfg) for s in specs]
+    env = make_eval_env(env_cfg, games, seed, "continuous", copies=len(entrants))
+    for e in entrants:
+        if e.policy is None:
+            e.policy = RandomPolicy(env.action_spec[:games])
+    table = env.task.discrete_as_continuous() if env.task.discrete_actions is not None else None
+    policy = RoutedPolicy(entrants, games, table)
+    result = evaluate(policy, env, recorder=recorder, record_rows=[k * games for k in range(len(entrants))],
+                      agents=[e.name for e in entrants])
+    return {e.name: EvalResult({m: v[k * games:(k + 1) * games] for m, v in result.per_episode.items()},
+                               result.headline)
+            for k, e in enumerate(entrants)}
+
+
+def format_tournament(results: dict[str, EvalResult], reference: dict[str, float] | None = None) -> str:
+    headline = next(iter(results.values())).headline
+    lines = [f"{'agent':<28}{headline + ' (mean +- 95% CI)':>36}{'return':>12}{'games':>7}"]
+    for name, r in sorted(results.items(), key=lambda kv: -kv[1].per_episode[headline].mean()):
+        mean, half = mean_ci95(r.per_episode[headline])
+        ret, _ = mean_ci95(r.per_episode["return"])
+        lines.append(f"{name:<28}{mean:>28.1f} +- {half:<4.1f}{ret:>12.0f}{len(r.per_episode[headline]):>7}")
+    if reference:
+        lines.append("paper: " + ", ".join(f"{k} {v:g}" for k, v in reference.items()))
+    return "\n".join(lines)
