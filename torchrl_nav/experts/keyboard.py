@@ -25,14 +25,20 @@ The keys set dl and dr:
 so LEFT lowers the left rotor alone and leaves the right one at hover (and
 RIGHT the mirror).  ``climb`` and ``drop`` are fractions of hover.  The default
 climb of 1 is the paper's DQN "up" and "down" actions (twice hover, and zero).
-|a1| <= 1 caps the drop of one rotor at 2 k of hover (15 % for d = 0.003, 3 %
-for d = 0.0006); the default drop is that cap, i.e. LEFT = (-k, -1) and
-RIGHT = (-k, +1).  A larger drop cannot lower one rotor alone and is refused.
+The default drop, 3 % of hover (0.0012 in the paper's units), turns the drone
+as hard as the paper's DQN tilt actions (0.0406, 0.0394) do, whose rotors differ
+by the same 0.0012: with d = 0.003 (k = 0.075) that is LEFT = (-0.015, -0.2)
+and RIGHT = (-0.015, +0.2).  The game has no angular damping, so the drone keeps
+the spin a turn gave it until the other key takes it back; a 0.25-s tap at this
+drop leaves it turning at about 27 deg/s.  |a1| <= 1 caps the drop of one rotor at
+2 k of hover (15 % for d = 0.003, where LEFT = (-k, -1); 3 % for d = 0.0006);
+a larger drop cannot lower one rotor alone and is refused.
 
 Keys held together add up in (dl, dr) (UP and LEFT: climb while the left rotor
 gives way), and the result is clamped to [-1, 1]; only DOWN together with a
-turn at climb 1 hits the clamp.  Opposite keys do not add: pressing DOWN ends
-an UP hold and LEFT ends a RIGHT hold (the last press wins).
+turn can reach the clamp (when climb > 1 - drop / 2, as with the default climb).
+Opposite keys do not add: pressing DOWN ends an UP hold and LEFT ends a RIGHT
+hold (the last press wins).
 
 Timing.  MuJoCo's passive viewer reports key presses (and the keyboard's auto
 repeat while a key is held) but never releases, so a press acts for
@@ -57,6 +63,8 @@ KEYMAP = {KEY_UP: "up", KEY_W: "up", KEY_DOWN: "down", KEY_S: "down",
           KEY_LEFT: "left", KEY_A: "left", KEY_RIGHT: "right", KEY_D: "right"}
 OPPOSITE = {"up": "down", "down": "up", "left": "right", "right": "left"}
 COMMANDS = ("up", "down", "left", "right")
+# the paper's DQN tilt actions (0.0406, 0.0394) differ by 2 x 0.0006: the same turn from one rotor
+DQN_TILT_DROP = 2 * 0.0006 / PAPER_HOVER  # 0.03 of hover
 
 HELP = "UP/W: both rotors up   DOWN/S: both down   LEFT/A: left rotor down   RIGHT/D: right rotor down"
 
@@ -67,12 +75,12 @@ class KeyboardPilot:
 
     differential: the env's d (paper: 0.003); hold_seconds: how long one press acts;
     climb: UP/DOWN change of both rotors, as a fraction of hover (0 < climb <= 1);
-    drop: LEFT/RIGHT drop of one rotor, as a fraction of hover (default and maximum:
-    2 d / 0.04).
+    drop: LEFT/RIGHT drop of one rotor, as a fraction of hover (default: the DQN tilt's
+    3 %; at most 2 d / 0.04).
     """
 
     def __init__(self, differential: float = 0.003, hold_seconds: float = 0.25, climb: float = 1.0,
-                 drop: float | None = None):
+                 drop: float = DQN_TILT_DROP):
         if not differential > 0:
             raise ConfigError("env.differential", differential, "the keyboard pilot needs d > 0")
         if not hold_seconds > 0:
@@ -81,8 +89,6 @@ class KeyboardPilot:
             raise ConfigError("climb", climb, "it must lie in (0, 1] (a fraction of hover thrust; a0 is capped at 1)")
         self.k = differential / PAPER_HOVER
         max_drop = 2.0 * self.k
-        if drop is None:
-            drop = max_drop
         if not 0 < drop <= max_drop + 1e-12:
             raise ConfigError("drop", drop, f"it must lie in (0, {max_drop:.4g}]: with d = {differential:g}, "
                               f"|a1| <= 1 lets one rotor alone drop by at most 2 d / 0.04 of hover")
