@@ -7,6 +7,7 @@ import torch
 from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
 
 from torchrl_nav.algos import make_agent
+from torchrl_nav.algos.base import ReplayBufferState
 from torchrl_nav.app import resolve_resume
 from torchrl_nav.config import plan_run
 from torchrl_nav.envs.registry import make_task
@@ -23,10 +24,20 @@ def saved_state(cfg, run_dir):
     env = BatchedMujocoEnv(make_task("drone2d", {}, cfg.env.num_envs, 0, 1))
     agent = make_agent(cfg.algo, env)
     progress = RunProgress()
-    Checkpoint(progress=progress, optimizer=agent.optimizer, replay_buffer=agent.buffer, env=env.task).load(
+    Checkpoint(progress=progress, optimizer=agent.optimizer, replay_buffer=ReplayBufferState(agent.buffer),
+               env=env.task).load(
         resolve_checkpoint_path(run_dir / "checkpoints"))
     steps = {int(s["step"]) for s in agent.optimizer.state_dict()["state"].values()}
     return progress, steps, len(agent.buffer), env.task.streams.counters
+
+
+def agent_buffer_sample(cfg, run_dir):
+    from torchrl_nav.envs.batched import BatchedMujocoEnv
+
+    agent = make_agent(cfg.algo, BatchedMujocoEnv(make_task("drone2d", {}, cfg.env.num_envs, 0, 1)))
+    Checkpoint(replay_buffer=ReplayBufferState(agent.buffer)).load(
+        resolve_checkpoint_path(run_dir / "checkpoints"), components={"replay_buffer"})
+    return agent.buffer.sample()
 
 
 def test_resume_continues_where_the_checkpoint_left_off(tiny_cfg):
@@ -47,6 +58,9 @@ def test_resume_continues_where_the_checkpoint_left_off(tiny_cfg):
     assert (progress.iteration, progress.frames, buffered) == (8, 2048, 2048)
     assert steps == {8 * 5}  # the optimiser went on counting: its state was restored
     assert counters["balloon"].max() > 0
+    # the buffer came back with its rows: sampling works and holds real transitions
+    sample = agent_buffer_sample(cfg, plan.run_dir)
+    assert sample["next", "reward"].abs().sum() > 0
     with open(plan.run_dir / "metrics.csv") as f:
         iterations = [int(r["iteration"]) for r in csv.DictReader(f)]
     assert iterations == list(range(1, 9))  # no duplicated or missing iterations

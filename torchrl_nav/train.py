@@ -25,6 +25,7 @@ from torchrl_nav.logging.curves import plot_learning_curve
 from torchrl_nav.logging.loggers import make_loggers
 from torchrl_nav.logging.metrics import MetricsTable
 from torchrl_nav.logging.rerun import SceneRecorder
+from torchrl_nav.provenance import write_run_info
 
 
 class RunProgress:
@@ -102,6 +103,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     (run_dir / "rollouts").mkdir(exist_ok=True)
     if not plan.resume:
         OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    write_run_info(run_dir, cfg.seed, plan.resume)
     torch.set_num_threads(cfg.torch_threads)
     seed_everything(cfg.seed)
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase
@@ -53,6 +53,35 @@ class Agent:
         raise NotImplementedError
 
 
+class ReplayBufferState:
+    """A replay buffer as a checkpoint component that saves only its filled rows.
+
+    The storage is preallocated to capacity, so its own state_dict would write the
+    whole capacity (168 MB for a 1M-frame drone2d buffer holding 30k frames).  The
+    rows are saved oldest first and re-inserted with ``extend``, which keeps the
+    buffer's first-in-first-out eviction order.
+    """
+
+    def __init__(self, buffer: TensorDictReplayBuffer):
+        self.buffer = buffer
+
+    def state_dict(self) -> dict:
+        n = len(self.buffer)
+        if not n:
+            return {"rows": {}, "count": 0}
+        capacity = self.buffer.storage.max_size
+        start = self.buffer.write_count % capacity if self.buffer.write_count > capacity else 0
+        order = torch.cat([torch.arange(start, n), torch.arange(0, start)])
+        rows = self.buffer.storage[order].exclude("index", "_weight")
+        return {"rows": rows.flatten_keys("/").to_dict(), "count": n}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.buffer.empty()
+        if state["count"]:
+            rows = TensorDict(dict(state["rows"]), batch_size=[int(state["count"])])
+            self.buffer.extend(rows.unflatten_keys("/"))
+
+
 def total_loss(loss_td: TensorDictBase) -> torch.Tensor:
     return sum(v for k, v in loss_td.items() if k.startswith("loss"))
 
@@ -82,7 +111,9 @@ class OffPolicyAgent(Agent):
         self.frames_seen += flat.numel()
         if self.exploration is not None:
             self.exploration.step(flat.numel())
-        if self.frames_seen < self.cfg.warmup_frames:
+        # warm-up counts the (checkpointed) replay buffer: frames_seen restarts at 0 on resume,
+        # which used to repeat the whole warm-up without updates
+        if len(self.buffer) < self.cfg.warmup_frames:
             return {}
         n_updates = max(1, round(flat.numel() * self.cfg.utd_ratio))
         sums: dict[str, float] = {}
@@ -102,7 +133,7 @@ class OffPolicyAgent(Agent):
         return {k: v / n_updates for k, v in sums.items()}
 
     def components(self) -> dict[str, Any]:
-        parts = {"loss": self.loss, "optimizer": self.optimizer, "replay_buffer": self.buffer}
+        parts = {"loss": self.loss, "optimizer": self.optimizer, "replay_buffer": ReplayBufferState(self.buffer)}
         if self.exploration is not None:
             parts["exploration"] = self.exploration
         return parts

@@ -1,0 +1,20 @@
+"""Ship a run's policy: python launch/export.py <run dir> <name> -> pretrained/<name>/ with a manifest."""
+import argparse
+import json
+import sys
+
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.export import export_run
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("run")
+    parser.add_argument("name")
+    parser.add_argument("--episodes", type=int, default=20)
+    args = parser.parse_args()
+    try:
+        manifest = export_run(args.run, args.name, args.episodes)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    print(json.dumps(manifest["evaluation"], indent=2))

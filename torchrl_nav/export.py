@@ -1,0 +1,48 @@
+"""Ship a trained policy: pretrained/<name>/ with its config, its network weights (no
+optimiser, no replay buffer) and a manifest of the exact command, commit, seed and score."""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+from omegaconf import OmegaConf
+from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.config import resolve_action_mode
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.evaluate import evaluate, make_eval_env
+
+PRETRAINED = Path(__file__).resolve().parents[1] / "pretrained"
+
+
+def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000) -> dict:
+    run = Path(run)
+    if not (run / "config.yaml").is_file() or not (run / "run.json").is_file():
+        raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
+    cfg = OmegaConf.load(run / "config.yaml")
+    ckpt = resolve_checkpoint_path(run / "checkpoints")
+    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
+    env = make_eval_env(cfg.env, episodes, seed, action_mode)
+    agent = make_agent(cfg.algo, env)
+    Checkpoint(loss=agent.loss).load(ckpt, components={"loss"})
+    result = evaluate(agent.eval_policy, env)
+
+    out = PRETRAINED / name
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "checkpoints").mkdir(parents=True)
+    shutil.copy(run / "config.yaml", out / "config.yaml")
+    Checkpoint(loss=agent.loss).save(out / "checkpoints" / ckpt.name)
+    progress = Checkpoint.manifest(ckpt).get("metadata", {})
+    summary = {k: {"mean": m, "ci95": h} for k, (m, h) in result.summary().items()}
+    manifest = {"name": name, "env": cfg.env.name, "algo": cfg.algo.name,
+                "produced_by": json.loads((run / "run.json").read_text()),
+                "checkpoint": ckpt.name, "checkpoint_metadata": progress,
+                "evaluation": {"episodes": episodes, "seed": seed, "metrics": summary,
+                               "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}"},
+                "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    return manifest
