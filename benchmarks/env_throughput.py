@@ -318,6 +318,15 @@ def fmt(x: float) -> str:
     return f"{x:,.0f}"
 
 
+def _renamed(build, key: str):
+    def make(*args):
+        bench = build(*args)
+        bench.key = key
+        return bench
+
+    return make
+
+
 def build_ratios(rows: dict[str, dict]) -> list[dict]:
     def sps(key):
         row = rows.get(key)
@@ -340,6 +349,11 @@ def build_ratios(rows: dict[str, dict]) -> list[dict]:
         ("ours-TorchRL / TorchRL-MujocoEnv-ParallelEnv", "ours/torchrl", "torchrl-mujocoenv/parallel", 20.0,
          "target >= 20"),
     ]
+    big = best_of("scale/ours")
+    if big:
+        raw_big = best_of("scale/raw")
+        specs += [(f"{big} / {raw_big}", big, raw_big, None, "(4x the envs)"),
+                  (f"{big} / SB3-best ({sb3})", big, sb3, None, "(4x the envs)")]
     out = []
     for name, num, den, target, note in specs:
         a, b = (sps(num) if num else None), (sps(den) if den else None)
@@ -413,6 +427,9 @@ def main(argv=None) -> dict:
     builders += [("ours/numpy", bench_task, (n,)), ("ours/torchrl", bench_torchrl, (n,)),
                  ("ours/torchrl/nthread=1", bench_torchrl, (n, 1)),  # reference: the pool's worth here
                  ("ours/collector", bench_collector, (n,))]
+    # how the fixed per-step Python cost amortises: the same two rows with 4x the envs
+    builders += [("scale/raw", _renamed(bench_raw_batch, f"scale/raw-{4 * n}"), (4 * n, 0)),
+                 ("scale/ours", _renamed(bench_torchrl, f"scale/ours-torchrl-{4 * n}"), (4 * n,))]
     for gym_id, tag in ((OURS_GYM_ID, "ours-gym"), (PLAIN_GYM_ID, "plain-gym")):
         for vec, k in (("DummyVecEnv", 8), ("SubprocVecEnv", 2), ("SubprocVecEnv", 8)):
             builders.append((f"sb3/{tag}/{vec}x{k}", bench_sb3, (gym_id, tag, vec, k)))

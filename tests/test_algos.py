@@ -12,12 +12,19 @@ from torchrl_nav.train import run_training
 TINY_ALGOS = {
     "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
             "total_frames=120000"],
-    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
-            "algo.hidden=[64,64]", "total_frames=30000"],
-    "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
-            "algo.hidden=[64,64]", "algo.eps_annealing_frames=15000", "algo.lr=1e-3", "total_frames=30000"],
-    "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.125",
-             "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000", "total_frames=30000"],
+    # off-policy: few large batches (an update costs ~5-10 ms of overhead here), fast targets (tau),
+    # a replay buffer just big enough for the run
+    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
+            "algo.batch_size=512", "algo.buffer_size=24000", "algo.tau=0.05", "algo.alpha_init=0.05",
+            "algo.actor_lr=1e-3", "algo.critic_lr=1e-3", "algo.alpha_lr=1e-3", "algo.hidden=[64,64]",
+            "total_frames=24000"],
+    "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
+            "algo.batch_size=512", "algo.buffer_size=30000", "algo.tau=0.05", "algo.hidden=[64,64]",
+            "algo.eps_annealing_frames=10000", "algo.lr=1e-3", "total_frames=30000"],
+    "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
+             "algo.batch_size=512", "algo.buffer_size=40000", "algo.tau=0.05", "algo.actor_lr=1e-3",
+             "algo.critic_lr=1e-3", "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000",
+             "total_frames=40000"],
 }
 
 

@@ -1,19 +1,20 @@
 # DDPG: TorchRL DDPGLoss with Ornstein-Uhlenbeck exploration.
+# Learns to stay up (return ~0 instead of ~-15000) but rarely chases balloons within 300k frames (~2.5 min).
 name: ddpg
-frames_per_batch: 1024
-buffer_size: 1_000_000
-batch_size: 256
-utd_ratio: 0.25
-warmup_frames: 10_000
-actor_lr: 1.0e-4
+frames_per_batch: 2048       # 8 steps of 256 envs; also spaces evaluations (every 10 batches)
+buffer_size: 300_000         # preallocated; holds a whole 300k-frame run
+batch_size: 512
+utd_ratio: 0.0625            # gradient updates per collected frame (128 per batch)
+warmup_frames: 4096
+actor_lr: 1.0e-3
 critic_lr: 1.0e-3
 gamma: 0.99
-tau: 0.005
+tau: 0.05                    # fast target nets: few updates per frame
 ou_sigma: 0.2
 ou_theta: 0.15
-noise_annealing_frames: 1_000_000
+noise_annealing_frames: 100_000
 noise_end: 0.1
 grad_clip: null
 reward_scale: 0.01
-hidden: [256, 256]
+hidden: [64, 64]
 activation: relu

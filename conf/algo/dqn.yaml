@@ -1,17 +1,18 @@
 # DQN: TorchRL DQNLoss (double DQN) with a soft-updated target network and epsilon-greedy.
+# Unstable on drone2d (as in the paper): 7-13 balloons/100 s at its best evaluations within 300k frames (~2 min).
 name: dqn
-frames_per_batch: 1024
-buffer_size: 1_000_000
-batch_size: 256
-utd_ratio: 0.25
-warmup_frames: 10_000
-lr: 5.0e-4
+frames_per_batch: 2048       # 8 steps of 256 envs; also spaces evaluations (every 10 batches)
+buffer_size: 300_000         # preallocated; holds a whole 300k-frame run
+batch_size: 512
+utd_ratio: 0.0625            # gradient updates per collected frame (128 per batch)
+warmup_frames: 4096
+lr: 1.0e-3
 gamma: 0.99
-tau: 0.005
+tau: 0.05                    # fast target net: few updates per frame
 eps_start: 1.0
 eps_end: 0.05
-eps_annealing_frames: 300_000
+eps_annealing_frames: 60_000
 grad_clip: 10.0
 reward_scale: 0.01
-hidden: [256, 256]
+hidden: [64, 64]
 activation: relu

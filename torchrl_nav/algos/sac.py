@@ -35,8 +35,11 @@ class SACAgent(OffPolicyAgent):
     def __init__(self, cfg, env):
         self.actor = make_stochastic_actor(cfg, env)
         qvalue = make_q_network(cfg, env)
+        # target entropy -action_dim: "auto" on the batched env's (num_envs, action_dim) spec gave
+        # -num_envs * action_dim (-512 with 256 envs), so alpha only ever shrank towards 0
         loss = SACLoss(self.actor, qvalue, num_qvalue_nets=2, loss_function="l2",
-                       alpha_init=cfg.alpha_init, delay_qvalue=True, action_spec=env.action_spec)
+                       alpha_init=cfg.alpha_init, delay_qvalue=True, action_spec=env.action_spec,
+                       target_entropy=-float(env.action_spec.shape[-1]))
         loss.make_value_estimator(gamma=cfg.gamma)
         optimizer = adam([(loss.actor_network_params.values(True, True), cfg.actor_lr),
                           (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
