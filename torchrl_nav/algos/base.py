@@ -32,7 +32,8 @@ def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:
     return batch
 
 
-def adam(groups: list[tuple[Any, float]], grad_clip: float | None = None) -> torch.optim.Adam:
+def adam(groups: list[tuple[Any, float]]) -> torch.optim.Adam:
+    """One Adam with a learning rate per parameter group."""
     return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups])
 
 

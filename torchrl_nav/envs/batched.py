@@ -16,7 +16,9 @@ from torchrl.envs import EnvBase
 
 from torchrl_nav.envs.task import MujocoTask
 
-_INFO_DTYPES = {np.dtype(bool): torch.bool, np.dtype(np.int64): torch.int64}
+
+
+_TORCH_DTYPES = {float: torch.float32, int: torch.int64, bool: torch.bool}
 
 
 def _nest(flat: dict[str, np.ndarray]) -> dict:
@@ -59,17 +61,10 @@ class BatchedMujocoEnv(EnvBase):
         self.full_reward_spec = Composite(reward=reward, info=self._info_spec, shape=(n,), device=device)
 
     def _make_info_spec(self) -> Composite:
-        # one probe step of a scratch copy would cost a sim; instead the task lists its keys and
-        # the core adds its own, all scalar per env
+        """One scalar per env for every info key the task declares, plus the core's own."""
         n = self.task.num_envs
-        keys = {k: torch.float32 for k in self.task.info_keys}
-        keys.update({"sim_reset": torch.bool, "episode_return": torch.float32, "episode_length": torch.int64})
-        for k in ("hits", "score"):
-            if k in keys:
-                keys[k] = torch.int64
-        for k in ("crashed", "out", "success"):
-            if k in keys:
-                keys[k] = torch.bool
+        declared = {**self.task.info_keys, **MujocoTask.core_info_keys}
+        keys = {k: _TORCH_DTYPES[kind] for k, kind in declared.items()}
         self._info_dtypes = keys
         self._info_groups: dict[torch.dtype, list[str]] = {}
         for key, dtype in keys.items():

@@ -58,8 +58,8 @@ class Drone2DTask(MujocoTask):
     # the paper's five DQN actions as (a0, a1) of the thrust formula, with d = discrete_differential
     discrete_actions = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
     forward_on_reset = False  # observations read qpos/qvel only
-    info_keys = ("reward/alive", "reward/distance", "reward/balloon", "reward/crash",
-                 "hits", "crashed", "score", "out")
+    info_keys = {"reward/alive": float, "reward/distance": float, "reward/balloon": float, "reward/crash": float,
+                 "hits": int, "crashed": bool, "score": int, "out": bool}
 
     def __init__(self, params: Drone2DParams, num_envs: int, seed: int = 0, nthread: int = 0,
                  env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "drone2d.xml",

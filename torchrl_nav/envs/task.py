@@ -50,7 +50,7 @@ class MujocoTask:
 
     Subclasses set ``obs_dim``, ``action_dim``, ``discrete_actions`` (an
     ``(K, action_dim)`` array of continuous actions, or ``None``),
-    ``info_keys`` and implement the hooks.  Actions reaching ``step`` are
+    ``info_keys`` (with their types) and implement the hooks.  Actions reaching ``step`` are
     ``(n, action_dim)`` floats in [-1, 1], or ``(n,)`` indices into
     ``discrete_actions`` when ``action_mode == "discrete"``.
     """
@@ -59,7 +59,8 @@ class MujocoTask:
     obs_dim: int
     action_dim: int
     discrete_actions: np.ndarray | None = None
-    info_keys: tuple[str, ...] = ()
+    info_keys: dict[str, type] = {}  # name -> float | int | bool, reported by every step
+    core_info_keys = {"sim_reset": bool, "episode_return": float, "episode_length": int}
     max_steps: int
     frame_skip: int = 1  # physics substeps per env step
     forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
