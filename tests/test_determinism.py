@@ -1,0 +1,32 @@
+"""The same seed and config give the same numbers, run after run."""
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from torchrl_nav.config import plan_run
+from torchrl_nav.train import run_training
+
+from conftest import TINY, make_cfg
+
+SHORT = {
+    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "total_frames=4096"],
+    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.05",
+            "algo.buffer_size=2048", "total_frames=1024"],
+}
+
+
+def metrics(path):
+    with open(path) as f:
+        return [{k: v for k, v in row.items() if not k.startswith("perf/")} for row in csv.DictReader(f)]
+
+
+@pytest.mark.parametrize("algo", sorted(SHORT))
+def test_same_seed_same_metrics(algo, tmp_path):
+    runs = []
+    for i in range(2):
+        cfg = make_cfg(TINY + SHORT[algo] + [f"run_dir={tmp_path / str(i)}", "eval.interval=4"])
+        run_training(plan_run(cfg))
+        runs.append(metrics(tmp_path / str(i) / "metrics.csv"))
+    assert runs[0] == runs[1] and len(runs[0]) >= 4
