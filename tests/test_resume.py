@@ -74,3 +74,33 @@ def test_resume_without_checkpoints_is_refused(tiny_cfg, tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(ConfigError, match="resume="):
         resolve_resume(tiny_cfg(f"resume={tmp_path / 'empty'}"), overrides=[])
+
+
+def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    run = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "launch/train.py", "env.num_envs=32", "algo.frames_per_batch=1024",
+                             "algo.minibatch_size=256", "total_frames=10000000", "logger=none", "progress=false",
+                             "checkpoint.interval=1000", "eval.interval=1000", "eval.episodes=2",
+                             "eval.record_envs=0", f"run_dir={run}"], cwd=root,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline:  # wait until a few iterations are on disk
+            if (run / "metrics.csv").exists() and len((run / "metrics.csv").read_text().splitlines()) > 3:
+                break
+            time.sleep(0.5)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=120) == 0, proc.stderr.read()[-2000:]
+    finally:
+        proc.kill()
+    with open(run / "metrics.csv") as f:
+        last = int(list(csv.DictReader(f))[-1]["iteration"])
+    ckpt = resolve_checkpoint_path(run / "checkpoints")
+    assert ckpt.name.endswith(f"{last:012d}")  # the final checkpoint is the last finished iteration
