@@ -69,6 +69,24 @@ def batch_metrics(batch) -> dict[str, float]:
     return out
 
 
+def learn_from(batch, agent, progress: RunProgress) -> dict[str, float]:
+    """Count the batch, update the agent on it; return the iteration's metrics row."""
+    progress.iteration += 1
+    progress.frames += batch.numel()
+    progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
+    row = {"iteration": progress.iteration, "frames": progress.frames, "perf/sim_resets": progress.sim_resets}
+    row.update(batch_metrics(batch))
+    row.update({f"loss/{k}": v for k, v in agent.update(batch).items()})
+    return row
+
+
+def log_row(loggers, row: dict[str, float]) -> None:
+    for logger in loggers:
+        for k, v in row.items():
+            if k not in ("iteration", "frames"):
+                logger.log_scalar(k, v, step=row["frames"])
+
+
 def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, main_env):
     workers = cfg.collector.num_workers
     if cfg.collector.name == "sync":
@@ -137,27 +155,18 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         t_last = time.perf_counter()
         with StopOnSignal() as stop:
             for batch in collector:
-                progress.iteration += 1
-                progress.frames += batch.numel()
-                progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
-                row = {"iteration": progress.iteration, "frames": progress.frames}
-                row.update(batch_metrics(batch))
-                row.update({f"loss/{k}": v for k, v in agent.update(batch).items()})
+                row = learn_from(batch, agent, progress)
                 if cfg.collector.name != "sync":
                     collector.update_policy_weights_()
                 now = time.perf_counter()
                 row["perf/fps"] = batch.numel() / max(now - t_last, 1e-9)
-                row["perf/sim_resets"] = progress.sim_resets
                 t_last = now
                 if progress.iteration % cfg.eval.interval == 0:
                     last_eval = evaluate(agent.eval_policy, eval_env).scalars()
                     row.update(last_eval)
                     t_last = time.perf_counter()  # evaluation time is not training throughput
                 metrics.append(row)
-                for logger in loggers:
-                    for k, v in row.items():
-                        if k not in ("iteration", "frames"):
-                            logger.log_scalar(k, v, step=progress.frames)
+                log_row(loggers, row)
                 bar.update(batch.numel())
                 bar.set_postfix(_postfix(row, last_eval, eval_env.task.headline_metric), refresh=False)
                 checkpointer.save(progress.iteration)
