@@ -88,8 +88,12 @@ class BatchedMujocoEnv(EnvBase):
         if tensordict is not None and "_reset" in tensordict.keys():
             ids = np.flatnonzero(tensordict["_reset"].reshape(-1).cpu().numpy())
         obs = torch.as_tensor(self.task.reset(ids), device=self.device)
-        # done flags left out are filled in by TorchRL (False for the reset rows)
-        return TensorDict({"observation": obs}, batch_size=self.batch_size, device=self.device)
+        # fresh done flags (TorchRL may keep these tensors as the new root's): handing them over
+        # is cheaper than letting TorchRL complete the missing keys
+        n = self.task.num_envs
+        flags = {k: torch.zeros((n, 1), dtype=torch.bool, device=self.device)
+                 for k in ("done", "terminated", "truncated")}
+        return TensorDict({"observation": obs, **flags}, batch_size=self.batch_size, device=self.device)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict["action"]
