@@ -1,8 +1,8 @@
 # torchrl_nav training: python launch/train.py [group=option ...] [key=value ...]
-# With no arguments: PPO on drone2d, a few minutes on a 2-core laptop CPU.
+# With no arguments: SAC on drone2d, about 5 minutes on a 2-core laptop CPU.
 defaults:
   - env: drone2d
-  - algo: ppo
+  - algo: sac
   - curriculum: none
   - collector: sync
   - logger: default
@@ -12,7 +12,7 @@ defaults:
   - override hydra/help: torchrl_nav
 
 seed: 0
-total_frames: 4_000_000      # env steps (one step = env.frame_skip physics frames)
+total_frames: ${algo.total_frames}  # env steps (one step = env.frame_skip physics frames); each algo has a default
 torch_threads: 1             # torch threads for the learner; more fight MuJoCo's pool on 2 cores (measured 15x slower updates)
 progress: true               # tqdm bar: frames, fps, return, score
 # every run gets its own folder; an existing one is never overwritten (continue it with resume=)

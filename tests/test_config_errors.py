@@ -40,7 +40,7 @@ def test_num_envs_below_one(tmp_path):
 
 
 def test_negative_learning_rate(tmp_path):
-    msg = plan_error(tmp_path, "algo.lr=-0.001")
+    msg = plan_error(tmp_path, "algo=ppo", "algo.lr=-0.001")
     assert "algo.lr=-0.001" in msg and "> 0" in msg
     msg = plan_error(tmp_path, "algo=sac", "algo.critic_lr=-1")
     assert "algo.critic_lr=-1" in msg

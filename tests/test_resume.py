@@ -85,7 +85,7 @@ def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path):
 
     root = Path(__file__).resolve().parents[1]
     run = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "launch/train.py", "env.num_envs=32", "algo.frames_per_batch=1024",
+    proc = subprocess.Popen([sys.executable, "launch/train.py", "algo=ppo", "env.num_envs=32", "algo.frames_per_batch=1024",
                              "algo.minibatch_size=256", "total_frames=10000000", "logger=none", "progress=false",
                              "checkpoint.interval=1000", "eval.interval=1000", "eval.episodes=2",
                              "eval.record_envs=0", f"run_dir={run}"], cwd=root,

@@ -152,7 +152,8 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     last_eval: dict[str, float] = {}
     if frames_left > 0:
         collector = make_collector(cfg, plan, agent.policy, frames_left, main_env)
-        t_last = time.perf_counter()
+        t_last = t_start = time.perf_counter()
+        elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
         with StopOnSignal() as stop:
             for batch in collector:
                 row = learn_from(batch, agent, progress)
@@ -160,6 +161,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                     collector.update_policy_weights_()
                 now = time.perf_counter()
                 row["perf/fps"] = batch.numel() / max(now - t_last, 1e-9)
+                row["time/elapsed_s"] = elapsed_before + now - t_start  # wall clock of training, resumes included
                 t_last = now
                 if progress.iteration % cfg.eval.interval == 0:
                     last_eval = evaluate(agent.eval_policy, eval_env).scalars()

@@ -1,8 +1,9 @@
 # DDPG: TorchRL DDPGLoss with Ornstein-Uhlenbeck exploration.
 # Learns to stay up (return ~0 instead of ~-15000) but rarely chases balloons within 300k frames (~2.5 min).
 name: ddpg
+total_frames: 400_000           # the default run's length (env steps); override with total_frames=
 frames_per_batch: 2048       # 8 steps of 256 envs; also spaces evaluations (every 10 batches)
-buffer_size: 300_000         # preallocated; holds a whole 300k-frame run
+buffer_size: 400_000         # preallocated; holds the whole default run
 batch_size: 512
 utd_ratio: 0.0625            # gradient updates per collected frame (128 per batch)
 warmup_frames: 4096

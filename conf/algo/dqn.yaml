@@ -1,8 +1,9 @@
 # DQN: TorchRL DQNLoss (double DQN) with a soft-updated target network and epsilon-greedy.
 # Unstable on drone2d (as in the paper): 7-13 balloons/100 s at its best evaluations within 300k frames (~2 min).
 name: dqn
+total_frames: 400_000           # the default run's length (env steps); override with total_frames=
 frames_per_batch: 2048       # 8 steps of 256 envs; also spaces evaluations (every 10 batches)
-buffer_size: 300_000         # preallocated; holds a whole 300k-frame run
+buffer_size: 400_000         # preallocated; holds the whole default run
 batch_size: 512
 utd_ratio: 0.0625            # gradient updates per collected frame (128 per batch)
 warmup_frames: 4096

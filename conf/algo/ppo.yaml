@@ -1,5 +1,6 @@
 # PPO: TorchRL ClipPPOLoss + GAE.
 name: ppo
+total_frames: 4_000_000           # the default run's length (env steps); override with total_frames=
 frames_per_batch: 16384      # env steps per iteration (num_envs x rollout length)
 lr: 3.0e-4
 gamma: 0.99

@@ -1,8 +1,9 @@
 # SAC: TorchRL SACLoss (twin Q, learned temperature).
 # ~53 balloons/100 s after 300k frames (~4 min on 2 cores): python launch/train.py algo=sac total_frames=300000
 name: sac
+total_frames: 400_000           # the default run's length (env steps); override with total_frames=
 frames_per_batch: 2048       # 8 steps of 256 envs; also spaces evaluations (every 10 batches)
-buffer_size: 300_000         # preallocated; holds a whole 300k-frame run
+buffer_size: 400_000         # preallocated; holds the whole default run
 batch_size: 512
 utd_ratio: 0.0625            # gradient updates per collected frame (128 per batch); updates dominate wall time
 warmup_frames: 4096
