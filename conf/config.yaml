@@ -1,8 +1,9 @@
 # torchrl_nav training: python launch/train.py [group=option ...] [key=value ...]
-# With no arguments: SAC on drone2d, about 5 minutes on a 2-core laptop CPU.
+# With no arguments: PPO on drone2d, about 4-5 minutes on a 2-core laptop CPU (PPO is the steady
+# learner here; SAC learns more but its evaluations collapse now and then, see README).
 defaults:
   - env: drone2d
-  - algo: sac
+  - algo: ppo
   - curriculum: none
   - collector: sync
   - logger: default
