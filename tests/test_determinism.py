@@ -19,7 +19,8 @@ SHORT = {
 
 def metrics(path):
     with open(path) as f:
-        return [{k: v for k, v in row.items() if not k.startswith("perf/")} for row in csv.DictReader(f)]
+        # wall-clock columns (perf/, time/) differ by nature; everything else must match
+        return [{k: v for k, v in row.items() if not k.startswith(("perf/", "time/"))} for row in csv.DictReader(f)]
 
 
 @pytest.mark.parametrize("algo", sorted(SHORT))
