@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import csv
 
-import torch
 from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
 
 from torchrl_nav.algos import make_agent

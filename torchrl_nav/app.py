@@ -60,6 +60,8 @@ def unique_run_dir(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    if not HydraConfig.initialized():  # called outside a Hydra app (tests)
+        return
     hc = HydraConfig.get()
     if hc.mode == RunMode.MULTIRUN and cfg.get("resume") is None:
         cfg.run_dir = f"{cfg.run_dir}_job{hc.job.num}"
@@ -74,7 +76,7 @@ def train_main(cfg: DictConfig) -> float | None:
             cfg = resolve_resume(cfg)
         else:
             cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
-            unique_run_dir_safe(cfg)
+            unique_run_dir(cfg)
         plan = plan_run(cfg)
     except ConfigError as err:
         fail(str(err))
@@ -84,13 +86,6 @@ def train_main(cfg: DictConfig) -> float | None:
     for k in sorted(headline):
         print(f"{k} = {final[k]:.3f} +- {final.get(k + '_ci95', float('nan')):.3f} (95% CI)")
     return final.get("eval/return")
-
-
-def unique_run_dir_safe(cfg: DictConfig) -> None:
-    try:
-        unique_run_dir(cfg)
-    except ValueError:  # not inside a Hydra app (tests call train_main directly)
-        pass
 
 
 def evaluate_main(cfg: DictConfig) -> None:

@@ -7,28 +7,23 @@ import shutil
 import time
 from pathlib import Path
 
-from omegaconf import OmegaConf
-from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
+from torchrl.checkpoint import Checkpoint
 
-from torchrl_nav.algos import make_agent
-from torchrl_nav.config import resolve_action_mode
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.scoring import load_trained_agent
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "pretrained"
 
 
 def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000) -> dict:
+    if not name or Path(name).name != name or name in (".", ".."):
+        raise ConfigError("name", name, "it must be a plain folder name under pretrained/")
     run = Path(run)
-    if not (run / "config.yaml").is_file() or not (run / "run.json").is_file():
+    if not (run / "run.json").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
-    cfg = OmegaConf.load(run / "config.yaml")
-    ckpt = resolve_checkpoint_path(run / "checkpoints")
-    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    env = make_eval_env(cfg.env, episodes, seed, action_mode)
-    agent = make_agent(cfg.algo, env)
-    Checkpoint(loss=agent.loss).load(ckpt, components={"loss"})
-    result = evaluate(agent.eval_policy, env)
+    cfg, action_mode, agent, ckpt = load_trained_agent(run)
+    result = evaluate(agent.eval_policy, make_eval_env(cfg.env, episodes, seed, action_mode))
 
     out = PRETRAINED / name
     if out.exists():

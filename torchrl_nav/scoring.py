@@ -16,8 +16,8 @@ from torchrl_nav.experts.registry import EXPERT_POLICIES
 from torchrl_nav.logging.rerun import SceneRecorder
 
 
-def load_trained_policy(run: str | Path, checkpoint: str | Path | None = None):
-    """(env config, action mode, deterministic policy) of a training run's checkpoint."""
+def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
+    """(run config, action mode, agent with the checkpoint's weights, checkpoint path) of a run."""
     run = Path(run)
     if not (run / "config.yaml").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
@@ -31,7 +31,7 @@ def load_trained_policy(run: str | Path, checkpoint: str | Path | None = None):
     probe = make_eval_env(cfg.env, 1, 0, action_mode)
     agent = make_agent(cfg.algo, probe)
     Checkpoint(loss=agent.loss).load(path, components={"loss"})
-    return cfg.env, action_mode, agent.eval_policy, path
+    return cfg, action_mode, agent, path
 
 
 def score(cfg: DictConfig) -> tuple[EvalResult, Path, str]:
@@ -40,7 +40,8 @@ def score(cfg: DictConfig) -> tuple[EvalResult, Path, str]:
         if not cfg.run and not cfg.checkpoint:
             raise ConfigError("run", None, "policy=trained needs run=<run dir> (or checkpoint=<path>)")
         run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
-        env_cfg, action_mode, policy, ckpt = load_trained_policy(run, cfg.checkpoint)
+        run_cfg, action_mode, agent, ckpt = load_trained_agent(run, cfg.checkpoint)
+        env_cfg, policy = run_cfg.env, agent.eval_policy
         label = f"{env_cfg.name}/{run.name}/{ckpt.name}"
         out_dir = run / "rollouts"
     else:

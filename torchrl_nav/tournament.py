@@ -51,7 +51,7 @@ class RoutedPolicy(TensorDictModuleBase):
 
 def make_entrant(spec: str, env_cfg) -> Entrant:
     """``pid`` / ``random`` / an expert of the task, or a run (or pretrained) folder."""
-    from torchrl_nav.scoring import load_trained_policy
+    from torchrl_nav.scoring import load_trained_agent
 
     experts = EXPERT_POLICIES.get(env_cfg.name, {})
     if spec in experts:
@@ -62,7 +62,8 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
     if not path.exists():
         raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
                           "or a run folder")
-    run_env, action_mode, policy, _ = load_trained_policy(path)
+    run_cfg, action_mode, agent, _ = load_trained_agent(path)
+    run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
         raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
     return Entrant(path.name, policy, action_mode == "discrete")

@@ -6,6 +6,7 @@ iterations.  Builders live in their own modules; this file wires them.
 """
 from __future__ import annotations
 
+import os
 import random
 import time
 from pathlib import Path
@@ -108,8 +109,6 @@ def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, mai
 
 
 def _cpus() -> int:
-    import os
-
     return len(os.sched_getaffinity(0))
 
 

@@ -1,7 +1,7 @@
 """DDPG: TorchRL's DDPGLoss with Ornstein-Uhlenbeck exploration on continuous actions."""
 from __future__ import annotations
 
-from tensordict.nn import TensorDictModule, TensorDictSequential
+from tensordict.nn import TensorDictSequential
 from torch import nn
 from torchrl.modules import Actor, OrnsteinUhlenbeckProcessModule
 from torchrl.objectives import DDPGLoss

@@ -146,7 +146,7 @@ class MujocoTask:
         obs = self._observe()
         if diverged.any():
             obs[diverged] = 0.0
-        return StepResult(obs.astype(np.float32), reward, terminated, truncated, info)
+        return StepResult(obs.astype(np.float32, copy=False), reward, terminated, truncated, info)
 
     def _diverged(self) -> np.ndarray:
         """Sims that blew up during this step.
@@ -161,13 +161,6 @@ class MujocoTask:
         bad = lagging | ~finite | self._sim_errors
         self._sim_errors[:] = False
         return bad
-
-    def physics_step(self, nstep: int = 1) -> None:
-        """Advance all sims; a sim MuJoCo reports as failed is flagged, the rest go on."""
-        try:
-            self.batch.step(nstep=nstep)
-        except mujoco.batch.SimulationError as err:
-            self._sim_errors[np.asarray(err.ids, np.int64)] = True
 
     def physics_rollout(self, nstep: int, field: str = "qpos") -> np.ndarray:
         """Advance all sims ``nstep`` substeps in one C call; return ``field`` after each, (n, nstep, ...)."""
