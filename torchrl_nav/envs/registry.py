@@ -8,13 +8,15 @@ import gymnasium as gym
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.drone2d import Drone2DParams, Drone2DTask
+from torchrl_nav.envs.social_nav import SocialNavParams, SocialNavTask
 from torchrl_nav.envs.task import MujocoTask
 from torchrl_nav.errors import ConfigError
 
 TASKS: dict[str, tuple[type[MujocoTask], type]] = {
     "drone2d": (Drone2DTask, Drone2DParams),
+    "social_nav": (SocialNavTask, SocialNavParams),
 }
-GYM_IDS = {"drone2d": "torchrl_nav/Drone2D-v0"}
+GYM_IDS = {"drone2d": "torchrl_nav/Drone2D-v0", "social_nav": "torchrl_nav/SocialNav-v0"}
 
 
 def task_params(name: str, params: dict[str, Any]):

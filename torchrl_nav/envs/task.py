@@ -162,6 +162,13 @@ class MujocoTask:
         self._sim_errors[:] = False
         return bad
 
+    def physics_step(self, nstep: int) -> None:
+        """Advance all sims ``nstep`` substeps in one C call (a failing sim is flagged, not raised)."""
+        try:
+            self.batch.step(nstep=nstep)
+        except mujoco.batch.SimulationError as err:
+            self._sim_errors[np.asarray(err.ids, np.int64)] = True
+
     def physics_rollout(self, nstep: int, field: str = "qpos") -> np.ndarray:
         """Advance all sims ``nstep`` substeps in one C call; return ``field`` after each, (n, nstep, ...)."""
         buf = self._rollout_buffers.get(field)

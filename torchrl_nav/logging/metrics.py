@@ -10,8 +10,11 @@ import numpy as np
 
 
 def mean_ci95(values) -> tuple[float, float]:
-    """Mean and the half-width of its 95% confidence interval (normal approximation)."""
+    """Mean and the half-width of its 95% confidence interval (normal approximation), over the
+    values that are not NaN (a NaN marks an episode a metric does not apply to, e.g. the time to
+    goal of a failed episode)."""
     v = np.asarray(values, np.float64)
+    v = v[~np.isnan(v)]
     if v.size == 0:
         return float("nan"), float("nan")
     half = 1.96 * v.std(ddof=1) / math.sqrt(v.size) if v.size > 1 else float("nan")

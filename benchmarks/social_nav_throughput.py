@@ -1,0 +1,154 @@
+"""Env throughput of social_nav against its raw MuJoCo limit, in one run.
+
+    python benchmarks/social_nav_throughput.py [--quick] [--num-envs 64] [--people 3] [--out benchmarks/results]
+
+Env steps per second under uniformly random actions (360-beam LiDAR, 3 people,
+64 envs by default) for
+
+1. the raw limit: ``mujoco.batch.Batch`` of the same compiled room model, random
+   ctrl, ``step(nstep=frame_skip)`` plus one ``Batch.ray`` call casting the same
+   360 beams from every robot (no task logic, no people, no resets);
+2. our ``SocialNavTask`` (NumPy level: ``step`` + ``reset(done ids)``);
+3. our ``BatchedMujocoEnv`` (TorchRL ``step_and_maybe_reset``, one process).
+
+Timing as in benchmarks/env_throughput.py: every row built and warmed up, then a
+fixed number of calls per row, repeats taken round-robin over rows, best repeat kept.
+Writes ``social_nav_throughput.json`` and ``.md`` to ``--out``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+
+from benchmarks.env_throughput import Bench, bench_result, fmt, machine_info, time_once, warm_up  # noqa: E402
+
+
+def _task(num_envs: int, people: int, beams: int, nthread: int = 0):
+    from torchrl_nav.envs.registry import make_task
+
+    params = {"num_people": people, "max_people": max(people, 1), "observed_people": min(people, 3),
+              "lidar": {"beams": beams, "policy_beams": 40 if beams % 40 == 0 else beams}}
+    return make_task("social_nav", params, num_envs=num_envs, seed=0, nthread=nthread)
+
+
+def bench_raw(num_envs: int, people: int, beams: int, nthread: int) -> Bench:
+    """The physical limit: step the same model and cast the same beams, nothing else."""
+    import mujoco.batch
+
+    task = _task(1, people, beams)
+    batch = mujoco.batch.Batch(task.model, nsim=num_envs, nthread=nthread)
+    ctrl, qpos = batch.bind("ctrl"), batch.bind("qpos")
+    rng = np.random.default_rng(0)
+    angles = task.lidar.angles
+    vec = np.zeros((num_envs, len(angles), 3))
+    vec[:, :, 0], vec[:, :, 1] = np.cos(angles), np.sin(angles)
+    pnt = np.zeros((num_envs, len(angles), 3))
+    pnt[:, :, 2] = task.lidar.height
+    groups = task.lidar.geomgroup
+    low, high = np.array([0.0, 0.0, -1.82]), np.array([0.26, 0.0, 1.82])
+
+    def run(k):
+        for _ in range(k):
+            ctrl[:] = rng.uniform(low, high, (num_envs, 3))
+            batch.step(nstep=task.frame_skip)
+            pnt[:, :, :2] = qpos[:, None, :2]
+            batch.ray(pnt, vec, geomgroup=groups)
+
+    return Bench(f"raw/nthread={nthread}", f"Batch({num_envs}, nthread={nthread}) step(nstep={task.frame_skip}) "
+                 f"+ ray({beams} beams)", num_envs, run, num_envs)
+
+
+def bench_task(num_envs: int, people: int, beams: int) -> Bench:
+    task = _task(num_envs, people, beams)
+    task.reset()
+    rng = np.random.default_rng(0)
+    counts = {"steps": 0, "resets": 0}
+
+    def run(k):
+        for _ in range(k):
+            r = task.step(rng.uniform(-1.0, 1.0, (num_envs, 2)))
+            done = np.flatnonzero(r.terminated | r.truncated)
+            if len(done):
+                task.reset(done)
+            counts["steps"] += 1
+            counts["resets"] += len(done)
+
+    return Bench("ours/numpy", "SocialNavTask step + reset(done ids)", num_envs, run, num_envs,
+                 extra=lambda: {"env_resets_per_env_step": counts["resets"] / max(counts["steps"] * num_envs, 1)})
+
+
+def bench_torchrl(num_envs: int, people: int, beams: int) -> Bench:
+    from torchrl_nav.envs.batched import BatchedMujocoEnv
+
+    env = BatchedMujocoEnv(_task(num_envs, people, beams))
+    state = {"td": env.reset()}
+
+    def run(k):
+        td = state["td"]
+        for _ in range(k):
+            td["action"] = env.action_spec.rand()
+            td, _ = env.step_and_maybe_reset(td)
+        state["td"] = td
+
+    return Bench("ours/torchrl", "BatchedMujocoEnv(SocialNavTask) step_and_maybe_reset", num_envs, run, num_envs)
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short runs, for a smoke test")
+    ap.add_argument("--num-envs", type=int, default=64)
+    ap.add_argument("--people", type=int, default=3)
+    ap.add_argument("--beams", type=int, default=360)
+    ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
+    args = ap.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
+           else {"target_s": 1.5, "repeats": 3, "warm_s": 0.3})
+    n, people, beams = args.num_envs, args.people, args.beams
+    benches = [bench_raw(n, people, beams, 0), bench_raw(n, people, beams, 1), bench_task(n, people, beams),
+               bench_torchrl(n, people, beams)]
+    for b in benches:
+        warm_up(b, cfg["target_s"], cfg["warm_s"])
+    for _ in range(cfg["repeats"]):
+        for b in benches:
+            time_once(b)
+    rows = {b.key: bench_result(b) for b in benches}
+    raw_key = max((k for k in rows if k.startswith("raw/")), key=lambda k: rows[k]["steps_per_s"])
+    raw = rows[raw_key]["steps_per_s"]
+    ratios = {"ours-TorchRL / raw-best": rows["ours/torchrl"]["steps_per_s"] / raw,
+              "ours-numpy / raw-best": rows["ours/numpy"]["steps_per_s"] / raw}
+    result = {"machine": machine_info(), "config": {**cfg, "num_envs": n, "people": people, "beams": beams},
+              "rows": rows, "raw_best": raw_key, "ratios": ratios, "target": {"ours-TorchRL / raw-best": 0.5}}
+    lines = [f"# social_nav env throughput ({result['machine']['date']})", "",
+             f"{n} envs, {beams}-beam LiDAR, {people} people, uniformly random actions; best of "
+             f"{cfg['repeats']} repeats taken round-robin over rows.", "",
+             "| row | what | env steps/s | repeats |", "|---|---|---:|---:|"]
+    for key, r in rows.items():
+        lines.append(f"| {key} | {r['label']} | {fmt(r['steps_per_s'])} | "
+                     f"{' / '.join(fmt(x) for x in r['steps_per_s_repeats'])} |")
+    lines += ["", "| ratio | value | target |", "|---|---:|---:|"]
+    for name, value in ratios.items():
+        target = result["target"].get(name)
+        lines.append(f"| {name} ({raw_key}) | {value:.2f} | {'>= 0.5' if target else ''} |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = "social_nav_throughput" if not args.quick else "social_nav_throughput_quick"
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=2))
+    (out / f"{stem}.md").write_text(text)
+    return result
+
+
+if __name__ == "__main__":
+    main()

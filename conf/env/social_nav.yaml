@@ -1,0 +1,53 @@
+# social_nav: a Turtlebot3-Waffle-sized robot reaches goals among obstacles and walking people
+# (../shared/papers/social_nav.md). SI units; every constant of our reward definition is here.
+name: social_nav
+num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch
+nthread: 0                   # MuJoCo threads for the batch (0 = all CPUs)
+action_mode: auto            # (v, w) is continuous; there is no discrete set
+mjcf: turtlebot3_waffle.xml  # the robot, in envs_mjcf/ (the room is added by torchrl_nav/envs/rooms.py)
+room: [6.0, 6.0]             # inner width and depth (m)
+wall_thickness: 0.1
+obstacles:                   # the paper's 7 static obstacles: shape and size; pose random per episode
+  - {shape: box, size: [0.25, 0.25]}     # box sizes are half extents (m)
+  - {shape: box, size: [0.4, 0.15]}
+  - {shape: box, size: [0.2, 0.3]}
+  - {shape: cylinder, radius: 0.2}
+  - {shape: cylinder, radius: 0.25}
+  - {shape: cylinder, radius: 0.15}
+  - {shape: box, size: [0.3, 0.2]}
+obstacle_height: 0.5
+min_gap: 0.6                 # m between obstacles' bounding circles and from walls (> robot diameter: always solvable)
+layout_file: null            # a YAML room (see torchrl_nav/envs/rooms.py): replaces room, obstacles and people
+num_people: 3                # walking people (the paper's final stage: 3); may change between episodes
+max_people: 5                # person slots in the scene and the observation
+observed_people: 3           # the nearest people in the observation (padded, with a mask; at most max_people)
+people_speed: [0.3, 0.8]     # preferred walking speed per person, uniform (m/s)
+crowd: {}                    # social-force constants (torchrl_nav/envs/pedestrians.py CrowdParams)
+lidar:
+  beams: 360                 # Turtlebot3 LDS-01: 360 beams, 0.12-3.5 m
+  range_min: 0.12
+  range_max: 3.5
+  policy_beams: 40           # sectors the policy sees (nearest return in each 9-degree sector)
+ctrl_dt: 0.2                 # s per action (physics at 0.02 s)
+episode_seconds: 60.0        # time limit (truncation)
+max_linear: 0.26             # m/s, Turtlebot3 Waffle
+max_angular: 1.82            # rad/s, Turtlebot3 Waffle
+reverse: false               # the action's v covers [0, max_linear]; true: [-max_linear, max_linear]
+collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
+goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
+goal_min_distance: 2.0       # m between start and goal
+spawn_clearance: 0.3         # m of free space around the start, the goal and people when drawn
+reward_terms: {safety: true, efficiency: true, social: true}   # switch terms off here (or by curriculum)
+reward:
+  collision: -20.0           # safety: on any collision (ends the episode)
+  proximity: -0.2            # safety: per step, x (margin - clearance) / margin of the nearest LiDAR return
+  safety_margin: 0.25        # m of clearance (beyond the footprint) where proximity starts
+  progress: 10.0             # efficiency: per m of goal distance gained (potential-based)
+  goal: 20.0                 # efficiency: on reaching the goal
+  time: -0.01                # efficiency: per step
+  personal: -0.05            # social: per step and person, x depth into the personal zone / its size
+  intimate: -0.25            # social: per step and person, x depth into the intimate zone / its size
+  front_cut: -0.05           # social: per step and walking person the robot stands in front of
+  personal_zone: 1.2         # m, footprint to footprint
+  intimate_zone: 0.45        # m
+  front_angle: 0.5236        # rad (30 deg) either side of a person's walking direction
