@@ -13,6 +13,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
+from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.envs.registry import TASKS, task_params
 from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
@@ -71,6 +72,20 @@ def check_algo(algo_cfg: DictConfig) -> None:
     _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
 
 
+def curriculum_of(cfg: DictConfig) -> Curriculum | None:
+    """The run's curriculum (None for curriculum=none), its stages checked against what the task
+    lets a curriculum change."""
+    ccfg = cfg.get("curriculum") or {}
+    if ccfg.get("name", "none") == "none":
+        return None
+    task_cls = TASKS[cfg.env.name][0]
+    if not task_cls.stage_params:
+        raise ConfigError("curriculum", ccfg.get("name"), f"env {cfg.env.name} has no parameters a curriculum "
+                          "can change; use curriculum=none")
+    stages, gates, window, regress = parse_curriculum(ccfg, set(task_cls.stage_params))
+    return Curriculum(stages, gates, window, regress)
+
+
 def check_writable_dir(key: str, path: Path) -> None:
     """The nearest existing ancestor of ``path`` must be a folder we can really write in
     (tried with a scratch file, since permission bits say little to root)."""
@@ -111,8 +126,7 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     for backend in cfg.logger.backends:
         if backend not in LOGGER_BACKENDS:
             raise ConfigError("logger.backends", backend, f"choose from {', '.join(LOGGER_BACKENDS)}")
-    if cfg.get("curriculum", {}).get("name", "none") != "none":
-        raise ConfigError("curriculum", cfg.curriculum.name, "the only curriculum available yet is none")
+    curriculum_of(cfg)  # a malformed curriculum stops here
     run_dir = Path(cfg.run_dir)
     resume = cfg.get("resume") is not None
     if resume:

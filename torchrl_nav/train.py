@@ -6,6 +6,7 @@ iterations.  Builders live in their own modules; this file wires them.
 """
 from __future__ import annotations
 
+import json
 import os
 import random
 import time
@@ -14,12 +15,14 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
+from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl.collectors import Collector, MultiSyncCollector
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
-from torchrl_nav.config import RunPlan, task_overrides
+from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
+from torchrl_nav.curriculum import StageBroadcast
 from torchrl_nav.envs.registry import env_factory
 from torchrl_nav.evaluate import evaluate, make_eval_env
 from torchrl_nav.logging.curves import plot_learning_curve
@@ -88,7 +91,7 @@ def log_row(loggers, row: dict[str, float]) -> None:
                 logger.log_scalar(k, v, step=row["frames"])
 
 
-def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, main_env):
+def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, main_env, curriculum=None):
     workers = cfg.collector.num_workers
     if cfg.collector.name == "sync":
         collector = Collector(main_env, policy, frames_per_batch=cfg.algo.frames_per_batch,
@@ -99,8 +102,9 @@ def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, mai
     # of the CPU threads, so results do not depend on the worker layout
     n = cfg.env.num_envs
     nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
+    stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
     factories = [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n,
-                             plan.action_mode, cfg.env.mjcf) for w in range(workers)]
+                             plan.action_mode, cfg.env.mjcf, stages) for w in range(workers)]
     collector = MultiSyncCollector(factories, policy, frames_per_batch=cfg.algo.frames_per_batch,
                                    total_frames=frames_left, cat_results="stack",
                                    auto_register_policy_transforms=True)
@@ -124,8 +128,10 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     torch.set_num_threads(cfg.torch_threads)
     seed_everything(cfg.seed)
 
+    curriculum = curriculum_of(cfg)
     main_env = env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed,
-                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf)()
+                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf,
+                           (curriculum.stages, 0) if curriculum else None)()
     main_env.set_seed(cfg.seed)
     agent = make_agent(cfg.algo, main_env)
     if cfg.get("init_from"):
@@ -134,7 +140,9 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
                   "rng": GlobalRNGState(), **agent.components()}
     if cfg.collector.name == "sync":
-        components["env"] = main_env.task  # the env's random streams (workers own theirs otherwise)
+        components["env"] = base_env(main_env).task  # the env's random streams (workers own theirs otherwise)
+    if curriculum is not None:
+        components["curriculum"] = curriculum
     checkpointer = RunCheckpointer(Checkpoint(**components), directory=run_dir / "checkpoints",
                                    interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
                                    resume_path=run_dir / "checkpoints" if plan.resume else None)
@@ -149,13 +157,24 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
                disable=not cfg.progress, desc=f"{cfg.env.name}/{cfg.algo.name}")
     last_eval: dict[str, float] = {}
+    policy, broadcast = agent.policy, None
+    if curriculum is not None:
+        # the stage rides with the policy (and its weight sync) to every env copy
+        broadcast = StageBroadcast(curriculum.stage)
+        policy = TensorDictSequential(agent.policy, broadcast)
+        main_env.transform.apply(curriculum.stage)  # a resumed run draws its first episodes in its stage
     if frames_left > 0:
-        collector = make_collector(cfg, plan, agent.policy, frames_left, main_env)
+        collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
         with StopOnSignal() as stop:
             for batch in collector:
                 row = learn_from(batch, agent, progress)
+                if curriculum is not None:
+                    if curriculum.observe(batch, progress.frames):
+                        broadcast.set(curriculum.stage)
+                        write_curriculum_log(run_dir, curriculum)
+                    row["curriculum/stage"] = curriculum.stage
                 if cfg.collector.name != "sync":
                     collector.update_policy_weights_()
                 now = time.perf_counter()
@@ -184,10 +203,24 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     return final
 
 
+def base_env(env):
+    """The BatchedMujocoEnv under any transforms."""
+    return getattr(env, "base_env", env)
+
+
+def write_curriculum_log(run_dir: Path, curriculum) -> None:
+    """curriculum.json: every stage switch with its frame count and wall-clock time."""
+    tmp = run_dir / "curriculum.json.tmp"
+    tmp.write_text(json.dumps({"stage": curriculum.stage, "switches": curriculum.switches}, indent=2))
+    tmp.replace(run_dir / "curriculum.json")
+
+
 def _postfix(row: dict, last_eval: dict, headline: str) -> dict:
     out = {"fps": f"{row.get('perf/fps', 0):.0f}"}
     if "train/return" in row:
         out["return"] = f"{row['train/return']:.1f}"
+    if "curriculum/stage" in row:
+        out["stage"] = int(row["curriculum/stage"])
     if "train/score" in row:
         out["score"] = f"{row['train/score']:.2f}"
     if f"eval/{headline}" in last_eval:

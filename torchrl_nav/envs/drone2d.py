@@ -58,6 +58,7 @@ class Drone2DTask(MujocoTask):
     # the paper's five DQN actions as (a0, a1) of the thrust formula, with d = discrete_differential
     discrete_actions = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
     forward_on_reset = False  # observations read qpos/qvel only
+    stage_params = ("balloon_half_extent",)  # how far balloons appear (a curriculum can start them close)
     info_keys = {"reward/alive": float, "reward/distance": float, "reward/balloon": float, "reward/crash": float,
                  "hits": int, "crashed": bool, "score": int, "out": bool}
 
@@ -86,6 +87,8 @@ class Drone2DTask(MujocoTask):
         self.mocap_pos = self.batch.bind("mocap_pos")
         n = self.num_envs
         self.balloon = np.zeros((n, 2))
+        self.extent = np.full(n, params.balloon_half_extent)  # each sim's balloon area, fixed per episode
+        self.obs_scale = params.balloon_half_extent  # the observation's scale never changes
         self.score = np.zeros(n, np.int64)
         self.out_steps = np.zeros(n, np.int64)
         self.respawn_steps = int(np.ceil(params.respawn_seconds * self.frames_per_second / self.frame_skip))
@@ -95,13 +98,14 @@ class Drone2DTask(MujocoTask):
 
     # ---- hooks -----------------------------------------------------------
     def _new_balloons(self, ids: np.ndarray) -> None:
-        h = self.p.balloon_half_extent
+        h = self.extent[ids, None]
         self.balloon[ids] = (self.streams.uniform("balloon", ids, 2) * 2.0 - 1.0) * h
         self.mocap_pos[ids, 0, 0] = self.balloon[ids, 0]
         self.mocap_pos[ids, 0, 2] = self.balloon[ids, 1]
 
     def _reset_sims(self, ids: np.ndarray) -> None:
         self.streams.restart("balloon", ids, self.episodes[ids])
+        self.extent[ids] = self.p.balloon_half_extent
         self.score[ids] = 0
         self.out_steps[ids] = 0
         self._new_balloons(ids)  # the drone starts at the origin, at rest (MuJoCo's reset state)
@@ -174,7 +178,7 @@ class Drone2DTask(MujocoTask):
         vx, vz, omega = self.qvel[:, 0], self.qvel[:, 1], self.qvel[:, 2]
         ox, oz = self.balloon[:, 0] - x, self.balloon[:, 1] - z
         s, c = np.sin(angle), np.cos(angle)
-        h = self.p.balloon_half_extent
+        h = self.obs_scale
         return np.stack([ox / h, oz / h, (ox * c + oz * s) / h, (-ox * s + oz * c) / h,
                          vx / 5.0, vz / 5.0, s, c, omega / 5.0], axis=1).astype(np.float32)
 

@@ -6,6 +6,9 @@ from typing import Any, Callable
 
 import gymnasium as gym
 
+from torchrl.envs import EnvBase, TransformedEnv
+
+from torchrl_nav.curriculum import CurriculumTransform
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.drone2d import Drone2DParams, Drone2DTask
 from torchrl_nav.envs.social_nav import SocialNavParams, SocialNavTask
@@ -44,12 +47,18 @@ def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, n
 
 
 def env_factory(name: str, params: dict[str, Any], num_envs: int, seed: int, nthread: int = 0,
-                env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None) -> Callable[[], BatchedMujocoEnv]:
-    """A picklable-by-closure callable that builds the batched env (for collector workers)."""
+                env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None,
+                curriculum: tuple[list[dict], int] | None = None) -> Callable[[], EnvBase]:
+    """A picklable-by-closure callable that builds the batched env (for collector workers);
+    with ``curriculum`` = (stages, starting stage), wrapped in a CurriculumTransform."""
     params = dict(params)
 
-    def make() -> BatchedMujocoEnv:
-        return BatchedMujocoEnv(make_task(name, params, num_envs, seed, nthread, env_offset, action_mode, mjcf))
+    def make() -> EnvBase:
+        env = BatchedMujocoEnv(make_task(name, params, num_envs, seed, nthread, env_offset, action_mode, mjcf))
+        if curriculum is None:
+            return env
+        stages, stage = curriculum
+        return TransformedEnv(env, CurriculumTransform(stages, stage))
 
     return make
 

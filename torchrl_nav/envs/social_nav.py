@@ -89,6 +89,7 @@ class SocialNavTask(MujocoTask):
     name = "social_nav"
     action_dim = 2
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read qpos, qvel and caches
+    stage_params = ("num_people", "reward_terms", "people_speed")  # all read when an episode starts
     info_keys = {"reward/safety": float, "reward/efficiency": float, "reward/social": float,
                  "success": bool, "collision": bool, "collision_wall": bool, "collision_obstacle": bool,
                  "collision_person": bool, "timeout": bool, "goal_distance": float, "path_length": float,
@@ -159,6 +160,9 @@ class SocialNavTask(MujocoTask):
         self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
         self.lidar_params = self._sub(LidarParams, p.lidar, "env.lidar")
         return p
+
+    def _check_stage_params(self) -> None:
+        self._check(self.p)  # (with a layout file, its people walk their routes and num_people is unused)
 
     @staticmethod
     def _sub(cls, values: dict, key: str):
@@ -360,6 +364,7 @@ class SocialNavTask(MujocoTask):
         self.personal_steps += (gap < rw["personal_zone"]).any(axis=1)
         self.intimate_steps += (gap < rw["intimate_zone"]).any(axis=1)
         terminated = success | collision
+        self._last_terms = {"safety": terms[:, 0], "efficiency": terms[:, 1], "social": terms[:, 2]}
         info = {"reward/safety": terms[:, 0], "reward/efficiency": terms[:, 1], "reward/social": terms[:, 2],
                 "success": success, "collision": collision, "collision_wall": hit_wall,
                 "collision_obstacle": hit_obstacle & ~hit_wall, "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
@@ -435,3 +440,26 @@ class SocialNavTask(MujocoTask):
                 "shape_center": self.shapes.center.copy(), "shape_yaw": self.shapes.yaw.copy(),
                 "shape_half": self.shapes.half, "shape_radius": self.shapes.radius,
                 "shape_is_box": self.shapes.is_box, "num_walls": self.num_walls}
+
+    @classmethod
+    def scene_blueprint(cls):
+        from torchrl_nav.envs.social_nav_scene import social_nav_blueprint
+
+        return social_nav_blueprint()
+
+    def log_scene(self, recorder, rows, agents=None) -> None:
+        from torchrl_nav.envs.social_nav_scene import log_social_nav_scene  # rerun only when recording
+
+        per_env = ("robot_pos", "robot_yaw", "goal", "scan", "people_pos", "people_vel", "people_active",
+                   "shape_center", "shape_yaw")
+        state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
+        state["episode"] = self.episodes[rows]
+        state["last_info"] = self.last_info_rows(rows)
+        log_social_nav_scene(recorder, state, agents)
+
+    def last_info_rows(self, rows) -> dict[str, np.ndarray]:
+        """The latest step's reward terms for rows ``rows`` (for the scene's scalar plots)."""
+        info = getattr(self, "_last_terms", None)
+        if info is None:
+            return {}
+        return {k: v[rows] for k, v in info.items()}

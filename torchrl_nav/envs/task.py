@@ -8,6 +8,7 @@ hooks ``_reset_sims``, ``_simulate`` and ``_observe``.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,6 +65,7 @@ class MujocoTask:
     max_steps: int
     frame_skip: int = 1  # physics substeps per env step
     forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
+    stage_params: tuple[str, ...] = ()  # parameters a curriculum may change between episodes
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, seed: int = 0, nthread: int = 0,
                  env_offset: int = 0, action_mode: str = "continuous", env_ids: np.ndarray | None = None):
@@ -105,6 +107,18 @@ class MujocoTask:
         raise NotImplementedError
 
     # ---- core ------------------------------------------------------------
+    def set_params(self, updates: dict) -> None:
+        """Change episode-level parameters (``stage_params``); each sim picks them up at its next reset."""
+        for key, value in updates.items():
+            if key not in self.stage_params:
+                raise ConfigError(f"env.{key}", value, f"a curriculum may change "
+                                  f"{', '.join(self.stage_params) or 'nothing'} of {self.name}")
+            setattr(self.p, key, copy.deepcopy(value))
+        self._check_stage_params()
+
+    def _check_stage_params(self) -> None:
+        """Tasks re-check the parameters a stage may have changed."""
+
     def seed(self, seed: int) -> None:
         self.streams = EnvStreams(seed, self.num_envs, self.env_offset, self.env_ids)
         self.episodes[:] = 0
