@@ -351,3 +351,16 @@ def test_missing_layout_file_names_the_key():
 def test_bad_params_fail_with_the_key(params, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         task_of(**params).reset()
+
+
+def test_shipped_office_scenario_runs():
+    task = task_of(num_envs=2, layout_file="scenarios/rooms/office.yaml")
+    obs = task.reset()
+    assert np.isfinite(obs).all() and task.crowd.active.sum(axis=1).tolist() == [2, 2]
+    pos, _ = task.robot_pose()
+    assert np.allclose(pos, [-2.8, 0.1]) and np.allclose(task.goal, [2.8, 1.6])
+    for _ in range(20):
+        r = step(task, AHEAD)
+    assert np.isfinite(r.obs).all()
+    # people walk their routes and stay out of the walls
+    assert (signed_distance(task.crowd.pos, task.shapes).min(axis=-1) > 0.2).all()

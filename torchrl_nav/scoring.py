@@ -42,6 +42,9 @@ def score(cfg: DictConfig) -> tuple[EvalResult, Path, str]:
         run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
         run_cfg, action_mode, agent, ckpt = load_trained_agent(run, cfg.checkpoint)
         env_cfg, policy = run_cfg.env, agent.eval_policy
+        if cfg.get("env_overrides"):  # e.g. the same policy among more people
+            env_cfg = OmegaConf.merge(env_cfg, cfg.env_overrides)
+            check_env(env_cfg)
         label = f"{env_cfg.name}/{run.name}/{ckpt.name}"
         out_dir = run / "rollouts"
     else:

@@ -12,6 +12,6 @@ stages:
   - {num_people: 3, reward_terms: {safety: true, efficiency: true, social: true}}   # 4: 3 people
 gates:                       # leaving stage i: the paper's stability test (eps_i, delta_i), plus
   # a success floor (arena-rosnav advances at 85%) and a frame budget so a stage cannot stall
-  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 1_000_000}
-  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 1_000_000}
-  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 1_000_000}
+  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 500_000}
+  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 500_000}
+  - {eps: 3.0, delta: 20.0, success: 0.85, max_frames: 500_000}

@@ -32,6 +32,7 @@ from torchrl_nav.errors import ConfigError
 # or the goal marker (3)
 LIDAR_GROUPS = np.array([1, 0, 1, 0, 0, 0], np.uint8)
 PERSON_HEIGHT = 1.7
+REPO = Path(__file__).resolve().parents[2]
 PARK = 100.0  # inactive people wait this far away, beyond any LiDAR's range
 
 
@@ -101,6 +102,8 @@ def load_layout(path: str | Path) -> RoomLayout:
     """Read a layout file; every problem is one sentence naming the file and the entry."""
     key = "env.layout_file"
     path = Path(path)
+    if not path.is_absolute() and not path.exists():
+        path = REPO / path  # scenarios/... from anywhere
     if not path.is_file():
         raise ConfigError(key, str(path), "expected an existing YAML layout file")
     try:

@@ -30,15 +30,17 @@ effect at each sim's next reset, so a curriculum can change them between episode
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from torchrl_nav.envs.geometry2d import Shapes, place_points, signed_distance, wrap_angle
+from torchrl_nav.envs.geometry2d import Shapes, place_points
 from torchrl_nav.envs.pedestrians import CrowdParams, SocialForceCrowd
 from torchrl_nav.envs.rooms import (LIDAR_GROUPS, PARK, RoomLayout, build_room_model, load_layout,
                                     parse_obstacle, room_shapes)
 from torchrl_nav.envs.sensors import Lidar, LidarParams
+from torchrl_nav.envs.social_nav_rules import observe_rows, step_rules
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
@@ -133,6 +135,10 @@ class SocialNavTask(MujocoTask):
         self.personal_steps = np.zeros(n, np.int64)
         self.intimate_steps = np.zeros(n, np.int64)
         self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
+        self._hits = np.zeros((n, 5), bool)
+        self._values = np.zeros((n, 4))
+        self._diag = float(np.hypot(*self.layout.size))
+        self._obs = np.zeros((n, self.obs_dim), np.float32)
 
     # ---- configuration -------------------------------------------------------
     def _check(self, p: SocialNavParams) -> SocialNavParams:
@@ -333,88 +339,50 @@ class SocialNavTask(MujocoTask):
         self._new_waypoints(reached)
         self._write_people()
         self.scan, _ = self.lidar.scan(pos, yaw)
-        # collisions: the footprint circle against walls, obstacles and people
-        clearance = signed_distance(pos[:, None, :], self.shapes)[:, 0, :] - p.collision_radius
-        hit_wall = clearance[:, :self.num_walls].min(axis=1) < 0
-        hit_obstacle = (clearance[:, self.num_walls:].min(axis=1) < 0) if clearance.shape[1] > self.num_walls \
-            else np.zeros(self.num_envs, bool)
-        gap = self._person_gaps(pos)
-        hit_person = (gap < 0).any(axis=1)
+        shapes, crowd = self.shapes, self.crowd
+        step_rules(pos, self.goal, shapes.center, shapes.yaw, shapes.half, shapes.radius, shapes.is_box,
+                   self.num_walls, crowd.pos, crowd.vel, crowd.active, p.collision_radius, crowd.p.radius,
+                   self.scan, rw["personal_zone"], rw["intimate_zone"], math.cos(rw["front_angle"]),
+                   rw["personal"], rw["intimate"], rw["front_cut"], self._hits, self._values)
+        hit_wall, hit_obstacle, hit_person, personal, intimate = self._hits.T
+        distance, nearest, social, gap = self._values.T
         collision = hit_wall | hit_obstacle | hit_person
-        distance = np.linalg.norm(self.goal - pos, axis=1)
         success = (distance < p.goal_radius) & ~collision
-        # safety
-        nearest = self.scan.min(axis=1) - p.collision_radius
-        proximity = np.clip((rw["safety_margin"] - nearest) / rw["safety_margin"], 0.0, 1.0)
+        proximity = np.clip((rw["safety_margin"] - (nearest - p.collision_radius)) / rw["safety_margin"], 0.0, 1.0)
         safety = rw["collision"] * collision + rw["proximity"] * proximity
-        # efficiency
         efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
-        self.goal_distance = distance
-        # social
-        personal = np.clip((rw["personal_zone"] - gap) / rw["personal_zone"], 0.0, 1.0)
-        intimate = np.clip((rw["intimate_zone"] - gap) / rw["intimate_zone"], 0.0, 1.0)
-        cut = self._cutting_in_front(pos, gap)
-        social = (rw["personal"] * personal + rw["intimate"] * intimate + rw["front_cut"] * cut).sum(axis=1)
+        self.goal_distance = distance.copy()
         terms = np.stack([safety, efficiency, social], axis=1) * self.term_on
         reward = terms.sum(axis=1)
-        # social metrics
-        active_any = self.crowd.active.any(axis=1)
-        step_min = np.where(active_any, gap.min(axis=1, initial=np.inf), np.nan)
-        self.min_person_gap = np.fmin(self.min_person_gap, step_min)
-        self.personal_steps += (gap < rw["personal_zone"]).any(axis=1)
-        self.intimate_steps += (gap < rw["intimate_zone"]).any(axis=1)
+        self.min_person_gap = np.fmin(self.min_person_gap, gap)
+        self.personal_steps += personal
+        self.intimate_steps += intimate
         terminated = success | collision
         self._last_terms = {"safety": terms[:, 0], "efficiency": terms[:, 1], "social": terms[:, 2]}
         info = {"reward/safety": terms[:, 0], "reward/efficiency": terms[:, 1], "reward/social": terms[:, 2],
-                "success": success, "collision": collision, "collision_wall": hit_wall,
+                "success": success, "collision": collision, "collision_wall": hit_wall.copy(),
                 "collision_obstacle": hit_obstacle & ~hit_wall, "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
-                "timeout": (self.steps + 1 >= self.max_steps) & ~terminated, "goal_distance": distance,
+                "timeout": (self.steps + 1 >= self.max_steps) & ~terminated, "goal_distance": distance.copy(),
                 "path_length": self.path_length.copy(), "min_person_gap": self.min_person_gap.copy(),
                 "personal_steps": self.personal_steps.copy(), "intimate_steps": self.intimate_steps.copy()}
         return reward, terminated, info
 
-    def _person_gaps(self, pos: np.ndarray) -> np.ndarray:
-        """(n, P): footprint-to-footprint distance to each person (inf for empty slots)."""
-        d = np.linalg.norm(self.crowd.pos - pos[:, None, :], axis=-1)
-        gap = d - self.crowd.p.radius - self.p.collision_radius
-        return np.where(self.crowd.active, gap, np.inf)
-
-    def _cutting_in_front(self, pos: np.ndarray, gap: np.ndarray) -> np.ndarray:
-        """(n, P): the robot is inside a walking person's personal zone, ahead of them."""
-        vel = self.crowd.vel
-        speed = np.linalg.norm(vel, axis=-1)
-        to_robot = pos[:, None, :] - self.crowd.pos
-        cos = (vel * to_robot).sum(-1) / np.maximum(speed * np.linalg.norm(to_robot, axis=-1), 1e-9)
-        return (speed > 0.1) & (gap < self.rw["personal_zone"]) & (cos > np.cos(self.rw["front_angle"]))
-
-    def _observe(self) -> np.ndarray:
+    def _observe(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """The whole batch's observation; with ``ids``, only those rows are recomputed (after a reset)."""
+        if ids is None:
+            obs, rows = np.empty((self.num_envs, self.obs_dim), np.float32), self._all
+        else:
+            obs, rows = self._obs.copy(), ids  # a copy: the last step's array may live on in a TensorDict
         pos, yaw = self.robot_pose()
-        vel = self.robot_velocity()
-        c, s = np.cos(yaw), np.sin(yaw)
-        to_goal = self.goal - pos
-        bearing = wrap_angle(np.arctan2(to_goal[:, 1], to_goal[:, 0]) - yaw)
-        diag = float(np.hypot(*self.layout.size))
-        parts = [self.lidar.observe(self.scan), vel[:, :1] / self.p.max_linear, vel[:, 1:] / self.p.max_angular,
-                 np.linalg.norm(to_goal, axis=1, keepdims=True) / diag, np.sin(bearing)[:, None],
-                 np.cos(bearing)[:, None]]
-        k = self.observed_people
-        if k:
-            parts.append(self._people_features(pos, c, s, k))
-        return np.concatenate(parts, axis=1).astype(np.float32)
+        lp = self.lidar_params
+        observe_rows(rows, pos, yaw, self.robot_velocity(), self.goal, self.scan, lp.policy_beams, lp.range_min,
+                     lp.range_max, self.p.max_linear, self.p.max_angular, self._diag, self.crowd.pos,
+                     self.crowd.vel, self.crowd.active, self.observed_people, obs)
+        self._obs = obs
+        return obs
 
-    def _people_features(self, pos, c, s, k) -> np.ndarray:
-        """The k nearest people in the robot's frame: position / range, velocity / (1 m/s), mask."""
-        rel = self.crowd.pos - pos[:, None, :]
-        d = np.where(self.crowd.active, np.linalg.norm(rel, axis=-1), np.inf)
-        order = np.argsort(d, axis=1)[:, :k]
-        rows = np.arange(self.num_envs)[:, None]
-        rel, vel, mask = rel[rows, order], self.crowd.vel[rows, order], np.isfinite(d[rows, order])
-        rng = self.lidar_params.range_max
-        cc, ss = c[:, None], s[:, None]
-        feats = np.stack([(cc * rel[..., 0] + ss * rel[..., 1]) / rng, (-ss * rel[..., 0] + cc * rel[..., 1]) / rng,
-                          cc * vel[..., 0] + ss * vel[..., 1], -ss * vel[..., 0] + cc * vel[..., 1],
-                          mask.astype(float)], axis=-1)
-        return np.where(mask[..., None], feats, 0.0).reshape(self.num_envs, 5 * k)
+    def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
+        return self._observe(None if len(ids) == self.num_envs else ids)
 
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"

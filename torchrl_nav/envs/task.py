@@ -134,6 +134,10 @@ class MujocoTask:
             self._reset_sims(ids)
             if self.forward_on_reset:
                 self.batch.forward(ids=ids)
+        return self._observe_after_reset(ids)
+
+    def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
+        """The batch's observation after resetting ``ids`` (tasks may recompute just those rows)."""
         return self._observe()
 
     def to_action(self, action: np.ndarray) -> np.ndarray:
