@@ -6,7 +6,8 @@
 For every seed and arm it trains ``experiment=social_nav_ppo`` or ``experiment=social_nav_ppo_cl``
 (a subprocess each, so every run is a normal run folder), then evaluates the final policy on
 ``--episodes`` test episodes of the final scene (7 obstacles, 3 people, evaluation seed 1000:
-the same episodes for every policy), and again with 5 and 8 people to see how it degrades.
+the same episodes for every policy); the curriculum's policies again with 5 and 8 people, to
+see how they degrade.
 
 Reports success with 95% intervals per run and per arm (all episodes pooled), a two-proportion
 z-test on the pooled episodes and Welch's t-test on the per-seed success rates (normal
@@ -137,7 +138,8 @@ def main(argv=None) -> dict:
             run_dir = train(arm, seed, args.frames, runs)
             curves[arm].append(eval_curve(run_dir))
             entry = {"run_dir": str(run_dir)}
-            for people in args.people:
+            # more people: only for the curriculum's policies (the "degrades gracefully")
+            for people in (args.people if arm == "ppo_cl" else args.people[:1]):
                 ep = evaluate_run(run_dir, args.episodes, people)
                 pooled[arm][people].append(ep)
                 p, half = proportion_ci(ep["success"])
@@ -155,6 +157,8 @@ def main(argv=None) -> dict:
         result["arms"][arm] = {}
         for people in args.people:
             eps = pooled[arm][people]
+            if not eps:
+                continue
             succ = np.concatenate([e["success"] for e in eps])
             p, half = proportion_ci(succ)
             per_seed = [float(e["success"].mean()) for e in eps]

@@ -72,9 +72,11 @@ def test_policy_beams_keep_the_nearest_return_of_each_sector(corridor):
     obs = task.reset()
     sectors = task.lidar.observe(task.scan)
     assert sectors.shape == (1, 40)
-    # sector 0 is centred on the heading, so it holds the cylinder's 1.25 m
-    assert sectors[0, 0] == pytest.approx(1.25 / 3.5, abs=1e-3)
-    assert np.allclose(obs[0, :40], sectors[0])
+    # sector 0 is centred on the heading, so it holds the cylinder's 1.25 m, log-scaled over 0.12-3.5 m
+    assert sectors[0, 0] == pytest.approx(math.log(1.25 / 0.12) / math.log(3.5 / 0.12), abs=1e-3)
+    assert np.allclose(obs[0, :40], sectors[0], atol=1e-6)  # the compiled observation agrees
+    linear = task_of(layout_file=corridor, lidar={"scale": "linear", "policy_beams": 40})
+    assert linear.reset()[0, 0] == pytest.approx(1.25 / 3.5, abs=1e-3)
 
 
 def test_lidar_does_not_see_the_robot_or_the_goal(corridor):

@@ -28,6 +28,7 @@ lidar:
   range_min: 0.12
   range_max: 3.5
   policy_beams: 40           # sectors the policy sees (nearest return in each 9-degree sector)
+  scale: log                 # log(d / range_min) / log(range_max / range_min): fine resolution near obstacles
 ctrl_dt: 0.2                 # s per action (physics at 0.02 s)
 episode_seconds: 60.0        # time limit (truncation)
 max_linear: 0.26             # m/s, Turtlebot3 Waffle
@@ -45,8 +46,8 @@ reward:
   progress: 10.0             # efficiency: per m of goal distance gained (potential-based)
   goal: 20.0                 # efficiency: on reaching the goal
   time: -0.01                # efficiency: per step
-  personal: -0.05            # social: per step and person, x depth into the personal zone / its size
-  intimate: -0.25            # social: per step and person, x depth into the intimate zone / its size
+  personal: -0.1             # social: per step and person, x depth into the personal zone / its size
+  intimate: -1.0             # social: per step and person, x depth into the intimate zone / its size
   front_cut: -0.05           # social: per step and walking person the robot stands in front of
   personal_zone: 1.2         # m, footprint to footprint
   intimate_zone: 0.45        # m

@@ -4,7 +4,7 @@
 defaults:
   - override /env: social_nav
   - override /algo: ppo
-total_frames: 3_000_000
+total_frames: 2_000_000
 algo:
   frames_per_batch: 8192     # 64 envs x 128 steps
   minibatch_size: 2048

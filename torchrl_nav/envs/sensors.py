@@ -24,6 +24,8 @@ class LidarParams:
     range_max: float = 3.5         # m, beyond this nothing is seen
     fov: float = 2 * np.pi         # rad, centred on the heading (the maze's forward fan uses less)
     policy_beams: int = 40         # sectors the policy sees (min over each sector's beams)
+    scale: str = "log"             # what the policy sees of a range d: log (log(d / range_min) / log(max / min),
+                                   # fine near obstacles where it matters) or linear (d / range_max)
 
 
 @numba.njit(cache=True)
@@ -48,14 +50,23 @@ def _out_of_range(dist, geom, range_max):
                 geom[i, b] = -1
 
 
+def scale_ranges(d, range_min: float, range_max: float, log: bool):
+    """Ranges in [range_min, range_max] -> [0, 1] (log: equal steps per factor of distance)."""
+    if log:
+        return np.log(d / range_min) / math.log(range_max / range_min)
+    return d / range_max
+
+
 class Lidar:
     def __init__(self, params: LidarParams, batch, site_height: float, geomgroup: np.ndarray,
                  exclude_body: int, key: str = "env.lidar"):
         if params.beams < 1 or params.policy_beams < 1 or params.beams % params.policy_beams:
             raise ConfigError(f"{key}.policy_beams", params.policy_beams,
                               f"it must be >= 1 and divide {key}.beams = {params.beams}")
-        if not 0 <= params.range_min < params.range_max:
-            raise ConfigError(f"{key}.range_max", params.range_max, "it must exceed range_min >= 0")
+        if not 0 < params.range_min < params.range_max:
+            raise ConfigError(f"{key}.range_max", params.range_max, "it must exceed range_min > 0")
+        if params.scale not in ("log", "linear"):
+            raise ConfigError(f"{key}.scale", params.scale, "choose log or linear")
         self.p = params
         self.batch = batch
         self.height = site_height
@@ -84,6 +95,7 @@ class Lidar:
         return dist, geom
 
     def observe(self, dist: np.ndarray) -> np.ndarray:
-        """(n, policy_beams) in [range_min, range_max] / range_max."""
+        """(n, policy_beams) in [0, 1]: each sector's nearest return, scaled by ``scale``."""
         sectors = dist.reshape(dist.shape[0], self.p.policy_beams, -1).min(axis=2)
-        return np.clip(sectors, self.p.range_min, self.p.range_max) / self.p.range_max
+        return scale_ranges(np.clip(sectors, self.p.range_min, self.p.range_max), self.p.range_min,
+                            self.p.range_max, self.p.scale == "log")

@@ -83,7 +83,7 @@ class SocialNavParams:
     reward: dict = field(default_factory=lambda: {
         "collision": -20.0, "proximity": -0.2, "safety_margin": 0.25,
         "progress": 10.0, "goal": 20.0, "time": -0.01,
-        "personal": -0.05, "intimate": -0.25, "front_cut": -0.05,
+        "personal": -0.1, "intimate": -1.0, "front_cut": -0.05,
         "personal_zone": 1.2, "intimate_zone": 0.45, "front_angle": 0.5236})
 
 
@@ -376,7 +376,7 @@ class SocialNavTask(MujocoTask):
         pos, yaw = self.robot_pose()
         lp = self.lidar_params
         observe_rows(rows, pos, yaw, self.robot_velocity(), self.goal, self.scan, lp.policy_beams, lp.range_min,
-                     lp.range_max, self.p.max_linear, self.p.max_angular, self._diag, self.crowd.pos,
+                     lp.range_max, lp.scale == "log", self.p.max_linear, self.p.max_angular, self._diag, self.crowd.pos,
                      self.crowd.vel, self.crowd.active, self.observed_people, obs)
         self._obs = obs
         return obs

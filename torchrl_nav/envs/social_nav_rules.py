@@ -69,9 +69,9 @@ def step_rules(pos, goal, center, yaw, half, radius, is_box, num_walls, people_p
 
 
 @numba.njit(cache=True)
-def observe_rows(rows, pos, yaw, velocity, goal, scan, sectors, range_min, range_max, max_linear, max_angular,
-                 diag, people_pos, people_vel, active, k, out):
-    """Fill ``out[rows]``: LiDAR sectors (nearest return / range_max), v and w (/ their limits),
+def observe_rows(rows, pos, yaw, velocity, goal, scan, sectors, range_min, range_max, log_scale, max_linear,
+                 max_angular, diag, people_pos, people_vel, active, k, out):
+    """Fill ``out[rows]``: LiDAR sectors (the nearest return, scaled as ``sensors.scale_ranges``), v and w (/ their limits),
     goal distance / room diagonal, sin and cos of the goal bearing, then the k nearest people in
     the robot's frame (x, y / range_max, vx, vy in m/s, mask), zero-padded."""
     per = scan.shape[1] // sectors
@@ -83,7 +83,8 @@ def observe_rows(rows, pos, yaw, velocity, goal, scan, sectors, range_min, range
             m = np.inf
             for b in range(s * per, (s + 1) * per):
                 m = min(m, scan[i, b])
-            out[i, s] = min(max(m, range_min), range_max) / range_max
+            m = min(max(m, range_min), range_max)
+            out[i, s] = math.log(m / range_min) / math.log(range_max / range_min) if log_scale else m / range_max
         c, sn = math.cos(yaw[i]), math.sin(yaw[i])
         gx, gy = goal[i, 0] - pos[i, 0], goal[i, 1] - pos[i, 1]
         bearing = math.atan2(gy, gx) - yaw[i]
