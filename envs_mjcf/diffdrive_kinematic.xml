@@ -10,8 +10,11 @@
     turn     drives the yaw rate to the commanded W.
   The servos are stiff on purpose: kv = mass / tau and inertia / tau with tau = 0.5 ms, a tenth
   of the 5-ms timestep, so the implicitfast integrator (which treats kv implicitly) reaches 91%
-  of a new command in one substep and 99.3% in two; within a 0.1-s control step the velocity is
-  the command to better than 1e-6. There is no other force: no gravity, no contact, no damping.
+  of a new command in one substep and 99.3% in two, and while turning the velocity trails the
+  rotating heading by about V W tau (at most 5e-4 m/s). Measured over a 2-s arc (V = 0.3 m/s,
+  W = 0.5 rad/s): 0.9 mm from the closed form, mostly the semi-implicit Euler step (positions
+  move with the heading of the substep's start). There is no other force: no gravity, no
+  contact, no damping.
   The speed limits are the task's (env.max_linear, env.max_angular), so ctrl is unlimited here.
 
   Sized like a Turtlebot3 Burger (138 x 178 x 192 mm, 1 kg), for the viewer only: the geoms are

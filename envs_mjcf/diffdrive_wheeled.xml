@@ -6,8 +6,8 @@
   33 mm, wheel separation 160 mm, a ball caster at the back):
     wheel radius r = 0.033 m   (the wheel geoms' radius)
     track        b = 0.160 m   (the distance between the wheel joints)
-  The task reads r and b from this file (geom `wheel_left` size, bodies `wheel_left` and
-  `wheel_right`) and turns the action (V, W) into wheel speeds
+  The task reads r and b from this file (the radius of geom `tyre_left`, the y distance of the
+  bodies `wheel_left` and `wheel_right`) and turns the action (V, W) into wheel speeds
       w_r = (V + W b / 2) / r,   w_l = (V - W b / 2) / r     (rad/s)
   which it writes as the ctrl of the two `velocity` actuators.
 

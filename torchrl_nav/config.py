@@ -60,7 +60,8 @@ def check_env(env_cfg: DictConfig) -> None:
     if not isinstance(nthread, int) or nthread < 0:
         raise ConfigError("env.nthread", nthread, "it must be an integer >= 0 (0 = all CPUs)")
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
-    load_mjcf(env_cfg.mjcf)
+    if env_cfg.get("mjcf"):  # null: the task picks its own file (target_follow: diffdrive_<robot>.xml)
+        load_mjcf(env_cfg.mjcf)
 
 
 def check_algo(algo_cfg: DictConfig) -> None:

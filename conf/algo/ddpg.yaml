@@ -17,5 +17,6 @@ noise_annealing_frames: 100_000
 noise_end: 0.1
 grad_clip: null
 reward_scale: 0.01
+model: default               # default: MLPs of `hidden`; paper: the target-following paper's actor and critic
 hidden: [64, 64]
 activation: relu
