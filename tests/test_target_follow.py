@@ -196,7 +196,8 @@ def test_step_rewards_driving_at_a_still_target(pinned):
     assert r.info["distance"][0] == pytest.approx(2.95, abs=1e-3)
     assert r.info["reward/distance"][0] == pytest.approx(15 + 25 * 0.05, abs=0.03)
     assert r.info["reward/heading"][0] == 17.0 and r.info["reward/reach"][0] == 0.0
-    assert r.reward[0] == pytest.approx(r.info["reward/distance"][0] + 17.0)
+    assert r.info["reward/step"][0] == -34.0  # the default per-step cost
+    assert r.reward[0] == pytest.approx(r.info["reward/distance"][0] + 17.0 - 34.0)
     side = task_of(pattern="csv", path_file=pinned(0.0, 3.0))  # 90 degrees to the left
     side.reset()
     r = side.step(action(0.0, 0.0))
@@ -210,7 +211,7 @@ def test_reaching_the_target_region_pays_400_and_ends_the_episode(pinned):
         r = task.step(action(0.5, 0.0))
         assert r.terminated[0] == (k == 7)  # 0.82 - 0.05 k < 0.5 first at k = 7
     assert r.info["success"][0] and r.info["reward/reach"][0] == 400.0
-    assert r.reward[0] == pytest.approx(400 + 17 + 16.25, abs=0.03)
+    assert r.reward[0] == pytest.approx(400 + 17 + 16.25 - 34.0, abs=0.03)
     metrics = task.episode_metrics(r.info)
     assert metrics["success"][0] == 1.0 and metrics["final_distance_m"][0] == pytest.approx(0.47, abs=1e-3)
 

@@ -37,3 +37,6 @@ reward:
   heading_limit: 1.5707963267948966  # rad (pi/2): where the ramp ends
   heading_tolerance: 0.01    # rad within which gamma counts as 0 (+17)
   reach: 400.0               # on reaching the target region (ends the episode)
+  step_offset: -34.0         # per step. The two terms earn up to +34 a step, so hovering next to the target
+                             # out-earns the +400 for reaching it (at gamma 0.99: ~3400 vs 400); -34 makes
+                             # every step cost and reaching the best outcome. 0 = the paper's exact values

@@ -64,6 +64,9 @@ DEFAULT_REWARD = {
     "heading_limit": math.pi / 2,  # rad: the ramp's end
     "heading_tolerance": 0.01,     # rad within which gamma counts as 0
     "reach": 400.0,           # on reaching the target region (ends the episode)
+    # per step: the paper's two terms are up to +34 a step, so an agent that hovers next to the
+    # target out-earns the +400 for reaching it; -34 makes every step cost (0 = the paper's values)
+    "step_offset": -34.0,
 }
 
 
@@ -95,7 +98,7 @@ class TargetFollowTask(MujocoTask):
     # all read when an episode starts: a curriculum can start with a slow, clean circle
     stage_params = ("pattern", "target_speed", "angle_step", "noise", "circle_radius", "center_range",
                     "segment_range")
-    info_keys = {"reward/distance": float, "reward/heading": float, "reward/reach": float,
+    info_keys = {"reward/distance": float, "reward/heading": float, "reward/reach": float, "reward/step": float,
                  "success": bool, "distance": float, "pattern": int}
 
     def __init__(self, params: TargetFollowParams, num_envs: int, seed: int = 0, nthread: int = 0,
@@ -313,8 +316,10 @@ class TargetFollowTask(MujocoTask):
         success = distance < self.p.success_radius
         r_reach = rw["reach"] * success
         self.distance = distance
-        reward = r_distance + r_heading + r_reach
+        r_step = np.full(self.num_envs, rw["step_offset"])
+        reward = r_distance + r_heading + r_reach + r_step
         info = {"reward/distance": r_distance, "reward/heading": r_heading, "reward/reach": r_reach,
+                "reward/step": r_step,
                 "success": success, "distance": distance.copy(), "pattern": self.pattern.copy()}
         return reward, success.copy(), info
 

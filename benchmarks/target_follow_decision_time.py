@@ -1,0 +1,82 @@
+"""Decision time of target_follow actors on this CPU: batch 1, median of 1000 forward passes.
+
+    python benchmarks/target_follow_decision_time.py [--calls 1000] [--threads 1] [--out benchmarks/results]
+
+The paper reports 0.04 s per decision for its actor; this times the same architecture
+(``algo.model=paper``) and our default actor, built from the env's specs, in eval mode under
+``torch.no_grad()``, after 50 warm-up calls.  Writes ``target_follow_decision_time.json`` / ``.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+
+def actor_of(model: str, hidden: list[int]):
+    from omegaconf import OmegaConf
+
+    from torchrl_nav.algos import make_agent
+    from torchrl_nav.envs.batched import BatchedMujocoEnv
+    from torchrl_nav.envs.registry import make_task
+
+    cfg = OmegaConf.load(REPO / "conf" / "algo" / "ddpg.yaml")
+    cfg.model, cfg.hidden = model, hidden
+    env = BatchedMujocoEnv(make_task("target_follow", {}, num_envs=1, seed=0, nthread=1))
+    agent = make_agent(cfg, env)
+    return agent.eval_policy.eval(), env
+
+
+def time_actor(actor, env, calls: int) -> dict:
+    td = env.reset()
+    with torch.no_grad():
+        for _ in range(50):
+            actor(td)
+        seconds = []
+        for _ in range(calls):
+            t = time.perf_counter()
+            actor(td)
+            seconds.append(time.perf_counter() - t)
+    s = np.asarray(seconds) * 1e3
+    params = sum(p.numel() for p in actor.parameters())
+    return {"median_ms": float(np.median(s)), "p90_ms": float(np.percentile(s, 90)), "params": int(params)}
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--calls", type=int, default=1000)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    from benchmarks.env_throughput import machine_info
+
+    rows = {}
+    for name, model, hidden in (("paper", "paper", [128, 128]), ("default", "default", [128, 128])):
+        actor, env = actor_of(model, hidden)
+        rows[name] = time_actor(actor, env, args.calls)
+    result = {"machine": machine_info(), "config": vars(args), "rows": rows, "paper_ms": 40.0}
+    lines = ["# target_follow decision time (batch 1, TorchRL actor module, torch.no_grad)", "",
+             f"{args.calls} calls after 50 warm-up calls, {args.threads} torch thread(s); the paper: 40 ms.", "",
+             "| actor | parameters | median (ms) | p90 (ms) |", "|---|---:|---:|---:|"]
+    for name, r in rows.items():
+        lines.append(f"| {name} | {r['params']:,} | {r['median_ms']:.3f} | {r['p90_ms']:.3f} |")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "target_follow_decision_time.json").write_text(json.dumps(result, indent=2))
+    (out / "target_follow_decision_time.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,119 @@
+"""target_follow: pre-train on the kinematic model, fine-tune on the wheeled robot, against training
+on the wheeled robot from scratch (../shared/papers/target_follow.md, "the method").
+
+    python benchmarks/target_follow_transfer.py [--seeds 0] [--pretrain-frames 300000]
+        [--finetune-frames 200000] [--episodes 1000] [--target 0.76] [--out benchmarks/results]
+
+Per seed:
+1. ``experiment=target_follow_transfer`` on the kinematic robot (``--pretrain-frames``);
+2. its policy on the wheeled robot, before any fine-tuning (``--episodes`` test episodes,
+   mixed patterns, evaluation seed 1000);
+3. fine-tuning on the wheeled robot from those weights (``init_from=``), then the same test;
+4. ``experiment=target_follow_transfer env.robot=wheeled`` from scratch for the same total frames,
+   then the same test.
+Wall-clock to reach ``--target`` success on the wheeled robot is read from each run's periodic
+evaluations (``time/elapsed_s``; pre-training time counts for the transfer path).  Runs are
+subprocesses with their own run folders (reused if complete).  Writes
+``target_follow_transfer.json`` and ``.md`` to ``--out``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+
+
+def train(run_dir: Path, frames: int, seed: int, *extra: str) -> Path:
+    if any((run_dir / "rollouts").glob("eval_*.rrd")):
+        return run_dir
+    cmd = [sys.executable, str(REPO / "launch" / "train.py"), "experiment=target_follow_transfer", f"seed={seed}",
+           f"total_frames={frames}", "progress=false", *extra]
+    cmd += [f"resume={run_dir}"] if (run_dir / "checkpoints").is_dir() else [f"run_dir={run_dir}"]
+    print(" ".join(cmd[1:]), flush=True)
+    subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+    return run_dir
+
+
+def wheeled_success(run_dir: Path, episodes: int) -> tuple[float, float]:
+    """Success (mean, 95% half-width) of a run's final policy on the wheeled robot."""
+    import torch
+
+    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.scoring import load_trained_agent
+
+    torch.set_num_threads(1)
+    cfg, action_mode, agent, _ = load_trained_agent(run_dir)
+    env_cfg = cfg.env.copy()
+    env_cfg.robot, env_cfg.mjcf = "wheeled", None
+    result = evaluate(agent.eval_policy, make_eval_env(env_cfg, episodes, 1000, action_mode))
+    return result.summary()["success"]
+
+
+def time_to(run_dir: Path, target: float) -> float | None:
+    """Training wall-clock (s) at the first periodic evaluation with success >= target."""
+    with open(run_dir / "metrics.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            if row.get("eval/success") and float(row["eval/success"]) >= target:
+                return float(row["time/elapsed_s"])
+    return None
+
+
+def elapsed(run_dir: Path) -> float:
+    with open(run_dir / "metrics.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return float(rows[-1]["time/elapsed_s"])
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--pretrain-frames", type=int, default=300_000)
+    ap.add_argument("--finetune-frames", type=int, default=200_000)
+    ap.add_argument("--episodes", type=int, default=1000)
+    ap.add_argument("--target", type=float, default=0.76)
+    ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
+    ap.add_argument("--runs", default=str(REPO / "outputs" / "transfer_study"))
+    args = ap.parse_args(argv)
+    runs = Path(args.runs)
+    total = args.pretrain_frames + args.finetune_frames
+    result = {"config": vars(args), "seeds": {}}
+    lines = [f"# target_follow: kinematic pre-training + wheeled fine-tuning vs wheeled from scratch "
+             f"({args.episodes} test episodes on the wheeled robot, mixed patterns)", "",
+             "| seed | kinematic policy on wheels | after fine-tuning | from scratch (same frames) | "
+             f"wall-clock to {args.target:.0%}: transfer / scratch (s) |", "|---|---:|---:|---:|---:|"]
+    for seed in args.seeds:
+        kin = train(runs / f"kinematic_s{seed}", args.pretrain_frames, seed, "env.robot=kinematic")
+        fine = train(runs / f"finetune_s{seed}", args.finetune_frames, seed, "env.robot=wheeled", f"init_from={kin}")
+        scratch = train(runs / f"scratch_s{seed}", total, seed, "env.robot=wheeled")
+        before, after, alone = (wheeled_success(r, args.episodes) for r in (kin, fine, scratch))
+        t_fine = time_to(fine, args.target)
+        t_transfer = None if t_fine is None else elapsed(kin) + t_fine
+        t_scratch = time_to(scratch, args.target)
+        entry = {"kinematic_on_wheels": before, "finetuned": after, "scratch": alone,
+                 "pretrain_s": elapsed(kin), "transfer_time_to_target_s": t_transfer,
+                 "scratch_time_to_target_s": t_scratch, "runs": [str(kin), str(fine), str(scratch)]}
+        result["seeds"][seed] = entry
+        fmt = lambda v: f"{v[0]:.3f} +- {v[1]:.3f}"  # noqa: E731
+        times = " / ".join("not reached" if t is None else f"{t:.0f}" for t in (t_transfer, t_scratch))
+        lines.append(f"| {seed} | {fmt(before)} | {fmt(after)} | {fmt(alone)} | {times} |")
+        print(lines[-1], flush=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "target_follow_transfer.json").write_text(json.dumps(result, indent=2, default=float))
+    (out / "target_follow_transfer.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return result
+
+
+if __name__ == "__main__":
+    np.set_printoptions(precision=3)
+    main()
