@@ -81,7 +81,12 @@ def train_main(cfg: DictConfig) -> float | None:
     except ConfigError as err:
         fail(str(err))
     print(f"run folder: {plan.run_dir}")
-    final = run_training(plan)
+    from torchrl_nav.numerics import NumericalFault
+
+    try:
+        final = run_training(plan)
+    except NumericalFault as fault:
+        fail(str(fault))
     headline = [k for k in final if not k.endswith("_ci95")]
     for k in sorted(headline):
         print(f"{k} = {final[k]:.3f} +- {final.get(k + '_ci95', float('nan')):.3f} (95% CI)")

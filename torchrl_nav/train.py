@@ -29,6 +29,7 @@ from torchrl_nav.logging.curves import plot_learning_curve
 from torchrl_nav.logging.loggers import make_loggers
 from torchrl_nav.logging.metrics import MetricsTable
 from torchrl_nav.logging.rerun import SceneRecorder
+from torchrl_nav.numerics import NumericalFault, require_finite
 from torchrl_nav.provenance import write_run_info
 
 
@@ -76,6 +77,8 @@ def batch_metrics(batch) -> dict[str, float]:
 def learn_from(batch, agent, progress: RunProgress) -> dict[str, float]:
     """Count the batch, update the agent on it; return the iteration's metrics row."""
     progress.iteration += 1
+    for key in (("next", "observation"), ("next", "reward")):  # before anything learns from it
+        require_finite(f"the collected {'/'.join(key[1:])}", batch[key])
     progress.frames += batch.numel()
     progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
     row = {"iteration": progress.iteration, "frames": progress.frames, "perf/sim_resets": progress.sim_resets}
@@ -169,7 +172,13 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
         with StopOnSignal() as stop:
             for batch in collector:
-                row = learn_from(batch, agent, progress)
+                try:
+                    row = learn_from(batch, agent, progress)
+                except NumericalFault as fault:
+                    collector.shutdown()
+                    raise NumericalFault(f"iteration {progress.iteration}: {fault}; the run stopped without "
+                                         f"saving it, its last good checkpoint is in {run_dir / 'checkpoints'} "
+                                         f"(resume={run_dir} continues from it)") from None
                 if curriculum is not None:
                     if curriculum.observe(batch, progress.frames):
                         broadcast.set(curriculum.stage)

@@ -13,6 +13,8 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase
 from torchrl.objectives import LossModule, SoftUpdate
 
+from torchrl_nav.numerics import backward_and_step
+
 
 def obs_dim(env: EnvBase) -> int:
     return int(env.observation_spec["observation"].shape[-1])
@@ -121,12 +123,8 @@ class OffPolicyAgent(Agent):
         for _ in range(n_updates):
             sample = scaled_reward(self.buffer.sample(), self.cfg.reward_scale)
             loss_td = self.loss(sample)
-            loss = total_loss(loss_td)
-            self.optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            if self.cfg.grad_clip:
-                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
-            self.optimizer.step()
+            backward_and_step(self.optimizer, total_loss(loss_td), self.loss.parameters(), self.cfg.grad_clip,
+                              f"the {self.name} loss")
             self.target_updater.step()
             for k, v in loss_td.items():
                 if k.startswith("loss") or k in ("alpha", "entropy"):

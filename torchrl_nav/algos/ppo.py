@@ -10,6 +10,7 @@ from torchrl.objectives.value import GAE
 
 from torchrl_nav.algos.base import Agent, adam, is_discrete, obs_dim, scaled_reward
 from torchrl_nav.models.mlp import mlp
+from torchrl_nav.numerics import backward_and_step
 
 
 def make_stochastic_actor(cfg, env) -> ProbabilisticActor:
@@ -56,10 +57,7 @@ class PPOAgent(Agent):
             for idx in torch.randperm(flat.numel()).split(self.cfg.minibatch_size):
                 loss_td = self.loss(flat[idx])
                 loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
-                self.optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
-                self.optimizer.step()
+                backward_and_step(self.optimizer, loss, self.loss.parameters(), self.cfg.grad_clip, "the ppo loss")
                 for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy"):
                     if k in loss_td.keys():
                         sums[k] = sums.get(k, 0.0) + float(loss_td[k].detach().mean())
