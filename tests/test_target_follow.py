@@ -22,6 +22,7 @@ DT = 0.1                 # s per step
 
 
 def task_of(num_envs=1, seed=0, **params):
+    params.setdefault("observation", "paper")  # most tests read the paper's 15 world-frame values
     return make_task("target_follow", params, num_envs=num_envs, seed=seed, nthread=1)
 
 
@@ -264,4 +265,19 @@ def test_env_specs(robot):
     check_env_specs(env)
     td = env.rollout(3)
     assert td["next", "observation"].shape == (4, 3, 15)
+    ego = BatchedMujocoEnv(task_of(num_envs=4, robot=robot, observation="egocentric"))
+    check_env_specs(ego)
+    assert ego.rollout(3)["next", "observation"].shape == (4, 3, 9)
     assert set(td["next", "info"].keys()) >= {"reward", "success", "distance", "pattern"}
+
+
+def test_egocentric_observation_sees_the_target_in_the_robots_frame():
+    task = task_of(observation="egocentric", pattern="circle")
+    obs = task.reset()[0]
+    off = task.target[0]  # the robot is at the origin facing +x: robot frame = world frame
+    assert obs[0] == pytest.approx(off[0] / 10.0, abs=1e-5) and obs[1] == pytest.approx(off[1] / 10.0, abs=1e-5)
+    assert obs[2] == pytest.approx(np.hypot(*off) / 10.0, abs=1e-5)
+    gamma = math.atan2(off[1], off[0])
+    assert obs[3] == pytest.approx(math.sin(gamma), abs=1e-5) and obs[4] == pytest.approx(math.cos(gamma), abs=1e-5)
+    moved = task.step(np.array([[-1.0, 0.0]])).obs[0]  # stand still: the target's own motion shows in 7:9
+    assert np.hypot(moved[7], moved[8]) == pytest.approx(task.p.angle_step * task.p.circle_radius, rel=0.05)

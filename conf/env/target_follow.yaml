@@ -25,6 +25,9 @@ episode_seconds: 120.0       # time limit (truncation): 1200 steps; the paper al
 max_linear: 0.5              # m/s: the robot's top speed, faster than the target's 0.3
 max_angular: 2.0             # rad/s
 reverse: false               # the action's V covers [0, max_linear]; true: [-max_linear, max_linear]
+observation: egocentric      # paper: its 15 world-frame values (position, quaternion, velocities, target);
+                             # egocentric: 9 values in the robot's frame (target offset, distance, heading
+                             # error, speed, yaw rate, target velocity), what the 15 imply, ready for the policy
 success_radius: 0.5          # m: reaching the target region ends the episode as a success
 reward:
   distance_max: 17.0         # distance term: +17 when the distance shrinks by >= 0.08 m in a step,

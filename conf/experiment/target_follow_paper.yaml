@@ -6,6 +6,7 @@ defaults:
   - target_follow_ddpg
 env:
   robot: kinematic
+  observation: paper
   reward:
     step_offset: 0.0
 algo:

@@ -53,6 +53,8 @@ from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
 ROBOTS = ("kinematic", "wheeled")
+OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
+FAR = 10.0  # m: the egocentric observation's distance scale
 PATTERN_CHOICES = ("noisy_circle", "circle", "segment", "mixed", "csv")
 DEFAULT_REWARD = {
     "distance_max": 17.0,     # the distance term's plateaus, +-17
@@ -87,12 +89,13 @@ class TargetFollowParams:
     max_angular: float = 2.0          # rad/s
     reverse: bool = False             # the action's V spans [0, max_linear]; true: [-max_linear, max_linear]
     success_radius: float = 0.5       # m: reaching the target region
+    observation: str = "egocentric"   # paper: its 15 world-frame values; egocentric: 9 values in the robot's frame
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
 
 
 class TargetFollowTask(MujocoTask):
     name = "target_follow"
-    obs_dim = 15
+    obs_dim = 15  # the paper's; env.observation=egocentric has 9
     action_dim = 2
     forward_on_reset = False  # observations read qpos, qvel and the task's own arrays
     # all read when an episode starts: a curriculum can start with a slow, clean circle
@@ -113,6 +116,9 @@ class TargetFollowTask(MujocoTask):
             raise ConfigError(f"env.reward.{unknown[0]}", p.reward[unknown[0]],
                               f"reward constants are {', '.join(DEFAULT_REWARD)}")
         self.rw = {k: float(v) for k, v in {**DEFAULT_REWARD, **p.reward}.items()}
+        if p.observation not in OBSERVATIONS:
+            raise ConfigError("env.observation", p.observation, f"choose {' or '.join(OBSERVATIONS)}")
+        self.obs_dim = OBSERVATIONS[p.observation]
         self.mjcf = mjcf or f"diffdrive_{p.robot}.xml"
         model = load_mjcf(self.mjcf)
         self._bind_model(model)
@@ -137,6 +143,7 @@ class TargetFollowTask(MujocoTask):
         self.seg_hi = np.ones(n)
         self.seg_speed = np.zeros(n)
         self.target = np.zeros((n, 2))
+        self.target_before = np.zeros((n, 2))  # a step earlier: its motion, for the egocentric observation
         self.distance = np.zeros(n)
         self._obs = np.zeros((n, self.obs_dim), np.float32)
 
@@ -274,6 +281,7 @@ class TargetFollowTask(MujocoTask):
         return out
 
     def _move_targets(self, ids: np.ndarray, t: np.ndarray) -> None:
+        self.target_before[ids] = self.target[ids]
         jitter = (self.streams.uniform("target_noise", ids, 2) * 2.0 - 1.0) * self.noise[ids, None]
         self.target[ids] = self.clean_target(ids, t) + jitter
         self.mocap_pos[ids, self._target_mocap, :2] = self.target[ids]
@@ -282,6 +290,7 @@ class TargetFollowTask(MujocoTask):
     def _reset_sims(self, ids: np.ndarray) -> None:
         # the robot starts at (0, 0) facing +x at rest: MuJoCo's reset state of both models
         self._reset_targets(ids)
+        self.target_before[ids] = self.target[ids]
         pos, _ = self.robot_pose()
         self.distance[ids] = np.linalg.norm(self.target[ids] - pos[ids], axis=1)
 
@@ -338,6 +347,8 @@ class TargetFollowTask(MujocoTask):
         return np.where(g <= rw["heading_tolerance"], rw["heading_max"], out)
 
     def _observe(self) -> np.ndarray:
+        if self.p.observation == "egocentric":
+            return self._observe_egocentric()
         pos, quat, lin, ang = self.robot_state()
         obs = np.empty((self.num_envs, self.obs_dim), np.float32)  # fresh: the last one may live on in a TensorDict
         obs[:, 0:3] = pos
@@ -345,6 +356,28 @@ class TargetFollowTask(MujocoTask):
         obs[:, 7:10] = lin
         obs[:, 10:13] = ang
         obs[:, 13:15] = self.target
+        self._obs = obs
+        return obs
+
+    def _observe_egocentric(self) -> np.ndarray:
+        """What the paper's 15 values imply, computed for the policy: the target's offset in the
+        robot's frame and its distance (/ 10 m), sin and cos of the heading error, the robot's
+        speed and yaw rate (/ their limits), and the target's velocity in the robot's frame (m/s)."""
+        pos, yaw = self.robot_pose()
+        _, _, lin, ang = self.robot_state()
+        c, s = np.cos(yaw), np.sin(yaw)
+        off = self.target - pos
+        vel = (self.target - self.target_before) / self.dt
+        gamma = np.arctan2(off[:, 1], off[:, 0]) - yaw
+        obs = np.empty((self.num_envs, self.obs_dim), np.float32)
+        obs[:, 0] = (c * off[:, 0] + s * off[:, 1]) / FAR
+        obs[:, 1] = (-s * off[:, 0] + c * off[:, 1]) / FAR
+        obs[:, 2] = np.hypot(off[:, 0], off[:, 1]) / FAR
+        obs[:, 3], obs[:, 4] = np.sin(gamma), np.cos(gamma)
+        obs[:, 5] = (c * lin[:, 0] + s * lin[:, 1]) / self.p.max_linear
+        obs[:, 6] = ang[:, 2] / self.p.max_angular
+        obs[:, 7] = c * vel[:, 0] + s * vel[:, 1]
+        obs[:, 8] = -s * vel[:, 0] + c * vel[:, 1]
         self._obs = obs
         return obs
 
