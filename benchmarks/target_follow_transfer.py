@@ -1,8 +1,8 @@
 """target_follow: pre-train on the kinematic model, fine-tune on the wheeled robot, against training
 on the wheeled robot from scratch (../shared/papers/target_follow.md, "the method").
 
-    python benchmarks/target_follow_transfer.py [--seeds 0] [--pretrain-frames 300000]
-        [--finetune-frames 200000] [--episodes 1000] [--target 0.76] [--out benchmarks/results]
+    python benchmarks/target_follow_transfer.py [--seeds 0 1] [--pretrain-frames 100000]
+        [--finetune-frames 60000] [--episodes 1000] [--target 0.95] [--out benchmarks/results]
 
 Per seed:
 1. ``experiment=target_follow_transfer`` on the kinematic robot (``--pretrain-frames``);
@@ -75,11 +75,11 @@ def elapsed(run_dir: Path) -> float:
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
-    ap.add_argument("--pretrain-frames", type=int, default=300_000)
-    ap.add_argument("--finetune-frames", type=int, default=200_000)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--pretrain-frames", type=int, default=100_000)
+    ap.add_argument("--finetune-frames", type=int, default=60_000)
     ap.add_argument("--episodes", type=int, default=1000)
-    ap.add_argument("--target", type=float, default=0.76)
+    ap.add_argument("--target", type=float, default=0.95)
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     ap.add_argument("--runs", default=str(REPO / "outputs" / "transfer_study"))
     args = ap.parse_args(argv)

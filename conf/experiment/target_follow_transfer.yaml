@@ -7,4 +7,4 @@ defaults:
   - target_follow_ddpg
 env:
   robot: kinematic
-total_frames: 300_000
+total_frames: 100_000
