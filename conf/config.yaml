@@ -24,6 +24,8 @@ init_from: null              # a run folder or checkpoint whose network weights 
 checkpoint:
   interval: 10               # iterations between checkpoints (a crash loses at most this many)
   keep_last: 2
+  fallback: false            # on resume, if the newest checkpoint cannot be read: false = stop and say so,
+                             # true = continue from the newest readable one
 eval:
   interval: 10               # iterations between evaluations
   episodes: 20               # one episode per env, the same cases for every agent

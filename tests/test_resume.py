@@ -155,3 +155,39 @@ def test_sigkill_mid_run_then_resume_finishes_the_same_run(algo, tmp_path):
     assert iterations == list(range(1, total // per_batch + 1))
     assert int(float(rows[-1]["frames"])) == total
     assert resolve_checkpoint_path(run / "checkpoints").name.endswith(f"{total // per_batch:012d}")
+
+
+def _corrupt(checkpoint_dir):
+    """Truncate every file of a checkpoint to half its size, as a kill during a copy would."""
+    for f in checkpoint_dir.rglob("*"):
+        if f.is_file() and f.stat().st_size > 8:
+            f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
+
+
+def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(tiny_cfg):
+    from torchrl_nav.errors import ConfigError
+
+    cfg = tiny_cfg(*SAC, "total_frames=1024", "checkpoint.interval=1", "checkpoint.keep_last=2")
+    plan = plan_run(cfg)
+    run_training(plan)
+    newest = resolve_checkpoint_path(plan.run_dir / "checkpoints")
+    assert newest.name.endswith("000000000004")
+    _corrupt(newest)
+    before = {p: p.read_bytes() for p in (plan.run_dir / "checkpoints").rglob("*") if p.is_file()}
+
+    resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"), overrides=["total_frames=1536"])
+    with pytest.raises(ConfigError) as err:
+        run_training(plan_run(resumed))
+    message = str(err.value)
+    assert "checkpoint-000000000004 cannot be read" in message and "checkpoint.fallback=true" in message
+    assert "\n" not in message
+    after = {p: p.read_bytes() for p in (plan.run_dir / "checkpoints").rglob("*") if p.is_file()}
+    assert after == before  # nothing saved was touched
+
+    resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"),
+                             overrides=["total_frames=1536", "checkpoint.fallback=true"])
+    run_training(plan_run(resumed))
+    progress, _, _, _ = saved_state(cfg, plan.run_dir)
+    assert (progress.iteration, progress.frames) == (6, 1536)  # continued from iteration 3 to 6
+    iterations = [int(r["iteration"]) for r in csv.DictReader(open(plan.run_dir / "metrics.csv"))]
+    assert iterations == [1, 2, 3, 4, 5, 6]  # iteration 4 was redone once, not duplicated

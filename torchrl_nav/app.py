@@ -85,7 +85,7 @@ def train_main(cfg: DictConfig) -> float | None:
 
     try:
         final = run_training(plan)
-    except NumericalFault as fault:
+    except (NumericalFault, ConfigError) as fault:  # a NaN mid-run, an unreadable checkpoint on resume
         fail(str(fault))
     headline = [k for k in final if not k.endswith("_ci95")]
     for k in sorted(headline):

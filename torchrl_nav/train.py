@@ -18,10 +18,12 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl._utils import logger as torchrl_logger
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
 from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
 from torchrl_nav.envs.registry import env_factory
 from torchrl_nav.evaluate import evaluate, make_eval_env
@@ -151,7 +153,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                                    resume_path=run_dir / "checkpoints" if plan.resume else None)
     metrics = MetricsTable(run_dir / "metrics.csv")
     if plan.resume:
-        checkpointer.restore()
+        restore_newest_readable(checkpointer, run_dir, bool(cfg.checkpoint.get("fallback", False)))
         metrics.truncate(progress.iteration)
 
     loggers = make_loggers(cfg, run_dir)
@@ -210,6 +212,26 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     plot_learning_curve(metrics, run_dir / "learning_curve.png", eval_env.task.headline_metric,
                         title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}")
     return final
+
+
+def restore_newest_readable(checkpointer: RunCheckpointer, run_dir: Path, fallback: bool) -> None:
+    """Restore the newest checkpoint; one that cannot be read (truncated, corrupted) stops the run with
+    one sentence, or, with ``fallback``, the next older readable one is used."""
+    candidates = sorted((run_dir / "checkpoints").glob("checkpoint-*"), reverse=True)
+    for i, path in enumerate(candidates):
+        checkpointer.resume_path = path
+        try:
+            checkpointer.restore()
+            return
+        except Exception as err:  # noqa: BLE001  (whatever the damage, the answer is the same sentence)
+            reason = str(err).strip().splitlines()[0][:160] if str(err).strip() else type(err).__name__
+            if not fallback:
+                older = f"; checkpoint.fallback=true continues from {candidates[i + 1].name}" \
+                    if i + 1 < len(candidates) else ""
+                raise ConfigError("resume", str(run_dir), f"its checkpoint {path.name} cannot be read "
+                                  f"({type(err).__name__}: {reason}){older}") from None
+            torchrl_logger.warning("checkpoint %s cannot be read (%s); trying the previous one", path.name, reason)
+    raise ConfigError("resume", str(run_dir), "none of its checkpoints can be read")
 
 
 def base_env(env):
