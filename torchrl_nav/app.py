@@ -1,7 +1,9 @@
 """Entry-point logic behind launch/*.py: config checks, one-line errors, resume."""
 from __future__ import annotations
 
+import os
 import sys
+import traceback
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -13,6 +15,9 @@ GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment", "tou
 
 
 def fail(message: str) -> None:
+    """One line and exit code 2; HYDRA_FULL_ERROR=1 also prints the traceback (for debugging)."""
+    if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
+        traceback.print_exc()
     print(f"error: {message}", file=sys.stderr)
     sys.exit(2)
 

@@ -141,10 +141,23 @@ class MujocoTask:
         return self._observe()
 
     def to_action(self, action: np.ndarray) -> np.ndarray:
-        """Continuous (n, action_dim) action in [-1, 1] from either action mode."""
+        """Continuous (n, action_dim) action in [-1, 1] from either action mode; a wrong shape,
+        a NaN or an out-of-set index stops with one sentence."""
+        action = np.asarray(action)
         if self.action_mode == "discrete":
-            return self.discrete_actions[np.asarray(action, np.int64)]
-        return np.clip(np.asarray(action, np.float64), -1.0, 1.0)
+            k = len(self.discrete_actions)
+            if action.shape != (self.num_envs,) or not ((action >= 0) & (action < k)).all():
+                raise ValueError(f"{self.name}: discrete actions must be {self.num_envs} integers in [0, {k}), "
+                                 f"got shape {action.shape}")
+            return self.discrete_actions[action.astype(np.int64)]
+        if action.shape != (self.num_envs, self.action_dim):
+            raise ValueError(f"{self.name}: actions must have shape ({self.num_envs}, {self.action_dim}) "
+                             f"(num_envs, action_dim), got {action.shape}")
+        if not np.isfinite(action).all():
+            rows = np.flatnonzero(~np.isfinite(action).all(axis=1))
+            raise ValueError(f"{self.name}: actions must be finite numbers in [-1, 1]; env rows "
+                             f"{rows[:5].tolist()} hold NaN or inf")
+        return np.clip(action.astype(np.float64, copy=False), -1.0, 1.0)
 
     def step(self, action: np.ndarray) -> StepResult:
         reward, terminated, info = self._simulate(self.to_action(action))
