@@ -366,3 +366,12 @@ def test_shipped_office_scenario_runs():
     assert np.isfinite(r.obs).all()
     # people walk their routes and stay out of the walls
     assert (signed_distance(task.crowd.pos, task.shapes).min(axis=-1) > 0.2).all()
+
+
+def test_crowded_layouts_start_over_instead_of_failing():
+    """Greedy placement can corner itself (found in a training run, seed 1): a stuck env redraws
+    all its obstacles; thousands of default layouts all place."""
+    for seed in range(4):
+        task = task_of(num_envs=256, seed=seed)
+        for _ in range(3):
+            task.reset()

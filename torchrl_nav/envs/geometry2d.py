@@ -144,7 +144,8 @@ def _place_points(cands, center, yaw, half, radius, is_box, clearance, spacing, 
 
 
 def place_points(draw, shapes: Shapes, room_half: np.ndarray, clearance, spacing=0.0, anchors=None,
-                 anchor_min: float = 0.0, count: int = 1, candidates: int = 16, rounds: int = 30):
+                 anchor_min: float = 0.0, count: int = 1, candidates: int = 16, rounds: int = 200,
+                 restart_after: int = 8):
     """``count`` points per env of ``shapes`` (len n), (n, count, 2), uniform in the room inset by each
     point's clearance, placed greedily (see ``_place_points``); ``draw(rows, k)`` returns k uniforms
     in [0, 1) for each env of ``rows``.  Returns the points and a mask of those that found no place
@@ -156,10 +157,16 @@ def place_points(draw, shapes: Shapes, room_half: np.ndarray, clearance, spacing
     inset = np.maximum(room_half[None, :] - clearance[:, None], 1e-6)               # (count, 2)
     out = np.zeros((n, count, 2))
     todo = np.ones((n, count), bool)
+    stuck = np.zeros(n, np.int64)
     for _ in range(rounds):
         rows = np.flatnonzero(todo.any(axis=1))
         if not len(rows):
             break
+        # greedy placement can paint itself into a corner (the points already placed leave no room
+        # for the rest): after a few fruitless rounds an env starts over with all its points
+        stuck[rows] += 1
+        restart = rows[stuck[rows] > restart_after]
+        todo[restart], stuck[restart] = True, 0
         u = draw(rows, 2 * count * candidates).reshape(len(rows), count, candidates, 2)
         cands = (u * 2.0 - 1.0) * inset[None, :, None, :]
         sub_out, sub_todo = out[rows], todo[rows]
