@@ -399,6 +399,35 @@ class TargetFollowTask(MujocoTask):
                 "pattern_names": PATTERNS, "success_radius": self.p.success_radius,
                 "ctrl": np.asarray(self.ctrl).copy()}
 
+    @classmethod
+    def scene_blueprint(cls):
+        from torchrl_nav.envs.target_follow_scene import target_follow_blueprint
+
+        return target_follow_blueprint()
+
+    def log_scene(self, recorder, rows, agents=None) -> None:
+        from torchrl_nav.envs.target_follow_scene import log_target_follow_scene  # rerun only when recording
+
+        per_env = ("robot_pos", "robot_yaw", "target_pos", "distance", "pattern", "ctrl")
+        state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
+        state["episode"] = self.episodes[rows]
+        if self.p.robot == "wheeled":  # its ctrl are the commanded wheel speeds (left, right)
+            state["wheel_speeds"] = np.asarray(self.ctrl)[rows][:, self._act]
+        else:  # the wheel speeds the current forward speed and yaw rate need
+            if not hasattr(self, "wheel_radius"):  # the kinematic model's wheels are viewer geoms, not joints
+                try:
+                    left, right = self.model.geom("wheel_left"), self.model.geom("wheel_right")
+                    self.wheel_radius = float(left.size[0])
+                    self.track = float(abs(left.pos[1] - right.pos[1]))
+                except KeyError:  # a model without them: diffdrive_wheeled.xml's r and b
+                    self.wheel_radius, self.track = 0.033, 0.16
+            _, _, lin, ang = self.robot_state()
+            _, yaw = self.robot_pose()
+            forward = np.cos(yaw) * lin[:, 0] + np.sin(yaw) * lin[:, 1]
+            state["wheel_speeds"] = self.wheel_speeds(np.stack([forward, ang[:, 2]], axis=1)[rows])
+        state["success_radius"] = self.p.success_radius
+        log_target_follow_scene(recorder, state, agents)
+
 
 def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
