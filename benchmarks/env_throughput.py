@@ -119,25 +119,31 @@ def bench_raw_batch(num_envs: int, nthread: int) -> Bench:
                  num_envs, run, num_envs)
 
 
-def bench_task(num_envs: int) -> Bench:
-    from torchrl_nav.envs.registry import make_task
-
-    task = make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0)
+def task_loop_bench(task, label: str) -> Bench:
+    """The NumPy-level loop: uniform random actions, ``step``, then ``reset`` of the finished envs."""
+    n = task.num_envs
     task.reset()
     rng = np.random.default_rng(0)
     counts = {"steps": 0, "resets": 0}
 
     def run(k):
         for _ in range(k):
-            r = task.step(rng.uniform(-1.0, 1.0, (num_envs, 2)))
+            r = task.step(rng.uniform(-1.0, 1.0, (n, task.action_dim)))
             done = np.flatnonzero(r.terminated | r.truncated)
             if len(done):
                 task.reset(done)
             counts["steps"] += 1
             counts["resets"] += len(done)
 
-    return Bench("ours/numpy", "Drone2DTask step + reset(done ids)", num_envs, run, num_envs,
-                 extra=lambda: {"env_resets_per_env_step": counts["resets"] / (counts["steps"] * num_envs)})
+    return Bench("ours/numpy", label, n, run, n,
+                 extra=lambda: {"env_resets_per_env_step": counts["resets"] / max(counts["steps"] * n, 1)})
+
+
+def bench_task(num_envs: int) -> Bench:
+    from torchrl_nav.envs.registry import make_task
+
+    return task_loop_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0),
+                           "Drone2DTask step + reset(done ids)")
 
 
 def _make_ours_env(num_envs: int, nthread: int = 0):

@@ -28,7 +28,8 @@ if str(REPO) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from benchmarks.env_throughput import Bench, bench_result, fmt, machine_info, time_once, warm_up  # noqa: E402
+from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_result, fmt, machine_info,  # noqa: E402
+                                       task_loop_bench, time_once, warm_up)
 
 
 def _task(num_envs: int, people: int, beams: int, nthread: int = 0):
@@ -67,38 +68,15 @@ def bench_raw(num_envs: int, people: int, beams: int, nthread: int) -> Bench:
 
 
 def bench_task(num_envs: int, people: int, beams: int) -> Bench:
-    task = _task(num_envs, people, beams)
-    task.reset()
-    rng = np.random.default_rng(0)
-    counts = {"steps": 0, "resets": 0}
-
-    def run(k):
-        for _ in range(k):
-            r = task.step(rng.uniform(-1.0, 1.0, (num_envs, 2)))
-            done = np.flatnonzero(r.terminated | r.truncated)
-            if len(done):
-                task.reset(done)
-            counts["steps"] += 1
-            counts["resets"] += len(done)
-
-    return Bench("ours/numpy", "SocialNavTask step + reset(done ids)", num_envs, run, num_envs,
-                 extra=lambda: {"env_resets_per_env_step": counts["resets"] / max(counts["steps"] * num_envs, 1)})
+    return task_loop_bench(_task(num_envs, people, beams), "SocialNavTask step + reset(done ids)")
 
 
 def bench_torchrl(num_envs: int, people: int, beams: int) -> Bench:
     from torchrl_nav.envs.batched import BatchedMujocoEnv
 
     env = BatchedMujocoEnv(_task(num_envs, people, beams))
-    state = {"td": env.reset()}
-
-    def run(k):
-        td = state["td"]
-        for _ in range(k):
-            td["action"] = env.action_spec.rand()
-            td, _ = env.step_and_maybe_reset(td)
-        state["td"] = td
-
-    return Bench("ours/torchrl", "BatchedMujocoEnv(SocialNavTask) step_and_maybe_reset", num_envs, run, num_envs)
+    return Bench("ours/torchrl", "BatchedMujocoEnv(SocialNavTask) step_and_maybe_reset", num_envs,
+                 _torchrl_loop(env), num_envs)
 
 
 def main(argv=None) -> dict:

@@ -28,6 +28,8 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from torchrl_nav.logging.scene2d import box_outline, circle_outline, view as _view
+
 FOOTPRINT_HALF = (0.1405, 0.153)  # m, half length (along the heading) and half width of the robot
 PERSON_RADIUS = 0.25              # m, a person's footprint
 ROBOT_RADIUS = 0.21               # m, the robot's footprint circle (zones are measured between footprints)
@@ -48,30 +50,6 @@ PERSON_COLOR = (236, 64, 122)
 GOAL_COLOR = (229, 57, 53)
 TERM_COLORS = ((239, 83, 80), (102, 187, 106), (171, 71, 188))
 _SCRATCH = "social_nav_scene"
-
-
-def _view(xy) -> np.ndarray:
-    """World (x, y) -> viewer (x, -y), so that the y-down 2D view is not mirrored."""
-    xy = np.asarray(xy, dtype=np.float64)
-    return np.stack([xy[..., 0], -xy[..., 1]], axis=-1)
-
-
-def _rot(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
-
-
-def box_outline(center, yaw: float, half) -> np.ndarray:
-    """(5, 2) world corners of a box rotated by ``yaw``, closed (the first corner repeated)."""
-    hx, hy = float(half[0]), float(half[1])
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy], [hx, hy]])
-    return np.asarray(center, np.float64) + local @ _rot(yaw).T
-
-
-def circle_outline(center, radius: float, n: int = 48) -> np.ndarray:
-    """(n + 1, 2) world points on a circle, closed."""
-    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
-    return np.asarray(center, np.float64) + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
 
 
 def footprint(pos, yaw: float) -> tuple[np.ndarray, np.ndarray]:

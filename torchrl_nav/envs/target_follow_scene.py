@@ -30,6 +30,8 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from torchrl_nav.logging.scene2d import box_outline, circle_outline, view as _view
+
 FOOTPRINT_HALF = (0.069, 0.089)  # m, half length (along the heading) and half width (the MJCF chassis)
 FOOTPRINT_OFFSET = -0.032        # m, the footprint's centre along the heading from the axle midpoint
 HEADING_LENGTH = 0.3             # m, the heading line from the axle midpoint (longer than the robot, to be seen)
@@ -44,30 +46,6 @@ REGION_COLOR = (102, 187, 106)
 WHEEL_COLORS = {"left": (239, 83, 80), "right": (66, 165, 245)}
 DISTANCE_COLOR = (171, 71, 188)
 _SCRATCH = "target_follow_scene"
-
-
-def _view(xy) -> np.ndarray:
-    """World (x, y) -> viewer (x, -y), so that the y-down 2D view is not mirrored."""
-    xy = np.asarray(xy, dtype=np.float64)
-    return np.stack([xy[..., 0], -xy[..., 1]], axis=-1)
-
-
-def _rot(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
-
-
-def box_outline(center, yaw: float, half) -> np.ndarray:
-    """(5, 2) world corners of a box rotated by ``yaw``, closed (the first corner repeated)."""
-    hx, hy = float(half[0]), float(half[1])
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy], [hx, hy]])
-    return np.asarray(center, np.float64) + local @ _rot(yaw).T
-
-
-def circle_outline(center, radius: float, n: int = 48) -> np.ndarray:
-    """(n + 1, 2) world points on a circle, closed."""
-    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
-    return np.asarray(center, np.float64) + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
 
 
 def footprint(pos, yaw: float) -> tuple[np.ndarray, np.ndarray]:
