@@ -78,18 +78,20 @@ def main(argv=None) -> dict:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     ap.add_argument("--pretrain-frames", type=int, default=100_000)
     ap.add_argument("--finetune-frames", type=int, default=60_000)
+    ap.add_argument("--scratch-frames", type=int, default=None,
+                    help="frames for the from-scratch run (default: pre-training + fine-tuning frames)")
     ap.add_argument("--episodes", type=int, default=1000)
     ap.add_argument("--target", type=float, default=0.95)
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     ap.add_argument("--runs", default=str(REPO / "outputs" / "transfer_study"))
     args = ap.parse_args(argv)
     runs = Path(args.runs)
-    total = args.pretrain_frames + args.finetune_frames
+    total = args.scratch_frames or args.pretrain_frames + args.finetune_frames
     result = {"config": vars(args), "seeds": {}}
     lines = [f"# target_follow: kinematic pre-training + wheeled fine-tuning vs wheeled from scratch "
              f"({args.episodes} test episodes on the wheeled robot, mixed patterns)", "",
-             "| seed | kinematic policy on wheels | after fine-tuning | from scratch (same frames) | "
-             f"wall-clock to {args.target:.0%}: transfer / scratch (s) |", "|---|---:|---:|---:|---:|"]
+             "| seed | kinematic policy on wheels | after fine-tuning | from scratch | "
+             f"wall-clock to {args.target:.0%} on wheels: pre-training + fine-tuning / scratch (s) |", "|---|---:|---:|---:|---:|"]
     for seed in args.seeds:
         kin = train(runs / f"kinematic_s{seed}", args.pretrain_frames, seed, "env.robot=kinematic")
         fine = train(runs / f"finetune_s{seed}", args.finetune_frames, seed, "env.robot=wheeled", f"init_from={kin}")
