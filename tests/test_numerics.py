@@ -45,6 +45,6 @@ def test_a_nan_observation_stops_training_with_the_iteration_and_keeps_the_check
     with pytest.raises(NumericalFault) as err:
         run_training(plan)
     message = str(err.value)
-    assert "iteration 3: the collected observation holds a NaN or inf" in message and "\n" not in message
+    assert "iteration 3: the observation of drone2d env rows [3] holds a NaN or inf" in message and "\n" not in message
     assert f"resume={plan.run_dir}" in message
     assert sorted(p.name for p in (plan.run_dir / "checkpoints").iterdir())[-1].endswith("000000000002")

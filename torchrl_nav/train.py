@@ -6,6 +6,7 @@ iterations.  Builders live in their own modules; this file wires them.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
@@ -77,15 +78,17 @@ def batch_metrics(batch) -> dict[str, float]:
 
 
 def learn_from(batch, agent, progress: RunProgress) -> dict[str, float]:
-    """Count the batch, update the agent on it; return the iteration's metrics row."""
-    progress.iteration += 1
+    """Update the agent on one batch, then count it; return the iteration's metrics row.
+    (Counted last, so a fault anywhere in the iteration leaves the progress of the last one.)"""
     for key in (("next", "observation"), ("next", "reward")):  # before anything learns from it
         require_finite(f"the collected {'/'.join(key[1:])}", batch[key])
+    losses = agent.update(batch)
+    progress.iteration += 1
     progress.frames += batch.numel()
     progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
     row = {"iteration": progress.iteration, "frames": progress.frames, "perf/sim_resets": progress.sim_resets}
     row.update(batch_metrics(batch))
-    row.update({f"loss/{k}": v for k, v in agent.update(batch).items()})
+    row.update({f"loss/{k}": v for k, v in losses.items()})
     return row
 
 
@@ -172,15 +175,9 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
-        with StopOnSignal() as stop:
+        with StopOnSignal() as stop, stop_on_numerical_fault(collector, progress, run_dir):
             for batch in collector:
-                try:
-                    row = learn_from(batch, agent, progress)
-                except NumericalFault as fault:
-                    collector.shutdown()
-                    raise NumericalFault(f"iteration {progress.iteration}: {fault}; the run stopped without "
-                                         f"saving it, its last good checkpoint is in {run_dir / 'checkpoints'} "
-                                         f"(resume={run_dir} continues from it)") from None
+                row = learn_from(batch, agent, progress)
                 if curriculum is not None:
                     if curriculum.observe(batch, progress.frames):
                         broadcast.set(curriculum.stage)
@@ -212,6 +209,19 @@ def run_training(plan: RunPlan) -> dict[str, float]:
     plot_learning_curve(metrics, run_dir / "learning_curve.png", eval_env.task.headline_metric,
                         title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}")
     return final
+
+
+@contextlib.contextmanager
+def stop_on_numerical_fault(collector, progress: RunProgress, run_dir: Path):
+    """A NaN or inf anywhere in collecting or learning ends the run with one sentence naming the
+    tensor and the iteration; the checkpoints on disk stay the last good ones."""
+    try:
+        yield
+    except NumericalFault as fault:
+        collector.shutdown()
+        raise NumericalFault(f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, its last "
+                             f"good checkpoint is in {run_dir / 'checkpoints'} (resume={run_dir} continues "
+                             "from it)") from None
 
 
 def restore_newest_readable(checkpointer: RunCheckpointer, run_dir: Path, fallback: bool) -> None:

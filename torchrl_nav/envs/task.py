@@ -19,6 +19,7 @@ import torch
 
 from torchrl_nav.envs.streams import EnvStreams
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.numerics import NumericalFault
 
 MJCF_DIR = Path(__file__).resolve().parents[2] / "envs_mjcf"
 
@@ -177,6 +178,10 @@ class MujocoTask:
         obs = self._observe()
         if diverged.any():
             obs[diverged] = 0.0
+        bad = ~np.isfinite(obs).all(axis=1)
+        if bad.any():  # a task bug, not a blown-up sim (those are reset above): stop before a policy sees it
+            raise NumericalFault(f"the observation of {self.name} env rows {np.flatnonzero(bad)[:5].tolist()} "
+                                 "holds a NaN or inf")
         return StepResult(obs.astype(np.float32, copy=False), reward, terminated, truncated, info)
 
     def _diverged(self) -> np.ndarray:
