@@ -16,6 +16,8 @@ TASKS = {
     "social_nav": {"num_people": 2},
     "target_follow-kinematic": {"robot": "kinematic"},
     "target_follow-wheeled": {"robot": "wheeled"},
+    "maze-follow_expert": {"mode": "follow_expert"},
+    "maze-solo": {"mode": "solo"},
 }
 _built: dict = {}
 

@@ -76,7 +76,8 @@ def test_resume_without_checkpoints_is_refused(tiny_cfg, tmp_path):
         resolve_resume(tiny_cfg(f"resume={tmp_path / 'empty'}"), overrides=[])
 
 
-def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path):
+@pytest.mark.parametrize("signum", ["SIGTERM", "SIGINT"])
+def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path, signum):
     import signal
     import subprocess
     import sys
@@ -96,7 +97,7 @@ def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path):
             if (run / "metrics.csv").exists() and len((run / "metrics.csv").read_text().splitlines()) > 3:
                 break
             time.sleep(0.5)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(getattr(signal, signum))
         assert proc.wait(timeout=120) == 0, proc.stderr.read()[-2000:]
     finally:
         proc.kill()
