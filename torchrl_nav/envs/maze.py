@@ -63,6 +63,7 @@ from torchrl_nav.envs.mazes import (LIDAR_GROUPS, OUTWARD, PARK, SETS, block_cen
                                     check_grid, edge_sizes, edge_slot_centers, edge_slot_halves, generate_mazes,
                                     load_maze_file, maze_seed, ring_side)
 from torchrl_nav.envs.sensors import Lidar, LidarParams
+from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.experts.right_hand import RightHandExpert, max_path_blocks
@@ -112,7 +113,7 @@ def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-class MazeTask(MujocoTask):
+class MazeTask(PlanarBase, MujocoTask):
     name = "maze"
     action_dim = 2
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read the task's arrays
@@ -243,26 +244,6 @@ class MazeTask(MujocoTask):
             if model.actuator_ctrllimited[act.id] and value > act.ctrlrange[1] + 1e-9:
                 raise ConfigError(key, value, f"the robot's {act.name} servo ({mjcf}) is limited to "
                                   f"{act.ctrlrange[1]:g}")
-
-    # ---- robot state -----------------------------------------------------
-    def robot_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Footprint centre (n, 2) and heading (n,) in the world."""
-        yaw = self.qpos[:, 2]
-        pos = self.qpos[:, :2] + self._lidar_offset * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
-        return pos, yaw.copy()
-
-    def set_robot_pose(self, ids: np.ndarray, pos: np.ndarray, heading: np.ndarray) -> None:
-        """Put the footprint centre of sims ``ids`` at ``pos`` (m, 2) facing ``heading`` (m,)."""
-        heading = np.asarray(heading, np.float64)
-        self.qpos[ids, 0] = pos[:, 0] - self._lidar_offset * np.cos(heading)
-        self.qpos[ids, 1] = pos[:, 1] - self._lidar_offset * np.sin(heading)
-        self.qpos[ids, 2] = heading
-
-    def robot_velocity(self) -> np.ndarray:
-        """(n, 2): measured speed along the heading and yaw rate."""
-        yaw = self.qpos[:, 2]
-        v = self.qvel[:, 0] * np.cos(yaw) + self.qvel[:, 1] * np.sin(yaw)
-        return np.stack([v, self.qvel[:, 2]], axis=1)
 
     # ---- episode sampling ---------------------------------------------------
     def _draw_mazes(self, ids: np.ndarray):

@@ -41,6 +41,7 @@ from torchrl_nav.envs.rooms import (LIDAR_GROUPS, PARK, RoomLayout, build_room_m
                                     parse_obstacle, room_shapes)
 from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.social_nav_rules import observe_rows, step_rules
+from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
@@ -87,7 +88,7 @@ class SocialNavParams:
         "personal_zone": 1.2, "intimate_zone": 0.45, "front_angle": 0.5236})
 
 
-class SocialNavTask(MujocoTask):
+class SocialNavTask(PlanarBase, MujocoTask):
     name = "social_nav"
     action_dim = 2
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read qpos, qvel and caches
@@ -189,26 +190,6 @@ class SocialNavTask(MujocoTask):
             raise ConfigError("env.room", p.room, "expected [width, depth] in m, both > 0")
         obstacles = [parse_obstacle(o, f"env.obstacles[{i}]", need_pos=False) for i, o in enumerate(p.obstacles)]
         return RoomLayout(size=tuple(p.room), obstacles=obstacles)
-
-    # ---- robot state -----------------------------------------------------
-    def robot_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Footprint centre (n, 2) and heading (n,) in the world."""
-        yaw = self.qpos[:, 2]
-        pos = self.qpos[:, :2] + self._lidar_offset * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
-        return pos, yaw
-
-    def set_robot_pose(self, ids: np.ndarray, pos: np.ndarray, heading: np.ndarray) -> None:
-        """Put the footprint centre of sims ``ids`` at ``pos`` (m, 2) facing ``heading`` (m,)."""
-        heading = np.asarray(heading, np.float64)
-        self.qpos[ids, 0] = pos[:, 0] - self._lidar_offset * np.cos(heading)  # the axle is ahead of it
-        self.qpos[ids, 1] = pos[:, 1] - self._lidar_offset * np.sin(heading)
-        self.qpos[ids, 2] = heading
-
-    def robot_velocity(self) -> np.ndarray:
-        """(n, 2): speed along the heading and yaw rate."""
-        yaw = self.qpos[:, 2]
-        v = self.qvel[:, 0] * np.cos(yaw) + self.qvel[:, 1] * np.sin(yaw)
-        return np.stack([v, self.qvel[:, 2]], axis=1)
 
     # ---- episode sampling ---------------------------------------------------
     def _place(self, stream: str, ids: np.ndarray, shapes: Shapes, what: str, **kw) -> np.ndarray:
