@@ -33,6 +33,8 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from torchrl_nav.logging.rerun import agent_names, scene_layout
+
 ARM = 0.8516            # rotor sites at body x = +-ARM (m)
 PROP_HALF = 0.3         # rotor disc radius (m), drawn as a bar above each rotor
 PROP_HEIGHT = 0.1       # rotor discs sit this far above the frame (m)
@@ -145,9 +147,7 @@ def log_drone2d_scene(recorder, state: dict, agents: list[str] | None = None, st
     balloon = np.asarray(state["balloon_pos"], dtype=np.float64).reshape(n, 2)
     score = np.asarray(state["score"]).reshape(n)
     out = np.asarray(state["out"], dtype=bool).reshape(n)
-    agents = [f"env{i}" for i in range(n)] if agents is None else [str(a) for a in agents]
-    if len(agents) != n:
-        raise ValueError(f"log_drone2d_scene got {len(agents)} agent names for {n} env rows")
+    agents = agent_names(agents, n, "log_drone2d_scene")
 
     scratch = recorder.scratch.setdefault(_SCRATCH, {})
     if not scratch.get("static_logged"):
@@ -227,9 +227,4 @@ def drone2d_blueprint(agents_view_range: float = HALF_EXTENT + 3.0) -> rrb.Bluep
         background=(24, 26, 32))
     scores = rrb.TimeSeriesView(name="balloons popped", origin="/scores",
                                 plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True))
-    return rrb.Blueprint(
-        rrb.Horizontal(arena, scores, column_shares=[3, 2]),
-        rrb.BlueprintPanel(state="collapsed"),
-        rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="step", state="collapsed"),
-    )
+    return scene_layout(arena, scores)

@@ -308,18 +308,9 @@ class MazeTask(PlanarBase, MujocoTask):
         self.scan[ids] = dist
 
     # ---- step ------------------------------------------------------------
-    def commands(self, action: np.ndarray) -> np.ndarray:
-        """(n, 2) actions in [-1, 1] -> (v, w) in m/s and rad/s."""
-        v = action[:, 0] if self.p.reverse else (action[:, 0] + 1.0) / 2.0
-        return np.stack([v * self.p.max_linear, action[:, 1] * self.p.max_angular], axis=1)
-
     def _simulate(self, action: np.ndarray):
         before, _ = self.robot_pose()
-        cmd = self.commands(action)
-        self.ctrl[:, 0] = cmd[:, 0]
-        self.ctrl[:, 1] = 0.0
-        self.ctrl[:, 2] = cmd[:, 1]
-        self.physics_step(self.frame_skip)
+        self.drive(action)
         pos, yaw = self.robot_pose()
         self.prev_vel = self.vel
         self.vel = self.robot_velocity()

@@ -8,12 +8,31 @@ from __future__ import annotations
 import numpy as np
 
 
-class PlanarBase:
-    """Pose and velocity helpers for a MujocoTask whose first three joints are the planar base."""
+class UnicycleCommands:
+    """Actions in [-1, 1] as diff-drive (v, w) commands, for tasks whose params have max_linear,
+    max_angular and reverse (v covers [0, max_linear] unless reverse)."""
+
+    def commands(self, action: np.ndarray) -> np.ndarray:
+        """(n, 2) actions in [-1, 1] -> (v, w) in m/s and rad/s."""
+        v = action[:, 0] if self.p.reverse else (action[:, 0] + 1.0) / 2.0
+        return np.stack([v * self.p.max_linear, action[:, 1] * self.p.max_angular], axis=1)
+
+
+class PlanarBase(UnicycleCommands):
+    """Pose, velocity and drive helpers for a MujocoTask whose first three joints are the planar base
+    and whose actuators are its forward, lateral (no-slip) and turn servos."""
 
     qpos: np.ndarray
     qvel: np.ndarray
     _lidar_offset: float
+
+    def drive(self, action: np.ndarray) -> None:
+        """Command (v, w) from ``action`` and advance the physics by one control step."""
+        cmd = self.commands(action)
+        self.ctrl[:, 0] = cmd[:, 0]
+        self.ctrl[:, 1] = 0.0
+        self.ctrl[:, 2] = cmd[:, 1]
+        self.physics_step(self.frame_skip)
 
     def robot_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Footprint centre (n, 2) and heading (n,) in the world."""

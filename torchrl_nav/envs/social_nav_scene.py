@@ -28,6 +28,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from torchrl_nav.logging.rerun import agent_names, scene_layout
 from torchrl_nav.logging.scene2d import box_outline, circle_outline, view as _view
 
 FOOTPRINT_HALF = (0.1405, 0.153)  # m, half length (along the heading) and half width of the robot
@@ -162,9 +163,7 @@ def log_social_nav_scene(recorder, state: dict, agents: list[str] | None = None,
     people_vel = np.asarray(state["people_vel"], np.float64).reshape(people_pos.shape)
     active = np.asarray(state["people_active"], bool).reshape(people_pos.shape[:2])
     episode = np.asarray(state.get("episode", np.zeros(n, np.int64))).reshape(n)
-    agents = [f"env{i}" for i in range(n)] if agents is None else [str(a) for a in agents]
-    if len(agents) != n:
-        raise ValueError(f"log_social_nav_scene got {len(agents)} agent names for {n} env rows")
+    agents = agent_names(agents, n, "log_social_nav_scene")
 
     scratch = recorder.scratch.setdefault(_SCRATCH, {})
     if scratch.get("agents") != agents:  # new rows: fresh paths, layouts logged again
@@ -207,9 +206,4 @@ def social_nav_blueprint(agents: list[str] | None = None, view_range: float = VI
                                   background=(24, 26, 32))
     rewards = rrb.TimeSeriesView(name="reward terms", origin="/rewards",
                                  plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True))
-    return rrb.Blueprint(
-        rrb.Horizontal(rooms, rewards, column_shares=[3, 2]),
-        rrb.BlueprintPanel(state="collapsed"),
-        rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="step", state="collapsed"),
-    )
+    return scene_layout(rooms, rewards)

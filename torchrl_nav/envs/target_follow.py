@@ -49,6 +49,7 @@ import numpy as np
 
 from torchrl_nav.envs.target_paths import (MIXED, PATTERN_IDS, PATTERNS, WaypointPath, circle_points,
                                            load_waypoints, segment_points)
+from torchrl_nav.envs.planar_base import UnicycleCommands
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
@@ -93,7 +94,7 @@ class TargetFollowParams:
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
 
 
-class TargetFollowTask(MujocoTask):
+class TargetFollowTask(UnicycleCommands, MujocoTask):
     name = "target_follow"
     obs_dim = 15  # the paper's; env.observation=egocentric has 9
     action_dim = 2
@@ -293,11 +294,6 @@ class TargetFollowTask(MujocoTask):
         self.target_before[ids] = self.target[ids]
         pos, _ = self.robot_pose()
         self.distance[ids] = np.linalg.norm(self.target[ids] - pos[ids], axis=1)
-
-    def commands(self, action: np.ndarray) -> np.ndarray:
-        """(n, 2) actions in [-1, 1] -> (V, W) in m/s and rad/s."""
-        v = action[:, 0] if self.p.reverse else (action[:, 0] + 1.0) / 2.0
-        return np.stack([v * self.p.max_linear, action[:, 1] * self.p.max_angular], axis=1)
 
     def wheel_speeds(self, cmd: np.ndarray) -> np.ndarray:
         """(n, 2) wheel speeds (left, right) in rad/s for (V, W): the diff-drive kinematics."""

@@ -30,6 +30,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from torchrl_nav.logging.rerun import agent_names, scene_layout
 from torchrl_nav.logging.scene2d import box_outline, circle_outline, view as _view
 
 FOOTPRINT_HALF = (0.069, 0.089)  # m, half length (along the heading) and half width (the MJCF chassis)
@@ -123,9 +124,7 @@ def log_target_follow_scene(recorder, state: dict, agents: list[str] | None = No
     success_radius = float(state["success_radius"])
     pattern = np.asarray(state["pattern"]).reshape(n) if "pattern" in state else None
     episode = np.asarray(state.get("episode", np.zeros(n, np.int64))).reshape(n)
-    agents = [f"env{i}" for i in range(n)] if agents is None else [str(a) for a in agents]
-    if len(agents) != n:
-        raise ValueError(f"log_target_follow_scene got {len(agents)} agent names for {n} env rows")
+    agents = agent_names(agents, n, "log_target_follow_scene")
 
     scratch = recorder.scratch.setdefault(_SCRATCH, {})
     if scratch.get("agents") != agents:  # new rows: fresh paths and series styles
@@ -163,9 +162,4 @@ def target_follow_blueprint(x_range=VIEW_X, y_range=VIEW_Y) -> rrb.Blueprint:
     legend = rrb.PlotLegend(corner="LeftTop", visible=True)
     wheels = rrb.TimeSeriesView(name="wheel speeds (rad/s)", origin="/wheels", plot_legend=legend)
     distance = rrb.TimeSeriesView(name="distance to the target (m)", origin="/distance", plot_legend=legend)
-    return rrb.Blueprint(
-        rrb.Horizontal(scene, rrb.Vertical(wheels, distance), column_shares=[3, 2]),
-        rrb.BlueprintPanel(state="collapsed"),
-        rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="step", state="collapsed"),
-    )
+    return scene_layout(scene, rrb.Vertical(wheels, distance))

@@ -277,3 +277,23 @@ def viewer_command(rrd: str | os.PathLike, web: bool = False, port: int = 9090,
 def web_viewer_url(port: int = 9090, grpc_port: int = 9876) -> str:
     """The address of a web viewer started by ``viewer_command(..., web=True)``."""
     return f"http://127.0.0.1:{port}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc_port}%2Fproxy"
+
+
+def scene_layout(scene, side):
+    """A task scene's blueprint: the scene view beside its time series, panels folded away."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Horizontal(scene, side, column_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline="step", state="collapsed"),
+    )
+
+
+def agent_names(agents, n: int, caller: str) -> list[str]:
+    """One entity name per env row (default env0, env1, ...); a wrong count is a clear error."""
+    names = [f"env{i}" for i in range(n)] if agents is None else [str(a) for a in agents]
+    if len(names) != n:
+        raise ValueError(f"{caller} got {len(names)} agent names for {n} env rows")
+    return names
