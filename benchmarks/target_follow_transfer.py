@@ -14,7 +14,7 @@ Per seed:
 Wall-clock to reach ``--target`` success on the wheeled robot is read from each run's periodic
 evaluations (``time/elapsed_s``; pre-training time counts for the transfer path).  Runs are
 subprocesses with their own run folders (reused if complete).  Writes
-``target_follow_transfer.json`` and ``.md`` to ``--out``.
+``target_follow_transfer_pretrain<N>k.json`` and ``.md`` to ``--out``.
 """
 from __future__ import annotations
 
@@ -110,8 +110,9 @@ def main(argv=None) -> dict:
         print(lines[-1], flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "target_follow_transfer.json").write_text(json.dumps(result, indent=2, default=float))
-    (out / "target_follow_transfer.md").write_text("\n".join(lines) + "\n")
+    stem = f"target_follow_transfer_pretrain{args.pretrain_frames // 1000}k"
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=2, default=float))
+    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return result
 

@@ -12,7 +12,7 @@ checkpoint: null      # a specific checkpoint folder (default: the run's newest)
 policy: trained       # trained (needs run=) | random | an expert of the task (drone2d: pid)
 episodes: 20          # one episode per env; env i is the same case for every policy
 seed: 1000            # evaluation seed (the training runs' eval.seed)
-env_overrides: {}     # env keys changed for this evaluation of a trained run, e.g. '{num_people: 8, max_people: 8}'
+env_overrides: null   # env keys changed for this evaluation of a trained run, e.g. '{num_people: 8, max_people: 8}'
 record_envs: 3        # episodes drawn in the Rerun recording
 out: null             # the .rrd to write (default: <run>/rollouts/eval_<policy>_<time>.rrd, or outputs/eval/)
 

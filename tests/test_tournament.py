@@ -32,3 +32,26 @@ def test_entrants_face_the_same_balloons(tmp_path):
 def test_unknown_entrant_is_one_sentence():
     with pytest.raises(ConfigError, match="policies='nobody'"):
         run_tournament(["nobody"], make_cfg([]).env, games=2, seed=0)
+
+
+def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
+    """`launch/evaluate.py run=... 'env_overrides={num_people: 0}'`: the same policy, an empty room."""
+    import math
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+
+    from torchrl_nav.app import CONF_DIR
+    from torchrl_nav.scoring import score
+
+    run = Path(__file__).resolve().parents[1] / "pretrained" / "social_nav_ppo_cl"
+
+    def scored(*overrides):
+        with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
+            cfg = compose(config_name="evaluate", overrides=[f"run={run}", "episodes=4",
+                                                             "record_envs=0", f"out={tmp_path / 'e.rrd'}",
+                                                             *overrides])
+        return score(cfg)[0].summary()
+
+    assert math.isfinite(scored()["min_person_gap_m"][0])  # the run's own scene: 3 people
+    assert math.isnan(scored("env_overrides={num_people: 0}")["min_person_gap_m"][0])  # nobody around
