@@ -5,6 +5,7 @@ is allowed (``ConfigError``); nothing is created before these checks pass.
 """
 from __future__ import annotations
 
+import importlib.util
 import os
 import tempfile
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
 
 ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
-COLLECTORS = ("sync", "multisync")
+COLLECTORS = ("sync", "multisync", "multiasync", "ray")  # built in torchrl_nav/collectors.py
 LOGGER_BACKENDS = ("csv", "rerun")
 
 
@@ -73,6 +74,45 @@ def check_algo(algo_cfg: DictConfig) -> None:
     _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
 
 
+def check_collector(cfg: DictConfig) -> None:
+    c = cfg.collector
+    if c.get("name") not in COLLECTORS:
+        raise ConfigError("collector.name", c.get("name"), f"choose one of {', '.join(COLLECTORS)}")
+    workers = _positive_int("collector.num_workers", c.get("num_workers", 1))
+    if c.name == "ray":
+        check_ray(c)
+    # a batch is one rollout of every worker, or (async) one worker's whole rollout
+    each = c.name == "multiasync" or (c.name == "ray" and not c.sync)
+    per_batch = cfg.env.num_envs * (1 if each else workers)
+    if cfg.algo.frames_per_batch % per_batch:
+        what = "env.num_envs" if each else "env.num_envs x collector.num_workers"
+        raise ConfigError("algo.frames_per_batch", cfg.algo.frames_per_batch,
+                          f"it must be a multiple of {what} = {per_batch}")
+
+
+def check_ray(c: DictConfig) -> None:
+    if not isinstance(c.get("ray"), DictConfig):  # collector.name=ray on another group's settings
+        raise ConfigError("collector.name", c.name, "pick the Ray collector with collector=ray, which brings its "
+                          "collector.ray settings")
+    if not isinstance(c.get("sync"), bool):
+        raise ConfigError("collector.sync", c.get("sync"), "it must be true (one rollout of every worker per "
+                          "batch) or false (the first-ready worker's rollout)")
+    if importlib.util.find_spec("ray") is None:
+        raise ConfigError("collector", "ray", "Ray is not installed here; pip install -e '.[distributed]' brings it")
+    address = c.ray.get("address")
+    if address is not None and (not isinstance(address, str) or not address.strip()):
+        raise ConfigError("collector.ray.address", address, "use null (a local Ray on 127.0.0.1), auto (the "
+                          "cluster `ray start` made) or host:port")
+    cpus = c.ray.get("num_cpus")
+    if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or cpus <= 0:
+        raise ConfigError("collector.ray.num_cpus", cpus, "it must be a number > 0 (Ray CPUs per worker)")
+    _positive_int("collector.ray.memory_mb", c.ray.get("memory_mb"))
+    store = c.ray.get("object_store_mb")
+    if isinstance(store, bool) or not isinstance(store, int) or store < 100:
+        raise ConfigError("collector.ray.object_store_mb", store, "it must be an integer >= 100 (Ray's minimum "
+                          "is about 75 MB)")
+
+
 def curriculum_of(cfg: DictConfig) -> Curriculum | None:
     """The run's curriculum (None for curriculum=none), its stages checked against what the task
     lets a curriculum change."""
@@ -116,13 +156,7 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    if cfg.collector.name not in COLLECTORS:
-        raise ConfigError("collector.name", cfg.collector.name, f"choose one of {', '.join(COLLECTORS)}")
-    workers = _positive_int("collector.num_workers", cfg.collector.get("num_workers", 1))
-    per_batch = cfg.env.num_envs * workers
-    if cfg.algo.frames_per_batch % per_batch:
-        raise ConfigError("algo.frames_per_batch", cfg.algo.frames_per_batch,
-                          f"it must be a multiple of env.num_envs x collector.num_workers = {per_batch}")
+    check_collector(cfg)
     _positive_int("total_frames", cfg.total_frames)
     for backend in cfg.logger.backends:
         if backend not in LOGGER_BACKENDS:

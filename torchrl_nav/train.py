@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 import random
 import time
 from pathlib import Path
@@ -18,11 +17,11 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
-from torchrl.collectors import Collector, MultiSyncCollector
 from torchrl._utils import logger as torchrl_logger
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
+from torchrl_nav.collectors import make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
@@ -99,31 +98,6 @@ def log_row(loggers, row: dict[str, float]) -> None:
                 logger.log_scalar(k, v, step=row["frames"])
 
 
-def make_collector(cfg: DictConfig, plan: RunPlan, policy, frames_left: int, main_env, curriculum=None):
-    workers = cfg.collector.num_workers
-    if cfg.collector.name == "sync":
-        collector = Collector(main_env, policy, frames_per_batch=cfg.algo.frames_per_batch,
-                              total_frames=frames_left, auto_register_policy_transforms=True)
-        collector.update_policy_weights_()
-        return collector
-    # each worker: its own batched env over a disjoint range of global env ids, and an equal share
-    # of the CPU threads, so results do not depend on the worker layout
-    n = cfg.env.num_envs
-    nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
-    stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
-    factories = [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n,
-                             plan.action_mode, cfg.env.mjcf, stages) for w in range(workers)]
-    collector = MultiSyncCollector(factories, policy, frames_per_batch=cfg.algo.frames_per_batch,
-                                   total_frames=frames_left, cat_results="stack",
-                                   auto_register_policy_transforms=True)
-    collector.update_policy_weights_()
-    return collector
-
-
-def _cpus() -> int:
-    return len(os.sched_getaffinity(0))
-
-
 def run_training(plan: RunPlan) -> dict[str, float]:
     """Train; return the final evaluation's scalars."""
     cfg = plan.cfg
@@ -175,7 +149,8 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
-        with StopOnSignal() as stop, stop_on_numerical_fault(collector, progress, run_dir):
+        with StopOnSignal() as stop, stop_on_numerical_fault(collector, progress, run_dir), \
+                stop_on_worker_death(cfg, collector, progress, run_dir):
             for batch in collector:
                 row = learn_from(batch, agent, progress)
                 if curriculum is not None:
@@ -183,8 +158,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                         broadcast.set(curriculum.stage)
                         write_curriculum_log(run_dir, curriculum)
                     row["curriculum/stage"] = curriculum.stage
-                if cfg.collector.name != "sync":
-                    collector.update_policy_weights_()
+                push_weights(cfg, collector)
                 now = time.perf_counter()
                 row["perf/fps"] = batch.numel() / max(now - t_last, 1e-9)
                 row["time/elapsed_s"] = elapsed_before + now - t_start  # wall clock of training, resumes included

@@ -31,6 +31,7 @@ max_linear: 0.26             # m/s, Turtlebot3 Waffle
 max_angular: 1.82            # rad/s
 reverse: false               # the action's v covers [0, max_linear]; true: [-max_linear, max_linear]
 robot_radius: 0.21           # m, the footprint's half-diagonal (281 x 306 mm): LiDAR and wall-contact stop
+label_lookahead: 0.5         # m: imitation labels pursue the expert's walk this far beyond the student
 max_expert_distance: 1.0     # C_max (m; paper: 0.3 in its units): about one cell pitch (1.1 m)
 expert_speed: 0.2            # m/s with the student close (below the student's 0.26, so it can catch up)
 expert_stop_distance: 0.8    # m: expert speed = expert_speed x clip(1 - d / 0.8, 0, 1); it waits short of C_max

@@ -43,6 +43,9 @@ class BatchedMujocoEnv(EnvBase):
         self.observation_spec = Composite(
             observation=Unbounded(shape=(n, task.obs_dim), dtype=torch.float32, device=device),
             shape=(n,), device=device)
+        if task.has_expert:  # the expert's label of each state, beside the observation (imitation)
+            self.observation_spec["expert_action"] = Bounded(low=-1.0, high=1.0, shape=(n, task.action_dim),
+                                                             dtype=torch.float32, device=device)
         if task.action_mode == "discrete":
             self.action_spec = OneHot(n=len(task.discrete_actions), shape=(n, len(task.discrete_actions)),
                                       dtype=torch.long, device=device)
@@ -93,7 +96,13 @@ class BatchedMujocoEnv(EnvBase):
         n = self.task.num_envs
         flags = {k: torch.zeros((n, 1), dtype=torch.bool, device=self.device)
                  for k in ("done", "terminated", "truncated")}
-        return TensorDict({"observation": obs, **flags}, batch_size=self.batch_size, device=self.device)
+        out = TensorDict({"observation": obs, **flags}, batch_size=self.batch_size, device=self.device)
+        return self._with_expert(out)
+
+    def _with_expert(self, td: TensorDictBase) -> TensorDictBase:
+        if self.task.has_expert:
+            td["expert_action"] = torch.as_tensor(self.task.expert_action(), dtype=torch.float32, device=self.device)
+        return td
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict["action"]
@@ -102,12 +111,12 @@ class BatchedMujocoEnv(EnvBase):
         result = self.task.step(action.detach().cpu().numpy())
         terminated = torch.as_tensor(result.terminated, device=self.device).unsqueeze(-1)
         truncated = torch.as_tensor(result.truncated, device=self.device).unsqueeze(-1)
-        return TensorDict({
+        return self._with_expert(TensorDict({
             "observation": torch.as_tensor(result.obs, device=self.device),
             "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
             "terminated": terminated, "truncated": truncated, "done": terminated | truncated,
             "info": self._info_td(result.info),
-        }, batch_size=self.batch_size, device=self.device)
+        }, batch_size=self.batch_size, device=self.device))
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(0 if seed is None else int(seed))

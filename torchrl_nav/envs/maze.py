@@ -66,7 +66,7 @@ from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.experts.right_hand import RightHandExpert, max_path_blocks
+from torchrl_nav.experts.right_hand import PathLeader, RightHandExpert, max_path_blocks
 
 MODES = ("follow_expert", "solo")
 TERMS = ("dist", "lid_rot", "speed", "turn", "impasse", "finish", "heading", "distance", "failure")
@@ -98,6 +98,7 @@ class MazeParams:
     max_angular: float = 1.82         # rad/s
     reverse: bool = False             # the action's v spans [0, max_linear]; true: [-max_linear, max_linear]
     robot_radius: float = 0.21        # m, the footprint's half-diagonal
+    label_lookahead: float = 0.5      # m: the imitation label pursues the walk this far beyond the student
     max_expert_distance: float = 1.0  # C_max (m): farther from the expert ends the episode (follow_expert)
     expert_speed: float = 0.2         # m/s, the expert's walking speed with the student close
     expert_stop_distance: float = 0.8  # m: the expert stands still when the student is this far
@@ -169,6 +170,7 @@ class MazeTask(PlanarBase, MujocoTask):
         self.walls = Shapes(center=wall_center, yaw=np.zeros((n, s)), half=np.asarray(halves, float),
                             radius=np.zeros(s), is_box=np.ones(s, bool))
         self.expert = RightHandExpert(n, max_points, p.expert_speed, p.expert_stop_distance)
+        self.leader = PathLeader(self.expert, p.label_lookahead)
         self.start_pos = np.zeros((n, 2))
         self.exit_lo = np.zeros((n, 2))
         self.exit_hi = np.zeros((n, 2))
@@ -205,8 +207,8 @@ class MazeTask(PlanarBase, MujocoTask):
             if not _number(value) or not 0.0 <= value <= 1.0:
                 raise ConfigError(f"env.{key}", value, "it must be a fraction in [0, 1]")
         positive = ("corridor", "wall_thickness", "wall_height", "ctrl_dt", "episode_seconds", "max_linear",
-                    "max_angular", "robot_radius", "max_expert_distance", "expert_speed", "expert_stop_distance",
-                    "stop_speed", "turn_speed")
+                    "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed",
+                    "expert_stop_distance", "stop_speed", "turn_speed")
         for key in positive + (("cell_size",) if p.cell_size is not None else ()):
             value = getattr(p, key)
             if not _number(value) or not value > 0:
@@ -286,6 +288,7 @@ class MazeTask(PlanarBase, MujocoTask):
         outward = np.array([OUTWARD[int(s)] for s in sides])
         pts[rows, counts] = exit_center + outward * pitch  # one step beyond the exit: the expert leads the way out
         self.expert.set_paths(ids, pts, counts + 1, counts - 1)
+        self.leader.restart(ids)
         start = pts[:, 0]
         first = pts[:, 1] - pts[:, 0]
         heading = np.arctan2(first[:, 1], first[:, 0])  # the student faces the expert's first move
@@ -316,6 +319,7 @@ class MazeTask(PlanarBase, MujocoTask):
         self.vel = self.robot_velocity()
         v, w = self.vel[:, 0], self.vel[:, 1]
         self.path_length += np.linalg.norm(pos - before, axis=1)
+        self.leader.track(pos)
         # the expert reacts to the distance the student has left it at (solo: a ghost at full speed)
         gap = np.linalg.norm(pos - self.expert.position, axis=1)
         self.expert.step(self.dt, np.where(self.follow, gap, 0.0))
@@ -373,6 +377,15 @@ class MazeTask(PlanarBase, MujocoTask):
                      "expert_done": self.expert.done, "maze_seed": self.maze_seeds.copy()})
         return reward, terminated, info
 
+    has_expert = True
+
+    def expert_action(self) -> np.ndarray:
+        """The imitation label of each sim's state: pursue the point ``label_lookahead`` ahead of the
+        student's progress along the expert's right-hand walk (experts/right_hand.py PathLeader), in
+        either mode: DAgger labels the states a solo student reaches."""
+        pos, yaw = self.robot_pose()
+        return self.leader.actions(pos, yaw, self.p.max_linear, self.p.max_angular, self.p.reverse)
+
     def _observe(self) -> np.ndarray:
         p = self.p
         ranges = self.lidar.observe(self.scan)
@@ -407,3 +420,19 @@ class MazeTask(PlanarBase, MujocoTask):
                 "scan": self.scan.copy(), "scan_angles": self.lidar.angles, "wall_center": self.walls.center.copy(),
                 "wall_half": self.walls.half, "exit": self.exit_center.copy(), "follow": self.follow.copy(),
                 "robot_radius": self.p.robot_radius}
+
+    @classmethod
+    def scene_blueprint(cls):
+        from torchrl_nav.envs.maze_scene import maze_blueprint
+
+        return maze_blueprint()
+
+    def log_scene(self, recorder, rows, agents=None) -> None:
+        from torchrl_nav.envs.maze_scene import log_maze_scene  # rerun only when recording
+
+        per_env = ("robot_pos", "robot_yaw", "expert_pos", "expert_yaw", "expert_done", "scan", "wall_center",
+                   "exit", "follow")
+        state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
+        state.update(episode=self.episodes[rows], exit_lo=self.exit_lo[rows], exit_hi=self.exit_hi[rows],
+                     velocity=self.vel[rows], range_max=self.lidar_params.range_max)
+        log_maze_scene(recorder, state, agents)

@@ -67,6 +67,7 @@ class MujocoTask:
     frame_skip: int = 1  # physics substeps per env step
     forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
     stage_params: tuple[str, ...] = ()  # parameters a curriculum may change between episodes
+    has_expert = False  # True: ``expert_action()`` labels every state (imitation learning reads it)
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, seed: int = 0, nthread: int = 0,
                  env_offset: int = 0, action_mode: str = "continuous", env_ids: np.ndarray | None = None):
@@ -106,6 +107,11 @@ class MujocoTask:
 
     def _observe(self) -> np.ndarray:
         raise NotImplementedError
+
+    def expert_action(self) -> np.ndarray:
+        """(n, action_dim) continuous actions in [-1, 1]: what the task's expert would do in each
+        sim's current state (tasks with ``has_expert``)."""
+        raise NotImplementedError(f"task {self.name} has no expert")
 
     # ---- core ------------------------------------------------------------
     def set_params(self, updates: dict) -> None:

@@ -214,3 +214,94 @@ def pursuit_action(pos: np.ndarray, yaw: np.ndarray, target: np.ndarray, max_lin
     v = max_linear * np.minimum(1.0, distance / slow_distance) * np.maximum(np.cos(bearing), 0.0) ** 2
     a0 = v / max_linear if reverse else 2.0 * v / max_linear - 1.0
     return np.stack([a0, w / max_angular], axis=1)
+
+
+@numba.njit(cache=True)
+def _track(path, cum, count, pos, s, back, ahead, tie):
+    """Advance each agent's progress ``s[i]`` (arc length) to the point of its polyline nearest to
+    ``pos[i]`` among arc lengths [s - back, s + ahead]; of points within ``tie`` metres of the nearest
+    distance, the farthest along wins (where a walk leaves a dead end along the way it came in,
+    both legs are equally near: the way out is the progress)."""
+    for i in range(path.shape[0]):
+        lo, hi = s[i] - back, s[i] + ahead
+        best_d = 1e18
+        n_seg = count[i] - 1
+        # two passes over the window's segments: the nearest distance, then the farthest near point
+        for k in range(n_seg):
+            if cum[i, k + 1] < lo or cum[i, k] > hi:
+                continue
+            d, _ = _project(path, cum, i, k, pos[i, 0], pos[i, 1], lo, hi)
+            if d < best_d:
+                best_d = d
+        best_s = s[i]
+        for k in range(n_seg):
+            if cum[i, k + 1] < lo or cum[i, k] > hi:
+                continue
+            d, sk = _project(path, cum, i, k, pos[i, 0], pos[i, 1], lo, hi)
+            if d <= best_d + tie and sk > best_s:
+                best_s = sk
+        s[i] = min(best_s, cum[i, n_seg])
+
+
+@numba.njit(cache=True, inline="always")
+def _project(path, cum, i, k, x, y, lo, hi):
+    """Distance from (x, y) to segment k of polyline i clipped to arc lengths [lo, hi], and the arc
+    length of the nearest point."""
+    ax, ay = path[i, k, 0], path[i, k, 1]
+    dx, dy = path[i, k + 1, 0] - ax, path[i, k + 1, 1] - ay
+    length = cum[i, k + 1] - cum[i, k]
+    t = ((x - ax) * dx + (y - ay) * dy) / (length * length) if length > 0 else 0.0
+    t_lo = (lo - cum[i, k]) / length if length > 0 else 0.0
+    t_hi = (hi - cum[i, k]) / length if length > 0 else 1.0
+    t = min(max(t, max(t_lo, 0.0)), min(t_hi, 1.0))
+    px, py = ax + t * dx, ay + t * dy
+    return math.hypot(x - px, y - py), cum[i, k] + t * length
+
+
+class PathLeader:
+    """The expert's answer for any student state, for imitation labels (DAgger relabels the
+    student's own states): track the student's progress along the expert's right-hand walk and
+    pursue the point ``lookahead`` metres further along it.
+
+    The walk is the one the expert itself walks (``RightHandExpert``'s polylines); the lookahead cuts
+    corners and turns the student back out of a dead end about ``lookahead / 2`` before its end, where
+    the LiDAR sees its three walls. A target behind the student is always turned to through the left
+    (counter-clockwise), as the right-hand rule turns around, so mid-turn states get one label.
+    """
+
+    def __init__(self, walker: RightHandExpert, lookahead: float = 0.5, window: float = 0.6,
+                 tie: float = 0.1, behind: float = 2.5):
+        self.walker = walker
+        self.lookahead = float(lookahead)
+        self.window = float(window)
+        self.tie = float(tie)
+        self.behind = float(behind)  # rad: a bearing beyond this is "behind"
+        self.progress = np.zeros(len(walker.s))
+
+    def restart(self, ids: np.ndarray) -> None:
+        self.progress[ids] = 0.0
+
+    def track(self, pos: np.ndarray) -> None:
+        """Update every student's progress from its footprint centre ``pos`` (n, 2)."""
+        w = self.walker
+        _track(w.path, w.cum, w.count, np.ascontiguousarray(pos, np.float64), self.progress,
+               0.5 * self.window, self.window, self.tie)
+
+    def targets(self) -> np.ndarray:
+        """(n, 2): the point ``lookahead`` beyond each student's progress on its walk."""
+        w = self.walker
+        s = self.progress + self.lookahead
+        seg = np.zeros(len(s), np.int64)
+        out, heading = np.zeros((len(s), 2)), np.zeros(len(s))
+        _advance(w.path, w.cum, w.count, s, seg, out, heading)
+        return out
+
+    def actions(self, pos: np.ndarray, yaw: np.ndarray, max_linear: float, max_angular: float,
+                reverse: bool = False) -> np.ndarray:
+        """(n, 2) actions in [-1, 1]: pursuit of ``targets()`` by students at ``pos``, ``yaw``."""
+        target = self.targets()
+        act = pursuit_action(pos, yaw, target, max_linear, max_angular, reverse, slow_distance=self.lookahead)
+        delta = target - pos
+        bearing = (np.arctan2(delta[:, 1], delta[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
+        act[np.abs(bearing) > self.behind, 1] = 1.0
+        return act

@@ -1,0 +1,161 @@
+"""TorchRL collectors for a run: one batched env in process, worker processes, or Ray actors.
+
+    sync        Collector over the training process's batched env
+    multisync   MultiSyncCollector: every batch stacks one rollout of each worker process
+    multiasync  MultiAsyncCollector: every batch is the first-ready worker's rollout
+    ray         TorchRL's Ray collector (Collector(backend="ray")): one Collector actor per worker,
+                on a local Ray bound to 127.0.0.1 or on a cluster made with `ray start`
+
+Every worker owns a batched env over its own range of global env ids (worker w: ids
+[w * num_envs, (w + 1) * num_envs)), all from the run seed, so what a simulation draws does not
+depend on the layout.  The curriculum stage rides with the policy's weights (StageBroadcast).
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+
+from omegaconf import DictConfig
+from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
+
+from torchrl_nav.config import COLLECTORS, task_overrides
+from torchrl_nav.envs.registry import env_factory
+from torchrl_nav.errors import ConfigError
+
+LOOPBACK = "127.0.0.1"
+
+
+class WorkerDied(RuntimeError):
+    """A collector worker (process or Ray actor) died; the message is one sentence."""
+
+
+def make_collector(cfg: DictConfig, plan, policy, frames_left: int, main_env, curriculum=None):
+    """The run's collector, its workers holding the current policy weights."""
+    name, fpb = cfg.collector.name, cfg.algo.frames_per_batch
+    if name == "sync":
+        collector = Collector(main_env, policy, frames_per_batch=fpb, total_frames=frames_left,
+                              auto_register_policy_transforms=True)
+    elif name == "multisync":
+        collector = MultiSyncCollector(worker_env_factories(cfg, plan, curriculum), policy, frames_per_batch=fpb,
+                                       total_frames=frames_left, cat_results="stack",
+                                       auto_register_policy_transforms=True)
+    elif name == "multiasync":
+        # each worker collects a whole frames_per_batch; the batch has no worker dimension
+        collector = MultiAsyncCollector(worker_env_factories(cfg, plan, curriculum), policy, frames_per_batch=fpb,
+                                        total_frames=frames_left, auto_register_policy_transforms=True)
+    elif name == "ray":
+        collector = make_ray_collector(cfg, plan, policy, frames_left, curriculum)
+    else:  # plan_run refuses these first; kept for callers that skip it
+        raise ConfigError("collector.name", name, f"choose one of {', '.join(COLLECTORS)}")
+    collector.update_policy_weights_()
+    return collector
+
+
+def push_weights(cfg: DictConfig, collector) -> None:
+    """After each update: hand the new weights to the workers.  The sync collector runs the trainer's
+    own module; the Ray collector pushes them itself before each worker's next rollout."""
+    if cfg.collector.name in ("multisync", "multiasync"):
+        collector.update_policy_weights_()
+
+
+def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
+    """One env factory per worker: disjoint global env ids, the run seed, a share of the threads."""
+    n, workers = cfg.env.num_envs, cfg.collector.num_workers
+    if cfg.collector.name == "ray":  # the worker's node may not be this machine: use what Ray gives it
+        nthread = max(1, cfg.env.nthread // workers) if cfg.env.nthread else max(1, int(cfg.collector.ray.num_cpus))
+    else:
+        nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
+    stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
+    return [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n, plan.action_mode,
+                        cfg.env.mjcf, stages) for w in range(workers)]
+
+
+def _cpus() -> int:
+    return len(os.sched_getaffinity(0))
+
+
+# ---- Ray ------------------------------------------------------------------------------------
+
+def ray_init_config(ray_cfg) -> dict:
+    """ray.init arguments: join ``address`` as it is, or start a local Ray that listens on loopback only."""
+    if ray_cfg.get("address"):
+        return {"address": ray_cfg.address, "log_to_driver": False}
+    # read by the Ray processes started below: loopback addresses, no cluster-wide binding, no telemetry
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    return {"address": "local", "_node_ip_address": LOOPBACK, "include_dashboard": False,
+            "object_store_memory": int(ray_cfg.object_store_mb) * 1024**2, "log_to_driver": False}
+
+
+def make_ray_collector(cfg: DictConfig, plan, policy, frames_left: int, curriculum=None):
+    import ray
+    from torchrl._comm.ray_runtime import _RayRuntimeLease
+
+    rcfg, workers = cfg.collector.ray, cfg.collector.num_workers
+    init = ray_init_config(rcfg)
+    if init["address"] == "local":  # exactly the CPUs the workers ask for, so none waits for a free one
+        init["num_cpus"] = max(1, int(-(-workers * float(rcfg.num_cpus) // 1)))
+    per_worker = {"num_cpus": float(rcfg.num_cpus), "memory": int(rcfg.memory_mb) * 1024**2}
+    # TorchRL's own lease on the Ray runtime: held here only while checking the cluster, so a
+    # runtime this call started is shut down again if the check fails
+    lease = _RayRuntimeLease.acquire(init)
+    try:
+        _check_ray_resources(ray.available_resources(), workers, per_worker, rcfg.get("address"))
+        return Collector(worker_env_factories(cfg, plan, curriculum), policy, backend="ray",
+                         sync=bool(cfg.collector.sync), frames_per_batch=cfg.algo.frames_per_batch,
+                         total_frames=frames_left,
+                         backend_options={"ray_init_config": init, "remote_configs": per_worker,
+                                          # new weights reach a worker before each of its rollouts
+                                          "update_after_each_batch": True,
+                                          "collector_kwargs": {"auto_register_policy_transforms": True}})
+    finally:
+        lease.release()
+
+
+def _check_ray_resources(free: dict, workers: int, per_worker: dict, address) -> None:
+    """An actor that cannot be placed waits forever: refuse up front instead."""
+    where = f"the Ray cluster at {address}" if address else "the local Ray"
+    cpus = free.get("CPU", 0.0)
+    if cpus < workers * per_worker["num_cpus"]:
+        raise ConfigError("collector.num_workers", workers, f"{where} has {cpus:g} free CPUs and each worker asks "
+                          f"for collector.ray.num_cpus={per_worker['num_cpus']:g}; add nodes or ask for fewer")
+    memory = free.get("memory", 0.0)
+    if memory < workers * per_worker["memory"]:
+        raise ConfigError("collector.ray.memory_mb", per_worker["memory"] // 1024**2, f"{where} has "
+                          f"{memory / 1024**2:.0f} MB of free memory for {workers} workers")
+
+
+# ---- a worker that dies -----------------------------------------------------------------------
+
+def _death_of(err: BaseException) -> str | None:
+    """What died, if ``err`` says a collector worker died (None otherwise)."""
+    text = str(err)
+    if isinstance(err, RuntimeError) and "process failed" in text:  # torchrl's check of its worker processes
+        return text.split("failed: ", 1)[-1].split(".")[0]  # "worker 1 (exit code -9)"
+    if isinstance(err, (BrokenPipeError, ConnectionResetError, EOFError)):  # a pipe to a dead process
+        return "a worker process"
+    with contextlib.suppress(ImportError):
+        from ray.exceptions import RayActorError, WorkerCrashedError
+
+        if isinstance(err, (RayActorError, WorkerCrashedError)):  # not RayTaskError: an error the env raised
+            actor = getattr(err, "actor_id", None)
+            return f"a Ray worker (actor {actor[:12]})" if actor else "a Ray worker"
+    return None
+
+
+@contextlib.contextmanager
+def stop_on_worker_death(cfg: DictConfig, collector, progress, run_dir: Path):
+    """A worker that dies ends the run with one sentence; the checkpoints on disk stay the last good ones."""
+    try:
+        yield
+    except Exception as err:  # noqa: BLE001  (only worker deaths are turned into the sentence)
+        what = _death_of(err)
+        if what is None:
+            raise
+        with contextlib.suppress(Exception):  # the other workers go too; a dead one cannot answer
+            collector.shutdown()
+        raise WorkerDied(f"{what} of the {cfg.collector.name} collector died during iteration "
+                         f"{progress.iteration + 1}; the run stopped, its last checkpoint is in "
+                         f"{run_dir / 'checkpoints'} (resume={run_dir} continues from it)") from None
+
