@@ -1,6 +1,6 @@
 """maze: does the student exit unseen mazes alone? (../shared/papers/maze_imitation.md, issue "Must show")
 
-    python benchmarks/maze_student.py [--seeds 0] [--episodes 100] [--methods dagger bc paper]
+    python benchmarks/maze_student.py [--seeds 0] [--paper-seeds 0] [--episodes 100] [--methods dagger bc paper]
         [--runs outputs/benchmarks/maze] [--out benchmarks/results]
 
 Trains (or reuses, if complete) one run per method and seed:
@@ -72,6 +72,7 @@ def solo(env_cfg, size: dict):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--paper-seeds", type=int, nargs="+", default=None, help="seeds of the paper's RL (default: --seeds)")
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
     ap.add_argument("--runs", type=Path, default=REPO / "outputs" / "benchmarks" / "maze")
@@ -91,7 +92,7 @@ def main(argv=None) -> dict:
         results["expert"][label] = play(label_policy(), solo(base, size), args.episodes, "continuous")
         print("expert", label, results["expert"][label], flush=True)
     for method in args.methods:
-        for seed in args.seeds:
+        for seed in (args.paper_seeds if method == "paper" and args.paper_seeds is not None else args.seeds):
             run_dir, command = train(args.runs / f"{method}_s{seed}", seed, METHODS[method])
             cfg, action_mode, agent, ckpt = load_trained_agent(run_dir)
             entry = {"method": method, "seed": seed, "command": "python " + " ".join(command),

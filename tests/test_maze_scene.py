@@ -13,8 +13,8 @@ from rerun.chunk import RrdReader
 from torchrl.envs.utils import RandomPolicy
 
 from conftest import make_cfg
-from torchrl_nav.envs.maze_scene import (exit_box, lidar_fan, log_maze_scene, maze_blueprint, standing_walls,
-                                         student_outline)
+from torchrl_nav.envs.maze_scene import (GHOST_ALPHA, exit_box, lidar_fan, log_maze_scene, maze_blueprint,
+                                         standing_walls, student_outline)
 from torchrl_nav.envs.mazes import PARK, generate_mazes
 from torchrl_nav.envs.registry import make_task
 from torchrl_nav.evaluate import evaluate, make_eval_env
@@ -105,8 +105,9 @@ def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
     assert np.abs(walls_b[0]).max() < PARK / 2
 
 
-def test_text_maze_walls_are_its_boxes(tmp_path):
-    task = make_task("maze", {"maze_file": "scenarios/mazes/small.txt"}, num_envs=2, seed=0, nthread=1)
+def test_text_maze_walls_are_its_boxes_and_a_solo_expert_is_a_ghost(tmp_path):
+    task = make_task("maze", {"maze_file": "scenarios/mazes/small.txt", "mode": "solo"}, num_envs=2, seed=0,
+                     nthread=1)
     task.reset()
     path = tmp_path / "text.rrd"
     with SceneRecorder(path, blueprint=maze_blueprint(["a", "b"])) as rec:
@@ -119,6 +120,9 @@ def test_text_maze_walls_are_its_boxes(tmp_path):
     assert drawn == [len(boxes)] * 2
     _verified_entities(path)
     np.testing.assert_allclose(_logged_walls(path, "b")[0], boxes)
+    colors = [c for chunk in RrdReader(path).stream().filter(content="/envs/a/expert").to_chunks()
+              for c in chunk.to_record_batch().column("Points2D:colors").to_pylist()]
+    assert len(colors) == 3 and all(c[0] & 0xFF == GHOST_ALPHA for c in colors)  # RGBA packed, alpha last
 
 
 def test_evaluate_records_a_maze_scene(tmp_path):

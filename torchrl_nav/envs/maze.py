@@ -425,7 +425,7 @@ class MazeTask(PlanarBase, MujocoTask):
     def scene_blueprint(cls):
         from torchrl_nav.envs.maze_scene import maze_blueprint
 
-        return maze_blueprint()
+        return maze_blueprint([f"env{i}" for i in range(3)])  # one view per recorded row: each has its own maze
 
     def log_scene(self, recorder, rows, agents=None) -> None:
         from torchrl_nav.envs.maze_scene import log_maze_scene  # rerun only when recording

@@ -13,8 +13,8 @@ that walks the maze by the right-hand rule; the scene shows both and the gap bet
 Each env row is drawn top-down in world coordinates (x right, y up): Rerun's 2D views point y
 down, so every point is logged as (x, -y). Entities, per row ``<name>``:
 
-* ``envs/<name>/walls`` -- the standing wall boxes (a generated maze's parked slots are left
-  out) and ``/exit`` -- the exit region, the gap in the outer wall and ``EXIT_SHOWN`` m beyond
+* ``envs/<name>/walls`` -- the standing wall boxes, drawn solid (a generated maze's parked slots
+  are left out) and ``/exit`` -- the exit region, the gap in the outer wall and ``EXIT_SHOWN`` m beyond
   it (success is the student's centre anywhere in it; the task's region reaches 50 m out);
   both logged again only when the row's episode changes (each episode may be a new maze);
 * ``envs/<name>/student`` -- the footprint circle the collision rule uses, with a heading
@@ -38,7 +38,7 @@ from torchrl_nav.logging.rerun import agent_names, scene_layout
 from torchrl_nav.logging.scene2d import circle_outline, view as _view
 
 EXIT_SHOWN = 1.0       # m from the exit gap's centre: how much of the exit region is drawn
-EXPERT_RADIUS = 0.08   # m, the expert marker (the MJCF's mocap cylinder)
+EXPERT_RADIUS = 0.12   # m, the expert disc (larger than the 0.08-m MJCF marker, to be seen beside the student)
 HEADING_LENGTH = 0.35  # m, the expert's heading arrow
 PATH_POINTS = 4000     # positions kept per path (an episode is 4000 steps by default)
 VIEW_RANGE = 4.0       # m either side of the origin: a 5 x 5-cell maze (5.6 m) and its exit region
@@ -49,6 +49,7 @@ STUDENT_COLOR = (66, 165, 245)
 EXPERT_COLOR = (102, 187, 106)
 GHOST_ALPHA = 90
 HIT_COLOR = (255, 160, 0)
+RAY_COLOR = (255, 160, 0, 110)
 MISS_COLOR = (255, 214, 0, 45)
 DISTANCE_COLOR = (171, 71, 188)
 SPEED_COLORS = {"v": (66, 165, 245), "w": (255, 112, 67)}
@@ -96,8 +97,11 @@ def student_outline(pos, yaw: float, radius: float) -> list[np.ndarray]:
 def _log_layout(rec, entity, walls, exit_region, static) -> int:
     """The row's standing walls and exit region; returns how many walls were drawn."""
     centers, halves = walls
-    rec.log([*entity, "walls"], rr.Boxes2D(centers=_view(centers), half_sizes=halves, radii=0.015,
-                                           colors=[WALL_COLOR], draw_order=1.0), static=static)
+    # Boxes2D draws outlines only: a box shrunk by half its thinner side, with a stroke that wide,
+    # covers exactly the wall, so walls read as solid
+    stroke = halves.min(axis=1) / 2
+    rec.log([*entity, "walls"], rr.Boxes2D(centers=_view(centers), half_sizes=halves - stroke[:, None],
+                                           radii=stroke, colors=[WALL_COLOR], draw_order=1.0), static=static)
     gap_center, gap_half = exit_region
     rec.log([*entity, "exit"], rr.Boxes2D(centers=_view(gap_center[None]), half_sizes=gap_half[None], radii=0.03,
                                           colors=[EXIT_COLOR], labels=["exit"], show_labels=True, draw_order=1.5),
@@ -120,17 +124,19 @@ def _log_agents(rec, entity, student, expert, ghost: bool, static) -> None:
 
 
 def _log_paths(rec, entity, paths: dict[str, list], static) -> None:
-    colors = {"student_path": (*STUDENT_COLOR, 150), "expert_path": (*EXPERT_COLOR, 150)}
+    # the expert's path wide and under the student's, which often runs along it
+    looks = {"student_path": ((*STUDENT_COLOR, 220), 0.015, 2.5), "expert_path": ((*EXPERT_COLOR, 110), 0.04, 2.0)}
     for part, points in paths.items():
         if len(points) < 2:  # a new episode: last episode's path goes
             rec.log([*entity, part], rr.Clear(recursive=False), static=static)
             continue
-        rec.log([*entity, part], rr.LineStrips2D([_view(np.stack(points))], radii=0.02, colors=[colors[part]],
-                                                 draw_order=2.0), static=static)
+        color, radius, order = looks[part]
+        rec.log([*entity, part], rr.LineStrips2D([_view(np.stack(points))], radii=radius, colors=[color],
+                                                 draw_order=order), static=static)
 
 
 def _log_lidar(rec, entity, hits, misses, returns, static) -> None:
-    for part, rays, color in (("hits", hits, HIT_COLOR), ("misses", misses, MISS_COLOR)):
+    for part, rays, color in (("hits", hits, RAY_COLOR), ("misses", misses, MISS_COLOR)):
         strips = list(_view(rays))
         archetype = rr.LineStrips2D(strips, radii=0.006, colors=[color], draw_order=3.0) if strips else \
             rr.Clear(recursive=False)
