@@ -72,7 +72,8 @@ def solo(env_cfg, size: dict):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
-    ap.add_argument("--paper-seeds", type=int, nargs="+", default=None, help="seeds of the paper's RL (default: --seeds)")
+    ap.add_argument("--paper-seeds", type=int, nargs="+", default=None,
+                    help="seeds of the paper's RL (default: --seeds)")
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
     ap.add_argument("--runs", type=Path, default=REPO / "outputs" / "benchmarks" / "maze")
@@ -133,7 +134,8 @@ def table(results: dict) -> str:
                      f"{_fmt(r['time_ratio_of_means'])} |")
     for run in results["runs"]:
         for label, r in run["solo"].items():
-            lines.append(f"| {run['method']} | {run['seed']} | {run['frames']:,} | {run['train_wall_s']:.0f} | {label} | "
+            lines.append(f"| {run['method']} | {run['seed']} | {run['frames']:,} | {run['train_wall_s']:.0f} | "
+                         f"{label} | "
                          f"{_fmt(r['success'])} | {_fmt(r['no_wall_contact'])} | {_fmt(r['stall'])} | "
                          f"{_fmt(r['timeout'])} | {_fmt(r['time_to_exit_s'], '.1f')} | "
                          f"{_fmt(r['expert_time_s'], '.1f')} | {_fmt(r['time_ratio_of_means'])} |")
