@@ -13,11 +13,17 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase
 from torchrl.objectives import LossModule, SoftUpdate
 
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.numerics import backward_and_step
 
 
 def obs_dim(env: EnvBase) -> int:
-    return int(env.observation_spec["observation"].shape[-1])
+    """The width of a flat observation (networks over images build through models/vision.py)."""
+    shape = env.observation_spec["observation"].shape
+    if len(shape) != 2:
+        raise ConfigError("env.name", env.task.name, "its observation is an image; image observations train with "
+                          "algo=ppo or algo=dqn")
+    return int(shape[-1])
 
 
 def is_discrete(env: EnvBase) -> bool:

@@ -5,15 +5,15 @@ from tensordict.nn import TensorDictSequential
 from torchrl.modules import EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss
 
-from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
-from torchrl_nav.models.mlp import mlp
+from torchrl_nav.algos.base import OffPolicyAgent, adam
+from torchrl_nav.models.vision import observation_net
 
 
 class DQNAgent(OffPolicyAgent):
     name = "dqn"
 
     def __init__(self, cfg, env):
-        net = mlp(obs_dim(env), env.action_spec.shape[-1], cfg.hidden, cfg.activation)
+        net = observation_net(cfg, env, env.action_spec.shape[-1])
         self.qnet = QValueActor(net, in_keys=["observation"], spec=env.action_spec)
         loss = DQNLoss(self.qnet, loss_function="l2", delay_value=True, double_dqn=True,
                        action_space=env.action_spec)

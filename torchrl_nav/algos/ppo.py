@@ -4,30 +4,46 @@ from __future__ import annotations
 import torch
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torch import nn
-from torchrl.modules import OneHotCategorical, ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.modules import ActorValueOperator, OneHotCategorical, ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
-from torchrl_nav.algos.base import Agent, adam, is_discrete, obs_dim, scaled_reward
+from torchrl_nav.algos.base import Agent, adam, is_discrete, scaled_reward
 from torchrl_nav.models.mlp import mlp
+from torchrl_nav.models.vision import image_shape, make_trunk, observation_net
 from torchrl_nav.numerics import backward_and_step
 
 
-def make_stochastic_actor(cfg, env) -> ProbabilisticActor:
-    n_obs = obs_dim(env)
+def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = "observation") -> ProbabilisticActor:
+    """A categorical (discrete) or tanh-Gaussian (continuous) actor; ``net`` maps ``in_key`` to the
+    distribution's parameters (default: a network over the observation)."""
+    n_out = env.action_spec.shape[-1] * (1 if is_discrete(env) else 2)
+    net = net if net is not None else observation_net(cfg, env, n_out)
     if is_discrete(env):
-        net = mlp(n_obs, env.action_spec.shape[-1], cfg.hidden, cfg.activation)
-        module = TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
+        module = TensorDictModule(net, in_keys=[in_key], out_keys=["logits"])
         return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
                                   distribution_class=OneHotCategorical, return_log_prob=True)
-    n_act = env.action_spec.shape[-1]
-    net = nn.Sequential(mlp(n_obs, 2 * n_act, cfg.hidden, cfg.activation), NormalParamExtractor())
-    module = TensorDictModule(net, in_keys=["observation"], out_keys=["loc", "scale"])
+    module = TensorDictModule(nn.Sequential(net, NormalParamExtractor()), in_keys=[in_key], out_keys=["loc", "scale"])
     return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
                               distribution_class=TanhNormal,
                               distribution_kwargs={"low": env.action_spec.space.low,
                                                    "high": env.action_spec.space.high},
                               return_log_prob=True)
+
+
+def make_actor_critic(cfg, env):
+    """(actor, critic): separate networks, or with ``shared_trunk`` on images one convolutional trunk
+    feeding both heads (TorchRL's ActorValueOperator), trained by the summed PPO loss."""
+    shape = image_shape(env)
+    if not (cfg.get("shared_trunk") and shape):
+        return make_stochastic_actor(cfg, env), ValueOperator(observation_net(cfg, env, 1), in_keys=["observation"])
+    trunk = make_trunk(cfg, shape)
+    common = TensorDictModule(trunk, in_keys=["observation"], out_keys=["features"])
+    n_out = env.action_spec.shape[-1] * (1 if is_discrete(env) else 2)
+    actor_head = make_stochastic_actor(cfg, env, mlp(trunk.features, n_out, cfg.hidden, cfg.activation), "features")
+    value_head = ValueOperator(mlp(trunk.features, 1, cfg.hidden, cfg.activation), in_keys=["features"])
+    both = ActorValueOperator(common, actor_head, value_head)
+    return both.get_policy_operator(), both.get_value_operator()
 
 
 class PPOAgent(Agent):
@@ -36,8 +52,7 @@ class PPOAgent(Agent):
 
     def __init__(self, cfg, env):
         self.cfg = cfg
-        self.actor = make_stochastic_actor(cfg, env)
-        self.critic = ValueOperator(mlp(obs_dim(env), 1, cfg.hidden, cfg.activation), in_keys=["observation"])
+        self.actor, self.critic = make_actor_critic(cfg, env)
         self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
         self.loss = ClipPPOLoss(self.actor, self.critic, clip_epsilon=cfg.clip_epsilon,
                                 entropy_coeff=cfg.entropy_coeff, critic_coeff=cfg.critic_coeff,

@@ -40,9 +40,7 @@ class BatchedMujocoEnv(EnvBase):
         super().__init__(device=device, batch_size=torch.Size([task.num_envs]))
         self.task = task
         n = task.num_envs
-        self.observation_spec = Composite(
-            observation=Unbounded(shape=(n, task.obs_dim), dtype=torch.float32, device=device),
-            shape=(n,), device=device)
+        self.observation_spec = Composite(observation=self._observation_leaf(task), shape=(n,), device=device)
         if task.has_expert:  # the expert's label of each state, beside the observation (imitation)
             self.observation_spec["expert_action"] = Bounded(low=-1.0, high=1.0, shape=(n, task.action_dim),
                                                              dtype=torch.float32, device=device)
@@ -62,6 +60,14 @@ class BatchedMujocoEnv(EnvBase):
         # under "next" only, and TorchRL's partial-reset merge does not touch it
         self._info_spec = self._make_info_spec()
         self.full_reward_spec = Composite(reward=reward, info=self._info_spec, shape=(n,), device=device)
+
+    def _observation_leaf(self, task: MujocoTask):
+        """A flat float32 vector (n, obs_dim) unless the task declares ``obs_shape`` (e.g. an image
+        (C, H, W)) and ``obs_dtype``; uint8 observations are bounded to [0, 255]."""
+        shape = (task.num_envs, *getattr(task, "obs_shape", (task.obs_dim,)))
+        if np.dtype(getattr(task, "obs_dtype", np.float32)) == np.uint8:
+            return Bounded(low=0, high=255, shape=shape, dtype=torch.uint8, device=self.device)
+        return Unbounded(shape=shape, dtype=torch.float32, device=self.device)
 
     def _make_info_spec(self) -> Composite:
         """One scalar per env for every info key the task declares, plus the core's own."""

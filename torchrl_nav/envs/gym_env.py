@@ -23,7 +23,10 @@ class TaskGymEnv(gym.Env):
         self.task: MujocoTask = make_task(task_name, params, num_envs=1, seed=0, nthread=nthread,
                                           action_mode=action_mode)
         t = self.task
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (t.obs_dim,), np.float32)
+        if np.dtype(getattr(t, "obs_dtype", np.float32)) == np.uint8:  # an image (C, H, W)
+            self.observation_space = gym.spaces.Box(0, 255, tuple(t.obs_shape), np.uint8)
+        else:
+            self.observation_space = gym.spaces.Box(-np.inf, np.inf, (t.obs_dim,), np.float32)
         if action_mode == "discrete":
             self.action_space = gym.spaces.Discrete(len(t.discrete_actions))
         else:

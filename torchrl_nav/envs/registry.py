@@ -11,6 +11,7 @@ from torchrl.envs import EnvBase, TransformedEnv
 from torchrl_nav.curriculum import CurriculumTransform
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.drone2d import Drone2DParams, Drone2DTask
+from torchrl_nav.envs.kuka_grasp import KukaGraspParams, KukaGraspTask
 from torchrl_nav.envs.maze import MazeParams, MazeTask
 from torchrl_nav.envs.social_nav import SocialNavParams, SocialNavTask
 from torchrl_nav.envs.target_follow import TargetFollowParams, TargetFollowTask
@@ -19,12 +20,13 @@ from torchrl_nav.errors import ConfigError
 
 TASKS: dict[str, tuple[type[MujocoTask], type]] = {
     "drone2d": (Drone2DTask, Drone2DParams),
+    "kuka_grasp": (KukaGraspTask, KukaGraspParams),
     "maze": (MazeTask, MazeParams),
     "social_nav": (SocialNavTask, SocialNavParams),
     "target_follow": (TargetFollowTask, TargetFollowParams),
 }
 GYM_IDS = {"drone2d": "torchrl_nav/Drone2D-v0", "maze": "torchrl_nav/Maze-v0", "social_nav": "torchrl_nav/SocialNav-v0",
-           "target_follow": "torchrl_nav/TargetFollow-v0"}
+           "target_follow": "torchrl_nav/TargetFollow-v0", "kuka_grasp": "torchrl_nav/KukaGrasp-v0"}
 
 
 def task_params(name: str, params: dict[str, Any]):

@@ -6,7 +6,7 @@ from typing import Sequence
 from torch import nn
 from torchrl.modules import MLP
 
-ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
+ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU}
 
 
 def mlp(in_features: int, out_features: int, hidden: Sequence[int], activation: str = "relu") -> MLP:
