@@ -61,7 +61,8 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
 
 
 def unique_run_dir(cfg: DictConfig) -> None:
-    """In a multirun, jobs started in the same second get their job number in the folder name."""
+    """In a multirun each job's run folder is its sweep folder (multirun/<date>/<time>/<job>, where
+    launch/sweep_summary.py gathers them), or, with run_dir given, that name plus the job number."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
@@ -69,7 +70,10 @@ def unique_run_dir(cfg: DictConfig) -> None:
         return
     hc = HydraConfig.get()
     if hc.mode == RunMode.MULTIRUN and cfg.get("resume") is None:
-        cfg.run_dir = f"{cfg.run_dir}_job{hc.job.num}"
+        if any(o.startswith("run_dir=") for o in hc.overrides.task):
+            cfg.run_dir = f"{cfg.run_dir}_job{hc.job.num}"
+        else:
+            cfg.run_dir = str(Path(hc.sweep.dir) / str(hc.sweep.subdir))
 
 
 def train_main(cfg: DictConfig) -> float | None:
@@ -86,11 +90,12 @@ def train_main(cfg: DictConfig) -> float | None:
     except ConfigError as err:
         fail(str(err))
     print(f"run folder: {plan.run_dir}")
+    from torchrl_nav.collectors import WorkerDied
     from torchrl_nav.numerics import NumericalFault
 
     try:
         final = run_training(plan)
-    except (NumericalFault, ConfigError) as fault:  # a NaN mid-run, an unreadable checkpoint on resume
+    except (NumericalFault, ConfigError, WorkerDied) as fault:  # a NaN, a dead worker, an unreadable checkpoint
         fail(str(fault))
     headline = [k for k in final if not k.endswith("_ci95")]
     for k in sorted(headline):

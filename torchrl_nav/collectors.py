@@ -13,11 +13,16 @@ depend on the layout.  The curriculum stage rides with the policy's weights (Sta
 from __future__ import annotations
 
 import contextlib
+import math
 import os
+import re
+import signal
 from pathlib import Path
 
+import torch
 from omegaconf import DictConfig
 from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
+from torchrl.collectors.weight_update import RayWeightUpdater
 
 from torchrl_nav.config import COLLECTORS, task_overrides
 from torchrl_nav.envs.registry import env_factory
@@ -56,7 +61,17 @@ def push_weights(cfg: DictConfig, collector) -> None:
     """After each update: hand the new weights to the workers.  The sync collector runs the trainer's
     own module; the Ray collector pushes them itself before each worker's next rollout."""
     if cfg.collector.name in ("multisync", "multiasync"):
+        for i, proc in enumerate(collector.procs):  # a dead worker never acknowledges: the update would wait forever
+            if not proc.is_alive():
+                raise _WorkerGone(_worker(i, proc.exitcode))
         collector.update_policy_weights_()
+
+
+def close_collector(cfg: DictConfig, collector) -> None:
+    """Stop the workers.  TorchRL's process collectors hand their workers' threads back to this process
+    on shutdown; torch_threads is kept (2 threads on 2 busy cores made the final evaluation 5x slower)."""
+    collector.shutdown()
+    torch.set_num_threads(cfg.torch_threads)
 
 
 def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
@@ -81,25 +96,58 @@ def ray_init_config(ray_cfg) -> dict:
     """ray.init arguments: join ``address`` as it is, or start a local Ray that listens on loopback only."""
     if ray_cfg.get("address"):
         return {"address": ray_cfg.address, "log_to_driver": False}
-    # read by the Ray processes started below: loopback addresses, no cluster-wide binding, no telemetry
-    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     return {"address": "local", "_node_ip_address": LOOPBACK, "include_dashboard": False,
             "object_store_memory": int(ray_cfg.object_store_mb) * 1024**2, "log_to_driver": False}
 
 
-def make_ray_collector(cfg: DictConfig, plan, policy, frames_left: int, curriculum=None):
-    import ray
+@contextlib.contextmanager
+def _loopback_only(local: bool):
+    """While a local Ray starts: without RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 its processes listen on every
+    interface.  Ray reads that switch when it is imported (torchrl imports it before us), so the driver's copy
+    is set too; both are put back afterwards, so a later join of a real cluster is unaffected."""
+    if not local:
+        yield
+        return
+    from ray._private import ray_constants
+
+    saved_env = {k: os.environ.get(k) for k in ("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "RAY_USAGE_STATS_ENABLED")}
+    saved_flag = ray_constants.ENABLE_RAY_CLUSTER
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no telemetry from a throwaway local Ray
+    ray_constants.ENABLE_RAY_CLUSTER = False
+    try:
+        yield
+    finally:
+        ray_constants.ENABLE_RAY_CLUSTER = saved_flag
+        for key, value in saved_env.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def acquire_ray(ray_cfg, num_cpus: int):
+    """A lease on this process's Ray runtime (TorchRL's own refcount, which its Ray collector shares): joins
+    ``ray_cfg.address``, or starts a local Ray on loopback with ``num_cpus`` CPUs (the workers' ask, so none
+    waits for a free one), unless one is already running.  ``release()`` stops a Ray it started."""
     from torchrl._comm.ray_runtime import _RayRuntimeLease
 
+    init = ray_init_config(ray_cfg)
+    local = init["address"] == "local"
+    if local:
+        init["num_cpus"] = num_cpus
+    with _loopback_only(local):
+        return _RayRuntimeLease.acquire(init)
+
+
+def make_ray_collector(cfg: DictConfig, plan, policy, frames_left: int, curriculum=None):
+    import ray
+
     rcfg, workers = cfg.collector.ray, cfg.collector.num_workers
-    init = ray_init_config(rcfg)
-    if init["address"] == "local":  # exactly the CPUs the workers ask for, so none waits for a free one
-        init["num_cpus"] = max(1, int(-(-workers * float(rcfg.num_cpus) // 1)))
     per_worker = {"num_cpus": float(rcfg.num_cpus), "memory": int(rcfg.memory_mb) * 1024**2}
-    # TorchRL's own lease on the Ray runtime: held here only while checking the cluster, so a
-    # runtime this call started is shut down again if the check fails
-    lease = _RayRuntimeLease.acquire(init)
+    # held here only while checking the cluster: a Ray this call started stops again if the check fails
+    lease = acquire_ray(rcfg, max(1, math.ceil(workers * float(rcfg.num_cpus))))
+    init = ray_init_config(rcfg)
     try:
         _check_ray_resources(ray.available_resources(), workers, per_worker, rcfg.get("address"))
         return Collector(worker_env_factories(cfg, plan, curriculum), policy, backend="ray",
@@ -108,9 +156,28 @@ def make_ray_collector(cfg: DictConfig, plan, policy, frames_left: int, curricul
                          backend_options={"ray_init_config": init, "remote_configs": per_worker,
                                           # new weights reach a worker before each of its rollouts
                                           "update_after_each_batch": True,
+                                          "weight_updater": ObjectStoreWeights(),
                                           "collector_kwargs": {"auto_register_policy_transforms": True}})
     finally:
         lease.release()
+
+
+class ObjectStoreWeights(RayWeightUpdater):
+    """Policy weights (and the curriculum stage) to the Ray workers through Ray's object store.
+
+    TorchRL's default for Ray, RayWeightSyncScheme, opens a torch.distributed TCPStore that listens on every
+    network interface; this keeps a local Ray on loopback and a cluster on Ray's own channels, and costs a
+    ray.put per update, nothing for networks of our size."""
+
+    def __init__(self):
+        super().__init__(policy_weights=None, remote_collectors=[])
+
+    def register_collector(self, collector) -> None:
+        super().register_collector(collector)
+        self.policy_weights = collector.policy_weights  # views of the trainer's parameters and buffers
+        self.remote_collectors = collector.remote_collectors
+        self._batches_since_weight_update = [0] * len(self.remote_collectors)
+        self.actor_ids = [a._actor_id.hex() for a in self.remote_collectors]  # names a dead worker after shutdown
 
 
 def _check_ray_resources(free: dict, workers: int, per_worker: dict, address) -> None:
@@ -128,11 +195,25 @@ def _check_ray_resources(free: dict, workers: int, per_worker: dict, address) ->
 
 # ---- a worker that dies -----------------------------------------------------------------------
 
-def _death_of(err: BaseException) -> str | None:
+class _WorkerGone(RuntimeError):
+    """Raised where we find a dead worker ourselves; turned into WorkerDied with the run's context."""
+
+
+def _worker(index: int, exitcode) -> str:
+    code = int(exitcode) if exitcode is not None else None
+    how = f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 and -code in \
+        signal.valid_signals() else f"exit code {code}"
+    return f"worker {index} ({how})"
+
+
+def _death_of(err: BaseException, collector) -> str | None:
     """What died, if ``err`` says a collector worker died (None otherwise)."""
+    if isinstance(err, _WorkerGone):
+        return str(err)
     text = str(err)
-    if isinstance(err, RuntimeError) and "process failed" in text:  # torchrl's check of its worker processes
-        return text.split("failed: ", 1)[-1].split(".")[0]  # "worker 1 (exit code -9)"
+    found = re.search(r"process failed: worker (\d+) \(exit code (-?\d+)\)", text)  # torchrl's liveness check
+    if isinstance(err, RuntimeError) and found:
+        return _worker(int(found[1]), int(found[2]))
     if isinstance(err, (BrokenPipeError, ConnectionResetError, EOFError)):  # a pipe to a dead process
         return "a worker process"
     with contextlib.suppress(ImportError):
@@ -140,7 +221,8 @@ def _death_of(err: BaseException) -> str | None:
 
         if isinstance(err, (RayActorError, WorkerCrashedError)):  # not RayTaskError: an error the env raised
             actor = getattr(err, "actor_id", None)
-            return f"a Ray worker (actor {actor[:12]})" if actor else "a Ray worker"
+            ids = getattr(getattr(collector, "weight_updater", None), "actor_ids", [])
+            return f"Ray worker {ids.index(actor)} (actor {actor[:8]})" if actor in ids else "a Ray worker"
     return None
 
 
@@ -150,7 +232,7 @@ def stop_on_worker_death(cfg: DictConfig, collector, progress, run_dir: Path):
     try:
         yield
     except Exception as err:  # noqa: BLE001  (only worker deaths are turned into the sentence)
-        what = _death_of(err)
+        what = _death_of(err, collector)
         if what is None:
             raise
         with contextlib.suppress(Exception):  # the other workers go too; a dead one cannot answer
@@ -158,4 +240,3 @@ def stop_on_worker_death(cfg: DictConfig, collector, progress, run_dir: Path):
         raise WorkerDied(f"{what} of the {cfg.collector.name} collector died during iteration "
                          f"{progress.iteration + 1}; the run stopped, its last checkpoint is in "
                          f"{run_dir / 'checkpoints'} (resume={run_dir} continues from it)") from None
-

@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl._utils import logger as torchrl_logger
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
-from torchrl_nav.collectors import make_collector, push_weights, stop_on_worker_death
+from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
@@ -174,7 +174,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                 checkpointer.save(progress.iteration)
                 if stop.requested:
                     break
-        collector.shutdown()
+        close_collector(cfg, collector)
     bar.close()
     checkpointer.save(progress.iteration, force=True)
 

@@ -10,5 +10,5 @@ ray:
   address: null              # null: start a local Ray listening on 127.0.0.1 only (stopped with the run);
                              # auto: join the cluster `ray start` made on this machine; or <host>:<port>
   num_cpus: 1                # Ray CPUs per worker; its env gets this many MuJoCo threads (or env.nthread / num_workers)
-  memory_mb: 1024            # memory Ray reserves per worker (one measured at about 0.5-0.7 GB)
+  memory_mb: 1024            # memory Ray reserves per worker (a drone2d worker of 256 envs: 0.53 GB RSS)
   object_store_mb: 200       # a local Ray's shared object store (batches pass through it); ignored when joining
