@@ -17,6 +17,7 @@ import math
 import os
 import re
 import signal
+import threading
 from pathlib import Path
 
 import torch
@@ -61,10 +62,35 @@ def push_weights(cfg: DictConfig, collector) -> None:
     """After each update: hand the new weights to the workers.  The sync collector runs the trainer's
     own module; the Ray collector pushes them itself before each worker's next rollout."""
     if cfg.collector.name in ("multisync", "multiasync"):
-        for i, proc in enumerate(collector.procs):  # a dead worker never acknowledges: the update would wait forever
-            if not proc.is_alive():
-                raise _WorkerGone(_worker(i, proc.exitcode))
-        collector.update_policy_weights_()
+        _raise_if_a_worker_died(collector)
+        # a worker that dies during the push never acknowledges it and TorchRL's wait has no timeout:
+        # a watchdog answers for it, then the dead worker is reported
+        pushed = threading.Event()
+        watchdog = threading.Thread(target=_answer_for_dead_workers, args=(collector, pushed), daemon=True)
+        watchdog.start()
+        try:
+            collector.update_policy_weights_()
+        finally:
+            pushed.set()
+        _raise_if_a_worker_died(collector)
+
+
+def _raise_if_a_worker_died(collector) -> None:
+    for i, proc in enumerate(collector.procs):
+        if not proc.is_alive():
+            raise _WorkerGone(_worker(i, proc.exitcode))
+
+
+def _answer_for_dead_workers(collector, pushed: threading.Event) -> None:
+    answered: set[int] = set()
+    while not pushed.wait(0.2):
+        for i, proc in enumerate(collector.procs):
+            if i not in answered and not proc.is_alive():
+                for scheme in (collector._weight_sync_schemes or {}).values():  # TorchRL's shared-memory scheme
+                    queue = getattr(scheme, "_ack_queues", {}).get(i)
+                    if queue is not None:
+                        queue.put("updated")
+                answered.add(i)
 
 
 def close_collector(cfg: DictConfig, collector) -> None:
