@@ -25,7 +25,7 @@ test: $(STAMP)
 	$(PY) -m pytest $(ARGS)
 
 bench: $(STAMP)
-	$(PY) benchmarks/env_throughput.py
+	$(PY) -m benchmarks all $(ARGS)
 
 clean-venv:
 	rm -rf $(VENV)

@@ -38,3 +38,14 @@ def test_plain_gym_peer_matches_our_thrusts_and_rules():
         steps += 1
     assert terminated != truncated and steps <= 240
     assert terminated == (np.hypot(*env.data.qpos[:2]) > 34.0)
+
+
+def test_the_suite_runner_plans_quick_and_full_modes_into_separate_folders():
+    from benchmarks.__main__ import SUITE, plan
+
+    quick, full = dict(plan(False, None)), dict(plan(True, None))
+    assert set(full) == set(SUITE) and set(quick) < set(full)
+    assert "maze_student" not in quick and "env_throughput" in quick  # learning studies are full-mode only
+    assert all(cmd[-1].endswith("results/quick") for cmd in quick.values())
+    assert full["env_throughput"][-1].endswith("results") and "--out" not in full["drone2d_vs_sb3"]
+    assert list(dict(plan(False, ["maze_tabular_q"]))) == ["maze_tabular_q"]
