@@ -26,6 +26,11 @@ checkpoint:
   keep_last: 2
   fallback: false            # on resume, if the newest checkpoint cannot be read: false = stop and say so,
                              # true = continue from the newest readable one
+early_stop:                  # the kuka paper's stop: end training once the mean of metric over the last
+  enabled: false             # `episodes` training episodes reaches threshold (then the final evaluation)
+  metric: success            # success | return
+  threshold: 0.5
+  episodes: 100
 eval:
   interval: 10               # iterations between evaluations
   episodes: 20               # one episode per env, the same cases for every agent

@@ -15,6 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
+from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.envs.registry import TASKS, task_params
 from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
@@ -162,6 +163,7 @@ def plan_run(cfg: DictConfig) -> RunPlan:
         if backend not in LOGGER_BACKENDS:
             raise ConfigError("logger.backends", backend, f"choose from {', '.join(LOGGER_BACKENDS)}")
     curriculum_of(cfg)  # a malformed curriculum stops here
+    EarlyStop.from_config(cfg)
     run_dir = Path(cfg.run_dir)
     resume = cfg.get("resume") is not None
     if resume:

@@ -23,6 +23,7 @@ from tqdm import tqdm
 from torchrl_nav.algos import make_agent
 from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
+from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
 from torchrl_nav.envs.registry import env_factory
@@ -145,6 +146,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         broadcast = StageBroadcast(curriculum.stage)
         policy = TensorDictSequential(agent.policy, broadcast)
         main_env.transform.apply(curriculum.stage)  # a resumed run draws its first episodes in its stage
+    early_stop = EarlyStop.from_config(cfg)
     if frames_left > 0:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
@@ -173,6 +175,11 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                 bar.set_postfix(_postfix(row, last_eval, eval_env.task.headline_metric), refresh=False)
                 checkpointer.save(progress.iteration)
                 if stop.requested:
+                    break
+                if early_stop is not None and early_stop.observe(batch):
+                    torchrl_logger.info("early stop: %s over the last %d episodes reached %g at %d frames",
+                                        cfg.early_stop.metric, cfg.early_stop.episodes, cfg.early_stop.threshold,
+                                        progress.frames)
                     break
         close_collector(cfg, collector)
     bar.close()
