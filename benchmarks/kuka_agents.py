@@ -8,7 +8,8 @@ Per variant: ``python launch/train.py experiment=<variant> seed=<seed>`` (reused
 then the wall-clock at which the success of the last 100 training episodes first reaches 0.5
 (read from metrics.csv: episodes and their success per batch; evaluation time excluded), and the
 final policy's success over ``--episodes`` episodes with the held-out test objects (evaluation
-seed 1000, 95% CI). Writes kuka_agents.json and kuka_agents.md to ``--out`` after every variant.
+seed 1000, 95% CI). Writes kuka_agents.json and kuka_agents.md to ``--out`` after every variant
+(rows of other variants from earlier runs are kept).
 """
 from __future__ import annotations
 
@@ -101,11 +102,16 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
     results = {"machine": machine_info(), "episodes": args.episodes, "runs": []}
     args.out.mkdir(parents=True, exist_ok=True)
+    previous = args.out / "kuka_agents.json"
+    if previous.is_file():  # keep other variants' rows from earlier runs of this script
+        kept = json.loads(previous.read_text()).get("runs", [])
+        results["runs"] = [r for r in kept if r["variant"] not in args.variants or r["seed"] != args.seed]
     for variant in args.variants:
         run_dir = args.runs / f"{variant}_s{args.seed}"
         command = train(variant, args.seed, run_dir)
         t50, f50 = time_to_rolling(run_dir)
         mean, half = test_success(run_dir, args.episodes)
+        results["runs"] = [r for r in results["runs"] if (r["variant"], r["seed"]) != (variant, args.seed)]
         results["runs"].append({"variant": variant, "seed": args.seed, "command": "python " + " ".join(command),
                                 "time_to_50_s": t50, "frames_to_50": f50, "train_wall_s": final_elapsed(run_dir),
                                 "success": mean, "success_ci95": half})
