@@ -329,3 +329,25 @@ def test_bad_params_fail_with_one_sentence(key, value, match):
 def test_unknown_key_names_the_known_ones():
     with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp takes .*image_size"):
         task_params("kuka_grasp", {"tray_size": 0.3})
+
+
+def test_evaluate_records_camera_frames_objects_and_each_grasp_outcome(tmp_path):
+    import subprocess
+
+    from torchrl.envs.utils import RandomPolicy
+
+    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+    from conftest import make_cfg
+
+    cfg = make_cfg(["env=kuka_grasp", "env.nthread=1"])
+    env = make_eval_env(cfg.env, episodes=3, seed=7, action_mode="continuous")
+    path = tmp_path / "eval.rrd"
+    with SceneRecorder(path, app_id="torchrl_nav_kuka_grasp", blueprint=env.task.scene_blueprint()) as rec:
+        evaluate(RandomPolicy(env.action_spec), env, recorder=rec, record_rows=2)
+    assert subprocess.run([rerun_cli(), "rrd", "verify", str(path)], capture_output=True, timeout=60).returncode == 0
+    stats = subprocess.run([rerun_cli(), "rrd", "stats", str(path)], capture_output=True, text=True, timeout=60)
+    text = stats.stdout + stats.stderr
+    for entity in ("/camera/env0", "/world/env1/objects", "/world/env0/hand_target", "/grasp/env1", "/log/env0"):
+        assert entity in text, entity
+    assert "/camera/env2" not in text  # only the rows asked for

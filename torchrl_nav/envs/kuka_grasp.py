@@ -301,6 +301,7 @@ class KukaGraspTask(MujocoTask):
             height[ids] = self._close_and_lift(ids)
         success = grasp & (height > p.lift_height)
         info = {"success": success, "grasp_attempt": grasp, "object_height": height, "ee_error": ee_error}
+        self._last_info = info  # the scene logs each episode's outcome
         return success.astype(np.float64), grasp, info
 
     def _close_and_lift(self, ids: np.ndarray) -> np.ndarray:
@@ -366,14 +367,19 @@ class KukaGraspTask(MujocoTask):
                 "floor_z": np.full(self.num_envs, self.floor_z)}
 
     def log_scene(self, recorder, rows, agents=None) -> None:
-        import rerun as rr  # only when recording
+        from torchrl_nav.envs.kuka_scene_view import log_kuka_scene  # rerun only when recording
 
-        from torchrl_nav.logging.rerun import agent_names
+        rows = np.asarray(rows, np.int64)
+        info = getattr(self, "_last_info", None)
+        outcome = np.full(len(rows), np.nan)
+        if info is not None:
+            ended = info["grasp_attempt"][rows]
+            outcome[ended] = info["success"][rows][ended]
+        log_kuka_scene(recorder, agents, rows, self._image[rows], self.object_pos()[rows], self.ee_world()[rows],
+                       outcome)
 
-        names = agent_names(agents, len(rows), "kuka_grasp.log_scene")
-        for name, i in zip(names, rows):
-            image = self._image[i].transpose(1, 2, 0)
-            recorder.rec.log(["agents", name, "camera"], rr.Image(image[:, :, 0] if image.shape[2] == 1 else image))
-            recorder.rec.log(["agents", name, "objects"], rr.Points3D(self.object_pos()[i], radii=0.02))
-            recorder.rec.log(["agents", name, "ee_target"], rr.Points3D(self.ee_world()[i:i + 1], radii=0.01,
-                                                                          colors=[(255, 60, 60)]))
+    @classmethod
+    def scene_blueprint(cls):
+        from torchrl_nav.envs.kuka_scene_view import kuka_blueprint
+
+        return kuka_blueprint()
