@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from torchrl_nav.logging.metrics import flatten_config
+
 # keys that differ between the runs of one config without being a choice of it
 NOT_A_CHOICE = ("seed", "run_dir", "resume", "init_from", "progress")
 # two-sided 95% Student t quantiles for 1..30 degrees of freedom
@@ -67,17 +69,6 @@ def mean_interval(values) -> tuple[float, float]:
     return float(v.mean()), float(half)
 
 
-def flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
-
-
 def find_runs(paths) -> list[Path]:
     found: set[Path] = set()
     for p in map(Path, paths):
@@ -89,7 +80,7 @@ def find_runs(paths) -> list[Path]:
 
 
 def load_run(path: Path) -> Run:
-    config = flatten(yaml.safe_load((path / "config.yaml").read_text()) or {})
+    config = flatten_config(yaml.safe_load((path / "config.yaml").read_text()) or {})
     with open(path / "metrics.csv", newline="") as f:
         rows = [{k: float(v) for k, v in r.items() if v not in ("", None)} for r in csv.DictReader(f)]
     return Run(path, config, rows)

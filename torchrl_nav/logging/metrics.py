@@ -5,6 +5,7 @@ import csv
 import math
 import os
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -67,3 +68,15 @@ class MetricsTable:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, self.path)
+
+
+def flatten_config(cfg: Mapping, prefix: str = "") -> dict[str, Any]:
+    """{"algo": {"lr": 1e-3}} -> {"algo.lr": 1e-3} (dotted keys, as on the command line)."""
+    out: dict[str, Any] = {}
+    for key, value in cfg.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten_config(value, name + "."))
+        else:
+            out[name] = value
+    return out

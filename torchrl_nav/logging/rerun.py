@@ -26,6 +26,8 @@ import numpy as np
 import rerun as rr
 from torchrl.record.loggers.common import Logger
 
+from torchrl_nav.logging.metrics import flatten_config
+
 METRICS_ROOT = "metrics"
 METRICS_TIMELINE = "frames"
 
@@ -43,17 +45,6 @@ def _to_float(value: Any) -> float:
     if hasattr(value, "detach"):  # torch tensors (0-d or one element)
         value = value.detach().cpu()
     return float(np.asarray(value, dtype=np.float64).reshape(()))
-
-
-def _flatten(cfg: Mapping, prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in cfg.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
 
 
 class RerunLogger(Logger):
@@ -125,7 +116,7 @@ class RerunLogger(Logger):
         if not isinstance(cfg, Mapping):  # an OmegaConf DictConfig
             from omegaconf import OmegaConf
             cfg = OmegaConf.to_container(cfg, resolve=True)
-        rows = "\n".join(f"| `{k}` | `{v}` |" for k, v in sorted(_flatten(cfg).items()))
+        rows = "\n".join(f"| `{k}` | `{v}` |" for k, v in sorted(flatten_config(cfg).items()))
         text = "| parameter | value |\n| --- | --- |\n" + rows
         self.experiment.log("hparams", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
 
