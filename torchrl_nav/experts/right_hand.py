@@ -202,15 +202,19 @@ class RightHandExpert:
 
 
 def pursuit_action(pos: np.ndarray, yaw: np.ndarray, target: np.ndarray, max_linear: float, max_angular: float,
-                   reverse: bool = False, turn_gain: float = 2.0, slow_distance: float = 0.5) -> np.ndarray:
+                   reverse: bool = False, turn_gain: float = 2.0, slow_distance: float = 0.5,
+                   behind: float | None = None) -> np.ndarray:
     """(n, 2) actions in [-1, 1] that drive a diff-drive student at ``pos`` (n, 2) facing ``yaw`` (n,)
     towards ``target`` (n, 2), e.g. the expert: yaw rate ``turn_gain`` x the bearing (clipped), speed
     ``max_linear`` x min(1, distance / slow_distance) x max(cos bearing, 0) (it turns in place towards a
-    target behind it). A scripted follower for tests and demonstrations."""
+    target behind it; with ``behind``, one beyond that bearing is turned to through the left). A scripted
+    follower for tests and demonstrations, and the imitation labels (PathLeader)."""
     delta = np.asarray(target) - np.asarray(pos)
     distance = np.linalg.norm(delta, axis=1)
     bearing = (np.arctan2(delta[:, 1], delta[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
     w = np.clip(turn_gain * bearing, -max_angular, max_angular)
+    if behind is not None:  # a target behind (|bearing| > behind) is always turned to through the left
+        w = np.where(np.abs(bearing) > behind, max_angular, w)
     v = max_linear * np.minimum(1.0, distance / slow_distance) * np.maximum(np.cos(bearing), 0.0) ** 2
     a0 = v / max_linear if reverse else 2.0 * v / max_linear - 1.0
     return np.stack([a0, w / max_angular], axis=1)
@@ -299,9 +303,5 @@ class PathLeader:
     def actions(self, pos: np.ndarray, yaw: np.ndarray, max_linear: float, max_angular: float,
                 reverse: bool = False) -> np.ndarray:
         """(n, 2) actions in [-1, 1]: pursuit of ``targets()`` by students at ``pos``, ``yaw``."""
-        target = self.targets()
-        act = pursuit_action(pos, yaw, target, max_linear, max_angular, reverse, slow_distance=self.lookahead)
-        delta = target - pos
-        bearing = (np.arctan2(delta[:, 1], delta[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
-        act[np.abs(bearing) > self.behind, 1] = 1.0
-        return act
+        return pursuit_action(pos, yaw, self.targets(), max_linear, max_angular, reverse,
+                              slow_distance=self.lookahead, behind=self.behind)
