@@ -2,7 +2,7 @@
 
     python -m benchmarks all [--full] [--only NAME ...] [--list]     (make bench: the quick mode)
 
-Quick mode (the default, about 10-15 minutes on a 2-core laptop): the throughput benchmarks
+Quick mode (the default; not yet timed end to end): the throughput benchmarks
 (ours against raw MuJoCo, Stable-Baselines3 and TorchRL's MujocoEnv in the same run), worker
 scaling, decision time and the tabular Q baseline, with shorter timings, written to
 benchmarks/results/quick/ so the committed full results stay. Full mode: every benchmark at its
