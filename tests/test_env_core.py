@@ -59,6 +59,32 @@ def test_masked_reset_touches_only_the_masked_sims():
     assert list(env.task.steps) == [steps_before[0], 0, steps_before[2], 0]
 
 
+def test_batched_partial_reset_matches_torchrl_generic_one():
+    """BatchedMujocoEnv's own step_and_maybe_reset gives exactly what EnvBase's gives,
+    including a zeroed policy-side entry (here a recurrent state) in the reset rows."""
+    from torchrl.envs import EnvBase
+
+    class Generic(BatchedMujocoEnv):
+        _step_and_maybe_reset = EnvBase._step_and_maybe_reset
+        _step_proc_data = EnvBase._step_proc_data
+
+    ours, generic = drone_env(num_envs=16), Generic(make_task("drone2d", {}, num_envs=16, seed=3, nthread=1))
+    a, b = ours.reset(), generic.reset()
+    torch.manual_seed(0)
+    resets = 0
+    for _ in range(120):
+        action = torch.rand(16, 2) * 2 - 1
+        a["action"], b["action"] = action, action.clone()
+        a["hidden"], b["hidden"] = torch.ones(16, 3), torch.ones(16, 3)
+        step_a, a = ours.step_and_maybe_reset(a)
+        step_b, b = generic.step_and_maybe_reset(b)
+        resets += int(step_a["next", "done"].sum())
+        assert (step_a == step_b).all()
+        assert set(a.keys(True, True)) == set(b.keys(True, True))
+        assert (a == b).all()
+    assert resets > 0  # random thrust crashes drones: the reset path ran
+
+
 def test_results_do_not_depend_on_num_envs_or_worker_offset():
     small = make_task("drone2d", {}, num_envs=3, seed=11, nthread=1)
     large = make_task("drone2d", {}, num_envs=6, seed=11, nthread=1)

@@ -19,6 +19,7 @@ from torchrl_nav.envs.task import MujocoTask
 
 
 _TORCH_DTYPES = {float: torch.float32, int: torch.int64, bool: torch.bool}
+_NUMPY_DTYPES = {float: np.float32, int: np.int64, bool: np.bool_}
 
 
 def _nest(flat: dict[str, np.ndarray]) -> dict:
@@ -75,20 +76,17 @@ class BatchedMujocoEnv(EnvBase):
         declared = {**self.task.info_keys, **MujocoTask.core_info_keys}
         keys = {k: _TORCH_DTYPES[kind] for k, kind in declared.items()}
         self._info_dtypes = keys
-        self._info_groups: dict[torch.dtype, list[str]] = {}
-        for key, dtype in keys.items():
-            self._info_groups.setdefault(dtype, []).append(key)
+        self._info_numpy_dtypes = {k: _NUMPY_DTYPES[kind] for k, kind in declared.items()}
         spec = Composite(shape=(n,), device=self.device)
         for key, dtype in keys.items():
             spec[tuple(key.split("/"))] = Unbounded(shape=(n,), dtype=dtype, device=self.device)
         return spec
 
     def _info_td(self, info: dict[str, np.ndarray]) -> TensorDict:
-        # one tensor per dtype, handed out as columns: a few conversions per step instead of one per key
-        tensors = {}
-        for dtype, keys in self._info_groups.items():
-            stacked = torch.as_tensor(np.stack([info[k] for k in keys], axis=1), dtype=dtype, device=self.device)
-            tensors.update({k: stacked[:, j] for j, k in enumerate(keys)})
+        # one copy per key in the spec's dtype (a task may hand out views of its own buffers);
+        # per key this is cheaper than stacking the keys and slicing columns
+        tensors = {k: torch.from_numpy(np.array(info[k], dtype=dtype)).to(self.device)
+                   for k, dtype in self._info_numpy_dtypes.items()}
         return TensorDict(_nest(tensors), batch_size=self.batch_size, device=self.device)
 
     # ---- EnvBase ---------------------------------------------------------
@@ -96,6 +94,10 @@ class BatchedMujocoEnv(EnvBase):
         ids = None
         if tensordict is not None and "_reset" in tensordict.keys():
             ids = np.flatnonzero(tensordict["_reset"].reshape(-1).cpu().numpy())
+        return self._reset_rows(ids)
+
+    def _reset_rows(self, ids: np.ndarray | None) -> TensorDictBase:
+        """Reset sims ``ids`` (all if None): the whole batch's observation and cleared done flags."""
         obs = torch.as_tensor(self.task.reset(ids), device=self.device)
         # fresh done flags (TorchRL may keep these tensors as the new root's): handing them over
         # is cheaper than letting TorchRL complete the missing keys
@@ -123,6 +125,40 @@ class BatchedMujocoEnv(EnvBase):
             "terminated": terminated, "truncated": truncated, "done": terminated | truncated,
             "info": self._info_td(result.info),
         }, batch_size=self.batch_size, device=self.device))
+
+    def _step_proc_data(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        # _step hands over every reward, info and done leaf already in its spec's shape, so
+        # TorchRL's per-key reshape and done completion (a spec lookup per info key, every step)
+        # would find nothing to do; with run_type_checks on, TorchRL's checks run as usual
+        if self.run_type_checks:
+            return super()._step_proc_data(next_tensordict)
+        return next_tensordict
+
+    def _step_and_maybe_reset(self, tensordict: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:
+        """TorchRL's step and step_mdp, then the partial reset written for a batch.
+
+        The result is what EnvBase's partial reset gives (the finished rows get the
+        reset observation and cleared done flags, every other root entry of theirs is
+        zeroed, the other rows keep theirs), without its TensorDict-wide ``where``:
+        the task's reset already returns the whole batch's observation, so it is set
+        as it is.  TransformedEnv and the other EnvBase paths keep using ``_reset``.
+        """
+        tensordict = self.step(tensordict)
+        root = self._step_mdp(tensordict)
+        if self._post_step_mdp_hooks is not None:
+            tensordict, root = self._post_step_mdp_hooks(tensordict, root)
+        done = root.get("done")
+        if not done.any():
+            return tensordict, root
+        rows = done.reshape(-1)
+        fresh = self._reset_rows(np.flatnonzero(rows.cpu().numpy()))
+        fresh_keys = set(fresh.keys(True, True))
+        for key in root.keys(True, True):
+            if key not in fresh_keys:
+                value = root.get(key)
+                root.set(key, value.masked_fill(rows.reshape(-1, *([1] * (value.ndim - 1))), 0))
+        root.update(fresh)
+        return tensordict, root
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(0 if seed is None else int(seed))

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from torchrl_nav.envs.drone2d_rules import balloon_distance, frame_totals, observe
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
@@ -92,7 +93,13 @@ class Drone2DTask(MujocoTask):
         self.score = np.zeros(n, np.int64)
         self.out_steps = np.zeros(n, np.int64)
         self.respawn_steps = int(np.ceil(params.respawn_seconds * self.frames_per_second / self.frame_skip))
-        self._frames = np.arange(self.frame_skip)[None, :]
+        # the per-frame rules' work arrays (drone2d_rules fills them every step)
+        self._dist = np.zeros((n, self.frame_skip))
+        self._hit_at = np.zeros(n, np.int64)
+        self._start = np.zeros(n, np.int64)
+        self._crashed = np.zeros(n, bool)
+        self._alive_frames = np.zeros(n, np.int64)
+        self._dist_sum = np.zeros(n)
         self._left_right = np.array([[1.0, -1.0]])
         self.rw = {k: float(params.reward.get(k, 0.0)) for k in ("alive", "distance", "balloon", "crash")}
 
@@ -130,36 +137,33 @@ class Drone2DTask(MujocoTask):
         self.ctrl[:] = self.thrusts(action)
         traj = self.physics_rollout(self.frame_skip)  # (n, F, nq): x, z, pitch after each frame
         px, pz = traj[:, :, 0], traj[:, :, 1]
-        frames = self._frames
-        in_game = (self.out_steps == 0)[:, None]
-        dist = np.hypot(self.balloon[:, :1] - px, self.balloon[:, 1:] - pz)
+        in_game = self.out_steps == 0
+        dist, hit_at, start = self._dist, self._hit_at, self._start
+        start[:] = 0
         hits = np.zeros(self.num_envs, np.int64)
-        hit = in_game & (dist < self.p.hit_radius)
-        while hit.any():  # one pass per balloon reached within this step (rarely more than one)
-            ids = np.flatnonzero(hit.any(axis=1))
-            at = hit[ids].argmax(axis=1)
+        while True:  # one pass per balloon reached within this step (rarely more than one)
+            balloon_distance(px, pz, self.balloon, in_game, start, self.p.hit_radius, dist, hit_at)
+            ids = np.flatnonzero(hit_at >= 0)
+            if not len(ids):
+                break
             hits[ids] += 1
             self._new_balloons(ids)
-            later = frames > at[:, None]  # frames after the hit are scored against the new balloon
-            new = np.hypot(self.balloon[ids, :1] - px[ids], self.balloon[ids, 1:] - pz[ids])
-            dist[ids] = np.where(later, new, dist[ids])
-            hit = np.zeros_like(hit)
-            hit[ids] = in_game[ids] & later & (new < self.p.hit_radius)
-        far = in_game & (dist > self.p.crash_distance)
-        crashed = far.any(axis=1)
-        crash_frame = np.where(crashed, far.argmax(axis=1), self.frame_skip)
-        active = in_game & (frames <= crash_frame[:, None])  # the crash frame still counts, later ones do not
-        self._after_crash(crashed, ~in_game[:, 0])
+            start[:] = -1
+            start[ids] = hit_at[ids] + 1  # frames after the hit are scored against the new balloon
+        crashed, alive_frames, dist_sum = self._crashed, self._alive_frames, self._dist_sum
+        frame_totals(dist, in_game, self.p.crash_distance, crashed, alive_frames, dist_sum)
+        crashed = crashed.copy()
+        self._after_crash(crashed, ~in_game)
         self.score += hits
-        terms = {"alive": self.rw["alive"] * active.sum(axis=1),
-                 "distance": self.rw["distance"] * self.p.px_per_m * (dist * active).sum(axis=1),
+        terms = {"alive": self.rw["alive"] * alive_frames,
+                 "distance": self.rw["distance"] * self.p.px_per_m * dist_sum,
                  "balloon": self.rw["balloon"] * hits,
                  "crash": self.rw["crash"] * crashed}
         reward = terms["alive"] + terms["distance"] + terms["balloon"] + terms["crash"]
         terminated = crashed if self.p.mode == "train" else np.zeros(self.num_envs, bool)
         info = {f"reward/{k}": v for k, v in terms.items()}
         # out: the drone spent this step out of the game (or crashed in it), as the reward shows
-        info.update(hits=hits, crashed=crashed, score=self.score.copy(), out=~in_game[:, 0] | crashed)
+        info.update(hits=hits, crashed=crashed, score=self.score.copy(), out=~in_game | crashed)
         return reward, terminated, info
 
     def _after_crash(self, crashed: np.ndarray, was_out: np.ndarray) -> None:
@@ -174,13 +178,9 @@ class Drone2DTask(MujocoTask):
         self.qvel[held] = 0.0
 
     def _observe(self) -> np.ndarray:
-        x, z, angle = self.qpos[:, 0], self.qpos[:, 1], self.qpos[:, 2]
-        vx, vz, omega = self.qvel[:, 0], self.qvel[:, 1], self.qvel[:, 2]
-        ox, oz = self.balloon[:, 0] - x, self.balloon[:, 1] - z
-        s, c = np.sin(angle), np.cos(angle)
-        h = self.obs_scale
-        return np.stack([ox / h, oz / h, (ox * c + oz * s) / h, (-ox * s + oz * c) / h,
-                         vx / 5.0, vz / 5.0, s, c, omega / 5.0], axis=1).astype(np.float32)
+        obs = np.empty((self.num_envs, self.obs_dim), np.float32)  # fresh: tensors made from it share it
+        observe(self.qpos, self.qvel, self.balloon, self.obs_scale, obs)
+        return obs
 
     # ---- evaluation --------------------------------------------------------
     eval_params = {"mode": "game"}
