@@ -153,15 +153,28 @@ def _make_ours_env(num_envs: int, nthread: int = 0):
     return BatchedMujocoEnv(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=nthread))
 
 
+def _uniform_sampler(spec):
+    """Uniform actions in a bounded spec's box with one torch.rand call: TorchRL's spec.rand()
+    costs about 25 us a call here, more than the raw rows spend drawing theirs with NumPy."""
+    import torch
+    from torchrl.data import Bounded
+
+    if not isinstance(spec, Bounded):
+        return spec.rand
+    low, high = spec.space.low, spec.space.high
+    return lambda: low + (high - low) * torch.rand(spec.shape, dtype=spec.dtype)
+
+
 def _torchrl_loop(env):
     """The loop every TorchRL row times: random action, step_and_maybe_reset."""
     state = {"td": env.reset()}
+    sample = _uniform_sampler(env.action_spec)
 
     def run(k):
         td = state["td"]
         for _ in range(k):
-            td["action"] = env.action_spec.rand()
-            td, _ = env.step_and_maybe_reset(td)
+            td["action"] = sample()
+            _, td = env.step_and_maybe_reset(td)
         state["td"] = td
 
     return run
@@ -205,7 +218,7 @@ def breakdown_torchrl(env, run, steps: int) -> dict:
     physics = spent["physics_rollout"]
     parts = {
         "physics (Batch.rollout, C)": physics,
-        "task step, NumPy (obs, rewards, rules)": spent["step"] - physics,
+        "task step, NumPy + numba (obs, rewards, rules)": spent["step"] - physics,
         "task reset (Batch.reset + NumPy)": spent["reset"],
         "TorchRL/tensordict (EnvBase.step, maybe_reset, specs, TensorDicts)": total - spent["step"] - spent["reset"],
     }
@@ -422,7 +435,7 @@ def main(argv=None) -> dict:
 
     torch.set_num_threads(1)
     cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
-           else {"target_s": 1.5, "repeats": 3, "warm_s": 0.3})
+           else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3})
     n = args.num_envs
     info = machine_info()
     t_start = time.perf_counter()

@@ -82,49 +82,48 @@ class BatchedMujocoEnv(EnvBase):
             spec[tuple(key.split("/"))] = Unbounded(shape=(n,), dtype=dtype, device=self.device)
         return spec
 
-    def _info_td(self, info: dict[str, np.ndarray]) -> TensorDict:
+    def _info_entries(self, info: dict[str, np.ndarray]) -> dict:
         # one copy per key in the spec's dtype (a task may hand out views of its own buffers);
         # per key this is cheaper than stacking the keys and slicing columns
-        tensors = {k: torch.from_numpy(np.array(info[k], dtype=dtype)).to(self.device)
-                   for k, dtype in self._info_numpy_dtypes.items()}
-        return TensorDict(_nest(tensors), batch_size=self.batch_size, device=self.device)
+        return _nest({k: torch.from_numpy(np.array(info[k], dtype=dtype)).to(self.device)
+                      for k, dtype in self._info_numpy_dtypes.items()})
 
     # ---- EnvBase ---------------------------------------------------------
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         ids = None
         if tensordict is not None and "_reset" in tensordict.keys():
             ids = np.flatnonzero(tensordict["_reset"].reshape(-1).cpu().numpy())
-        return self._reset_rows(ids)
+        return TensorDict(self._reset_entries(ids), batch_size=self.batch_size, device=self.device)
 
-    def _reset_rows(self, ids: np.ndarray | None) -> TensorDictBase:
+    def _reset_entries(self, ids: np.ndarray | None) -> dict[str, torch.Tensor]:
         """Reset sims ``ids`` (all if None): the whole batch's observation and cleared done flags."""
-        obs = torch.as_tensor(self.task.reset(ids), device=self.device)
+        n = self.task.num_envs
+        entries = {"observation": torch.as_tensor(self.task.reset(ids), device=self.device)}
         # fresh done flags (TorchRL may keep these tensors as the new root's): handing them over
         # is cheaper than letting TorchRL complete the missing keys
-        n = self.task.num_envs
-        flags = {k: torch.zeros((n, 1), dtype=torch.bool, device=self.device)
-                 for k in ("done", "terminated", "truncated")}
-        out = TensorDict({"observation": obs, **flags}, batch_size=self.batch_size, device=self.device)
-        return self._with_expert(out)
+        entries.update({k: torch.zeros((n, 1), dtype=torch.bool, device=self.device)
+                        for k in ("done", "terminated", "truncated")})
+        return self._with_expert(entries)
 
-    def _with_expert(self, td: TensorDictBase) -> TensorDictBase:
+    def _with_expert(self, entries: dict) -> dict:
         if self.task.has_expert:
-            td["expert_action"] = torch.as_tensor(self.task.expert_action(), dtype=torch.float32, device=self.device)
-        return td
+            entries["expert_action"] = torch.as_tensor(self.task.expert_action(), dtype=torch.float32,
+                                                       device=self.device)
+        return entries
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict["action"]
         if self.task.action_mode == "discrete":
             action = action.argmax(-1)
         result = self.task.step(action.detach().cpu().numpy())
-        terminated = torch.as_tensor(result.terminated, device=self.device).unsqueeze(-1)
-        truncated = torch.as_tensor(result.truncated, device=self.device).unsqueeze(-1)
-        return self._with_expert(TensorDict({
-            "observation": torch.as_tensor(result.obs, device=self.device),
-            "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
+        terminated = torch.from_numpy(result.terminated).to(self.device).unsqueeze(-1)
+        truncated = torch.from_numpy(result.truncated).to(self.device).unsqueeze(-1)
+        reward = torch.from_numpy(np.asarray(result.reward, np.float32)).to(self.device).unsqueeze(-1)
+        return TensorDict(self._with_expert({
+            "observation": torch.as_tensor(result.obs, device=self.device), "reward": reward,
             "terminated": terminated, "truncated": truncated, "done": terminated | truncated,
-            "info": self._info_td(result.info),
-        }, batch_size=self.batch_size, device=self.device))
+            "info": self._info_entries(result.info),
+        }), batch_size=self.batch_size, device=self.device)
 
     def _step_proc_data(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         # _step hands over every reward, info and done leaf already in its spec's shape, so
@@ -151,13 +150,13 @@ class BatchedMujocoEnv(EnvBase):
         if not done.any():
             return tensordict, root
         rows = done.reshape(-1)
-        fresh = self._reset_rows(np.flatnonzero(rows.cpu().numpy()))
-        fresh_keys = set(fresh.keys(True, True))
+        fresh = self._reset_entries(np.flatnonzero(rows.cpu().numpy()))
         for key in root.keys(True, True):
-            if key not in fresh_keys:
+            if key not in fresh:
                 value = root.get(key)
                 root.set(key, value.masked_fill(rows.reshape(-1, *([1] * (value.ndim - 1))), 0))
-        root.update(fresh)
+        for key, value in fresh.items():
+            root.set(key, value)
         return tensordict, root
 
     def _set_seed(self, seed: int | None) -> None:
