@@ -91,7 +91,7 @@ def main(argv=None) -> dict:
 
     torch.set_num_threads(1)
     cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
-           else {"target_s": 1.5, "repeats": 3, "warm_s": 0.3})
+           else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3})
     n, people, beams = args.num_envs, args.people, args.beams
     benches = [bench_raw(n, people, beams, 0), bench_raw(n, people, beams, 1), bench_task(n, people, beams),
                bench_torchrl(n, people, beams)]

@@ -12,7 +12,9 @@ Per seed:
 4. ``experiment=target_follow_transfer env.robot=wheeled`` from scratch for the same total frames,
    then the same test.
 Wall-clock to reach ``--target`` success on the wheeled robot is read from each run's periodic
-evaluations (``time/elapsed_s``; pre-training time counts for the transfer path).  Runs are
+evaluations (``time/elapsed_s``), which run on the wheeled robot in all three runs: the transfer
+path's time is the pre-training's if it gets there on its own, else the whole pre-training plus the
+fine-tuning's time.  Runs are
 subprocesses with their own run folders (reused if complete).  Writes
 ``target_follow_transfer_pretrain<N>k.json`` and ``.md`` to ``--out``.
 """
@@ -97,17 +99,30 @@ def main(argv=None) -> dict:
         fine = train(runs / f"finetune_s{seed}", args.finetune_frames, seed, "env.robot=wheeled", f"init_from={kin}")
         scratch = train(runs / f"scratch_s{seed}", total, seed, "env.robot=wheeled")
         before, after, alone = (wheeled_success(r, args.episodes) for r in (kin, fine, scratch))
-        t_fine = time_to(fine, args.target)
-        t_transfer = None if t_fine is None else elapsed(kin) + t_fine
+        # the pre-training's own evaluations run on the wheeled robot (eval.env.robot=wheeled in
+        # experiment=target_follow_transfer): reaching the target there needs no fine-tuning at all
+        t_kin, t_fine = time_to(kin, args.target), time_to(fine, args.target)
+        t_transfer = t_kin if t_kin is not None else None if t_fine is None else elapsed(kin) + t_fine
         t_scratch = time_to(scratch, args.target)
         entry = {"kinematic_on_wheels": before, "finetuned": after, "scratch": alone,
-                 "pretrain_s": elapsed(kin), "transfer_time_to_target_s": t_transfer,
+                 "pretrain_s": elapsed(kin), "reached_in_pretraining": t_kin is not None,
+                 "transfer_time_to_target_s": t_transfer,
                  "scratch_time_to_target_s": t_scratch, "runs": [str(kin), str(fine), str(scratch)]}
         result["seeds"][seed] = entry
         fmt = lambda v: f"{v[0]:.3f} +- {v[1]:.3f}"  # noqa: E731
         times = " / ".join("not reached" if t is None else f"{t:.0f}" for t in (t_transfer, t_scratch))
+        times += " (reached in pre-training)" if t_kin is not None else ""
         lines.append(f"| {seed} | {fmt(before)} | {fmt(after)} | {fmt(alone)} | {times} |")
         print(lines[-1], flush=True)
+    times = [(e["transfer_time_to_target_s"], e["scratch_time_to_target_s"]) for e in result["seeds"].values()]
+    if all(t is not None for pair in times for t in pair):
+        transfer, scratch = (float(np.mean(v)) for v in zip(*times))
+        faster = sum(a < b for a, b in times)
+        result["summary"] = {"mean_transfer_s": transfer, "mean_scratch_s": scratch,
+                             "seeds_transfer_faster": faster, "seeds": len(times)}
+        lines += ["", f"Mean wall-clock to {args.target:.0%} on wheels over seeds {args.seeds}: pre-training "
+                  f"(+ fine-tuning) {transfer:.0f} s, from scratch {scratch:.0f} s; the transfer path was faster "
+                  f"on {faster} of {len(times)} seeds."]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"target_follow_transfer_pretrain{args.pretrain_frames // 1000}k"

@@ -36,6 +36,8 @@ eval:
   episodes: 20               # one episode per env, the same cases for every agent
   seed: 1000                 # evaluation episodes are drawn from this seed, not the training seed
   record_envs: 3             # episodes recorded to rollouts/*.rrd at the end
+  env: {}                    # env keys that differ for evaluation, e.g. {robot: wheeled}: a kinematic
+                             # pre-training scored on the wheeled robot (target_follow_transfer)
 
 hydra:
   run:

@@ -104,3 +104,28 @@ def test_dqn_picks_the_papers_discrete_actions(tmp_path):
 def test_frames_per_batch_must_fit_the_envs(tmp_path):
     msg = plan_error(tmp_path, "env.num_envs=100", "algo.frames_per_batch=1050")
     assert "algo.frames_per_batch=1050" in msg and "multiple of" in msg
+
+
+def test_eval_env_changes_only_known_env_keys(tmp_path):
+    msg = plan_error(tmp_path, "+eval.env.wind=3")
+    assert "eval.env.wind=3" in msg and "differential" in msg
+    msg = plan_error(tmp_path, "+eval.env.num_envs=4")
+    assert "eval.env.num_envs=4" in msg
+    msg = plan_error(tmp_path, "experiment=target_follow_transfer", "eval.env.robot=tracked")
+    assert "env.robot" in msg and "tracked" in msg
+
+
+def test_task_value_errors_stop_before_the_run_folder_exists(tmp_path):
+    msg = plan_error(tmp_path, "experiment=target_follow_transfer", "env.robot=tracked")
+    assert "env.robot=tracked" in msg and "kinematic" in msg
+
+
+def test_transfer_pretraining_is_scored_on_the_wheeled_robot(tmp_path):
+    from torchrl_nav.config import eval_env_config
+    from torchrl_nav.evaluate import make_eval_env
+
+    cfg = make_cfg([f"run_dir={tmp_path / 'run'}", "experiment=target_follow_transfer"])
+    plan_run(cfg)
+    assert cfg.env.robot == "kinematic" and eval_env_config(cfg).robot == "wheeled"
+    env = make_eval_env(eval_env_config(cfg), 2, 0, "continuous")
+    assert env.task.mjcf == "diffdrive_wheeled.xml"

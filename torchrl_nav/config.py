@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl_nav.algos import ACTION_MODES, ALGOS
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.early_stop import EarlyStop
-from torchrl_nav.envs.registry import TASKS, task_params
+from torchrl_nav.envs.registry import TASKS, make_task, task_params
 from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
 
@@ -64,6 +64,28 @@ def check_env(env_cfg: DictConfig) -> None:
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
     if env_cfg.get("mjcf"):  # null: the task picks its own file (target_follow: diffdrive_<robot>.xml)
         load_mjcf(env_cfg.mjcf)
+
+
+def probe_task(env_cfg: DictConfig, action_mode: str) -> None:
+    """Build the task once with a single env: its own value checks (e.g. an unknown robot) stop
+    the run here, before a run folder exists."""
+    make_task(env_cfg.name, task_overrides(env_cfg), num_envs=1, seed=0, nthread=1, action_mode=action_mode,
+              mjcf=env_cfg.mjcf)
+
+
+def eval_env_config(cfg: DictConfig) -> DictConfig:
+    """The env evaluations run on: ``cfg.env`` with the keys of ``eval.env`` replaced."""
+    changes = cfg.eval.get("env") or {}
+    for key in changes:
+        if key not in cfg.env or key in ("name", "num_envs"):
+            allowed = sorted(k for k in cfg.env if k not in ("name", "num_envs"))
+            raise ConfigError(f"eval.env.{key}", changes[key], f"evaluations may change an env key of "
+                              f"{cfg.env.name}: {', '.join(allowed)}")
+    if not changes:
+        return cfg.env
+    env = OmegaConf.merge(cfg.env, changes)
+    check_env(env)
+    return env
 
 
 def check_algo(algo_cfg: DictConfig) -> None:
@@ -157,6 +179,8 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
+    for env_cfg in (cfg.env, eval_env_config(cfg)):
+        probe_task(env_cfg, action_mode)
     check_collector(cfg)
     _positive_int("total_frames", cfg.total_frames)
     for backend in cfg.logger.backends:

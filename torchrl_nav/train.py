@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
 from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
-from torchrl_nav.config import RunPlan, curriculum_of, task_overrides
+from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config, task_overrides
 from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
@@ -135,7 +135,7 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         metrics.truncate(progress.iteration)
 
     loggers = make_loggers(cfg, run_dir)
-    eval_env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
     frames_left = cfg.total_frames - progress.frames
     bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
                disable=not cfg.progress, desc=f"{cfg.env.name}/{cfg.algo.name}")

@@ -7,4 +7,7 @@ defaults:
   - target_follow_ddpg
 env:
   robot: kinematic
+eval:
+  env:
+    robot: wheeled             # every run of the method is scored on the wheeled robot, pre-training too
 total_frames: 100_000
