@@ -117,7 +117,7 @@ def test_eval_env_changes_only_known_env_keys(tmp_path):
 
 def test_task_value_errors_stop_before_the_run_folder_exists(tmp_path):
     msg = plan_error(tmp_path, "experiment=target_follow_transfer", "env.robot=tracked")
-    assert "env.robot=tracked" in msg and "kinematic" in msg
+    assert "env.robot='tracked'" in msg and "kinematic or wheeled" in msg
 
 
 def test_transfer_pretraining_is_scored_on_the_wheeled_robot(tmp_path):

@@ -31,6 +31,7 @@ perturbation (``camera_jitter``) is off by default.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -49,6 +50,17 @@ DROP_CANDIDATES = 8  # positions tried per object for the drop (the one with mos
 _TIME = int(mujoco.mjtState.mjSTATE_TIME)  # the cheapest thing a rollout can record
 GRAY = np.array([0.299, 0.587, 0.114])  # ITU-R 601 luma weights
 _LIBRARIES: dict[tuple, ShapeLibrary] = {}  # built once per process and split (shapes are pure functions)
+# the MJCF's serial chain, base to flange; the scene draws it through their origins (the joints' too)
+ARM_BODIES = ("iiwa_base", "link1", "link2", "link3", "link4", "link5", "link6", "link7", "gripper")
+FINGER_GEOMS = ("finger_left", "finger_right")  # the jaw's two box pads
+
+
+class ArmPose(NamedTuple):
+    """The arm and the jaw of m sims in the world frame (MuJoCo's conventions)."""
+    chain: np.ndarray        # (m, len(ARM_BODIES) + 1, 3) body origins base to flange, then the end effector
+    finger_pos: np.ndarray   # (m, 2, 3) finger box centres
+    finger_quat: np.ndarray  # (m, 2, 4) their orientations, quaternions wxyz
+    finger_half: np.ndarray  # (2, 3) their half-sizes
 
 
 @dataclass
@@ -196,6 +208,8 @@ class KukaGraspTask(MujocoTask):
         self.ik.rest = self.q_start  # the null-space posture: the start's elbow-up shape
         self._ee_site = model.site("ee").id
         self.site_xpos = self.batch.bind("site_xpos")
+        self._arm_bodies = np.array([model.body(b).id for b in ARM_BODIES])
+        self._finger_geoms = np.array([model.geom(g).id for g in FINGER_GEOMS])
         # per-sim state of the episode
         self.shape_ids = np.zeros((n, SLOTS), np.int64)
         self.target_xy = np.tile(self.center, (n, 1))
@@ -366,6 +380,21 @@ class KukaGraspTask(MujocoTask):
                 "target_yaw": self.target_yaw.copy(), "tray_center": np.tile(self.center, (self.num_envs, 1)),
                 "floor_z": np.full(self.num_envs, self.floor_z)}
 
+    def arm_pose(self, rows: np.ndarray) -> ArmPose:
+        """The arm and the jaw of sims ``rows`` at their current joint positions."""
+        # bound on first use, so that only recorded runs pay for copying them out after every call
+        xpos, geom_xpos, geom_xmat = (self.batch.bind(f) for f in ("xpos", "geom_xpos", "geom_xmat"))
+        # derived fields lag a substep behind qpos after a step (and a reset): recompute the kinematics,
+        # which reads the state and writes only derived fields (the physics goes on unchanged)
+        self.batch.forward(ids=rows, stage=mujoco.mjtStage.mjSTAGE_POS)
+        chain = np.concatenate([xpos[rows][:, self._arm_bodies], self.site_xpos[rows][:, self._ee_site, None]], axis=1)
+        finger_mat = geom_xmat[rows][:, self._finger_geoms].reshape(-1, 9)
+        finger_quat = np.zeros((len(finger_mat), 4))
+        for quat, mat in zip(finger_quat, finger_mat):
+            mujoco.mju_mat2Quat(quat, mat)
+        return ArmPose(chain, geom_xpos[rows][:, self._finger_geoms], finger_quat.reshape(len(rows), -1, 4),
+                       self.model.geom_size[self._finger_geoms].copy())
+
     def log_scene(self, recorder, rows, agents=None) -> None:
         from torchrl_nav.envs.kuka_scene_view import log_kuka_scene  # rerun only when recording
 
@@ -376,7 +405,7 @@ class KukaGraspTask(MujocoTask):
             ended = info["grasp_attempt"][rows]
             outcome[ended] = info["success"][rows][ended]
         log_kuka_scene(recorder, agents, rows, self._image[rows], self.object_pos()[rows], self.ee_world()[rows],
-                       outcome)
+                       outcome, self.arm_pose(rows))
 
     @classmethod
     def scene_blueprint(cls):
