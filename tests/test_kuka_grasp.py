@@ -351,3 +351,46 @@ def test_evaluate_records_camera_frames_objects_and_each_grasp_outcome(tmp_path)
     for entity in ("/camera/env0", "/world/env1/objects", "/world/env0/hand_target", "/grasp/env1", "/log/env0"):
         assert entity in text, entity
     assert "/camera/env2" not in text  # only the rows asked for
+
+
+def _logged(path, entity: str, column: str) -> list:
+    """What the recording at ``path`` holds for ``column`` (e.g. "Points3D:positions") of
+    ``entity``, one item per log call."""
+    from rerun.chunk import RrdReader
+
+    batches = [chunk.to_record_batch() for chunk in RrdReader(path).stream().to_chunks()
+               if str(chunk.entity_path) == entity]
+    return [row for b in batches if column in b.schema.names for row in b.column(column).to_pylist()]
+
+
+def test_scene_draws_the_arm_to_the_end_effector_and_the_two_fingers(tmp_path):
+    import subprocess
+
+    from torchrl_nav.envs.kuka_grasp import ARM_BODIES
+    from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+
+    task, quiet = task_of(2), task_of(2)  # the same episodes; only the first one's scene is recorded
+    task.reset()
+    quiet.reset()
+    path = tmp_path / "scene.rrd"
+    with SceneRecorder(path, app_id="torchrl_nav_kuka_grasp", blueprint=task.scene_blueprint()) as rec:
+        for t in range(2):  # just after the reset (no kinematics bound yet), then after a step
+            rec.set_time(t)
+            task.log_scene(rec, np.array([0, 1]))
+            task.step(still(2))
+            quiet.step(still(2))
+    np.testing.assert_array_equal(task.qpos, quiet.qpos)  # drawing the arm leaves the physics alone
+    assert subprocess.run([rerun_cli(), "rrd", "verify", str(path)], capture_output=True, timeout=60).returncode == 0
+    for env in ("env0", "env1"):
+        strips = np.array(_logged(path, f"/world/{env}/arm", "LineStrips3D:strips"))  # (log calls, 1 strip, points, 3)
+        joints = np.array(_logged(path, f"/world/{env}/arm", "Points3D:positions"))
+        hand = np.array(_logged(path, f"/world/{env}/hand_target", "Points3D:positions"))[:, 0]
+        fingers = np.array(_logged(path, f"/world/{env}/gripper", "Boxes3D:centers"))
+        assert strips.shape == (2, 1, len(ARM_BODIES) + 1, 3) and joints.shape == (2, len(ARM_BODIES) + 1, 3)
+        assert fingers.shape == (2, 2, 3)
+        np.testing.assert_allclose(strips[:, 0, 0], [[0, 0, 0.16]] * 2, atol=1e-9)  # the base on the pedestal
+        ee = strips[:, 0, -1]
+        np.testing.assert_allclose(ee, hand, atol=5e-3)  # the real arm: it ends where the hand was sent
+        # the open jaw hangs below the end effector, its pads 0.1 m apart
+        np.testing.assert_allclose(fingers.mean(axis=1), ee - [0, 0, 0.0475], atol=5e-3)
+        np.testing.assert_allclose(np.linalg.norm(fingers[:, 0] - fingers[:, 1], axis=1), 0.1, atol=2e-3)

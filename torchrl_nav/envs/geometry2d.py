@@ -143,6 +143,13 @@ def _place_points(cands, center, yaw, half, radius, is_box, clearance, spacing, 
                     break
 
 
+def _per_point(value, count: int) -> np.ndarray:
+    """A scalar or per-point value as a fresh float64 array of ``count``."""
+    out = np.empty(count)
+    out[:] = value
+    return out
+
+
 def place_points(draw, shapes: Shapes, room_half: np.ndarray, clearance, spacing=0.0, anchors=None,
                  anchor_min: float = 0.0, count: int = 1, candidates: int = 16, rounds: int = 200,
                  restart_after: int = 8):
@@ -151,8 +158,7 @@ def place_points(draw, shapes: Shapes, room_half: np.ndarray, clearance, spacing
     in [0, 1) for each env of ``rows``.  Returns the points and a mask of those that found no place
     within ``rounds`` rounds of ``candidates`` draws."""
     n = shapes.center.shape[0]
-    clearance = np.broadcast_to(np.asarray(clearance, np.float64), (count,)).copy()
-    spacing = np.broadcast_to(np.asarray(spacing, np.float64), (count,)).copy()
+    clearance, spacing = _per_point(clearance, count), _per_point(spacing, count)
     anchors = np.zeros((n, 0, 2)) if anchors is None else np.ascontiguousarray(anchors, np.float64).reshape(n, -1, 2)
     inset = np.maximum(room_half[None, :] - clearance[:, None], 1e-6)               # (count, 2)
     out = np.zeros((n, count, 2))

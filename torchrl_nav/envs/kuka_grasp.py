@@ -384,8 +384,8 @@ class KukaGraspTask(MujocoTask):
         """The arm and the jaw of sims ``rows`` at their current joint positions."""
         # bound on first use, so that only recorded runs pay for copying them out after every call
         xpos, geom_xpos, geom_xmat = (self.batch.bind(f) for f in ("xpos", "geom_xpos", "geom_xmat"))
-        # derived fields lag a substep behind qpos after a step (and a reset): recompute the kinematics,
-        # which reads the state and writes only derived fields (the physics goes on unchanged)
+        # derived fields are a substep behind qpos after a step, and zero when just bound: recompute the
+        # kinematics, which read the state and write only derived fields (the physics goes on unchanged)
         self.batch.forward(ids=rows, stage=mujoco.mjtStage.mjSTAGE_POS)
         chain = np.concatenate([xpos[rows][:, self._arm_bodies], self.site_xpos[rows][:, self._ee_site, None]], axis=1)
         finger_mat = geom_xmat[rows][:, self._finger_geoms].reshape(-1, 9)

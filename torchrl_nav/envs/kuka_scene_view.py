@@ -35,7 +35,8 @@ def log_kuka_scene(recorder, names_in, rows, image, objects, hand, outcome, arm:
 
 
 def _log_arm(rec, path: list[str], arm: ArmPose, j: int) -> None:
-    """Row ``j`` of ``arm``: the links as one polyline with a dot at each joint, and the two fingers."""
+    """Row ``j`` of ``arm``: the links as one polyline with a dot at each body origin (where the joints
+    are), and the two fingers as solid boxes."""
     chain = arm.chain[j]
     rec.log([*path, "arm"], rr.LineStrips3D([chain], radii=0.02, colors=[ARM_GREY]),
             rr.Points3D(chain, radii=0.03, colors=[JOINT_GREY]))
