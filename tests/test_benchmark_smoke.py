@@ -49,3 +49,17 @@ def test_the_suite_runner_plans_quick_and_full_modes_into_separate_folders():
     assert all(cmd[-1].endswith("results/quick") for cmd in quick.values())
     assert full["env_throughput"][-1].endswith("results") and "--out" not in full["drone2d_vs_sb3"]
     assert list(dict(plan(False, ["maze_tabular_q"]))) == ["maze_tabular_q"]
+
+
+def test_scaling_curve_writes_raw_ours_and_ratio_for_every_point(tmp_path):
+    import json
+
+    from benchmarks.scaling import main
+
+    main(["--tasks", "drone2d", "--curves", "num_envs", "--num-envs", "1", "4", "--repeats", "1",
+          "--target-s", "0.02", "--out", str(tmp_path)])
+    result = json.loads((tmp_path / "scaling.json").read_text())
+    points = result["tasks"]["drone2d"]["num_envs"]["points"]
+    assert [p["x"] for p in points] == [1, 4]
+    assert all(p["error"] is None and p["raw"] > 0 and p["ours"] > 0 and p["ratio"] > 0 for p in points)
+    assert (tmp_path / "scaling_drone2d.png").stat().st_size > 0 and (tmp_path / "scaling.md").exists()
