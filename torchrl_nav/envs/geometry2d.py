@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from torchrl_nav.envs.streams import draw_uniform
+
 
 @dataclass
 class Shapes:
@@ -108,39 +110,66 @@ def wrap_angle(a: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _place_points(cands, center, yaw, half, radius, is_box, clearance, spacing, anchors, anchor_min, out, todo):
-    """Greedy placement, per env: point k takes its first candidate that is ``clearance[k]`` from
-    every shape, ``spacing[k] + spacing[j]`` from the points placed before it and ``anchor_min`` from
-    every anchor.  Points without a passing candidate keep ``todo`` set."""
-    m, count, num_cands = cands.shape[:3]
-    for i in range(m):
-        for k in range(count):
-            if not todo[i, k]:
-                continue
-            for c in range(num_cands):
-                x, y = cands[i, k, c, 0], cands[i, k, c, 1]
-                ok = True
-                for a in range(anchors.shape[1]):
-                    if math.hypot(x - anchors[i, a, 0], y - anchors[i, a, 1]) < anchor_min:
-                        ok = False
-                        break
-                for j in range(count):
-                    if not ok:
-                        break
-                    if j != k and not todo[i, j] and spacing[k] + spacing[j] > 0 and \
-                            math.hypot(x - out[i, j, 0], y - out[i, j, 1]) < spacing[k] + spacing[j]:
-                        ok = False
-                for s in range(radius.shape[0]):
-                    if not ok:
-                        break
-                    d, _, _ = shape_distance(x, y, center[i, s, 0], center[i, s, 1], yaw[i, s], half[s, 0], half[s, 1],
-                                             radius[s], is_box[s])
-                    if d < clearance[k]:
-                        ok = False
-                if ok:
-                    out[i, k, 0], out[i, k, 1] = x, y
-                    todo[i, k] = False
+def _place_greedy(i, cands, center, yaw, half, radius, is_box, clearance, spacing, anchors, anchor_min, out, todo):
+    """Greedy placement in env i: point k takes its first candidate (cands (count, C, 2)) that is
+    ``clearance[k]`` from every shape, ``spacing[k] + spacing[j]`` from the points placed before it
+    and ``anchor_min`` from every anchor.  Points without a passing candidate keep ``todo`` set."""
+    count, num_cands = cands.shape[:2]
+    for k in range(count):
+        if not todo[i, k]:
+            continue
+        for c in range(num_cands):
+            x, y = cands[k, c, 0], cands[k, c, 1]
+            ok = True
+            for a in range(anchors.shape[1]):
+                if math.hypot(x - anchors[i, a, 0], y - anchors[i, a, 1]) < anchor_min:
+                    ok = False
                     break
+            for j in range(count):
+                if not ok:
+                    break
+                if j != k and not todo[i, j] and spacing[k] + spacing[j] > 0 and \
+                        math.hypot(x - out[i, j, 0], y - out[i, j, 1]) < spacing[k] + spacing[j]:
+                    ok = False
+            for s in range(radius.shape[0]):
+                if not ok:
+                    break
+                d, _, _ = shape_distance(x, y, center[i, s, 0], center[i, s, 1], yaw[i, s], half[s, 0], half[s, 1],
+                                         radius[s], is_box[s])
+                if d < clearance[k]:
+                    ok = False
+            if ok:
+                out[i, k, 0], out[i, k, 1] = x, y
+                todo[i, k] = False
+                break
+
+
+@numba.njit(cache=True)
+def _place_points(keys, counters, rows, inset, center, yaw, half, radius, is_box, clearance, spacing, anchors,
+                  anchor_min, candidates, rounds, restart_after, out, todo):
+    """Per env i: up to ``rounds`` rounds of ``candidates`` uniform draws per point from its stream
+    (key ``keys[i]``, counter ``counters[rows[i]]``) until every point is placed; after
+    ``restart_after`` fruitless rounds the env starts over with all its points (greedy placement can
+    paint itself into a corner)."""
+    count = out.shape[1]
+    u = np.empty(2 * count * candidates)
+    cands = np.empty((count, candidates, 2))
+    for i in range(out.shape[0]):
+        stuck = 0
+        for _ in range(rounds):
+            if not todo[i].any():
+                break
+            stuck += 1
+            if stuck > restart_after:
+                todo[i, :] = True
+                stuck = 0
+            draw_uniform(keys[i], counters, rows[i], u)
+            for k in range(count):
+                for c in range(candidates):
+                    for d in range(2):
+                        cands[k, c, d] = (u[(k * candidates + c) * 2 + d] * 2.0 - 1.0) * inset[k, d]
+            _place_greedy(i, cands, center, yaw, half, radius, is_box, clearance, spacing, anchors, anchor_min,
+                          out, todo)
 
 
 def _per_point(value, count: int) -> np.ndarray:
@@ -150,33 +179,21 @@ def _per_point(value, count: int) -> np.ndarray:
     return out
 
 
-def place_points(draw, shapes: Shapes, room_half: np.ndarray, clearance, spacing=0.0, anchors=None,
-                 anchor_min: float = 0.0, count: int = 1, candidates: int = 16, rounds: int = 200,
-                 restart_after: int = 8):
-    """``count`` points per env of ``shapes`` (len n), (n, count, 2), uniform in the room inset by each
-    point's clearance, placed greedily (see ``_place_points``); ``draw(rows, k)`` returns k uniforms
-    in [0, 1) for each env of ``rows``.  Returns the points and a mask of those that found no place
-    within ``rounds`` rounds of ``candidates`` draws."""
+def place_points(streams, stream: str, ids: np.ndarray, shapes: Shapes, room_half: np.ndarray, clearance,
+                 spacing=0.0, anchors=None, anchor_min: float = 0.0, count: int = 1, candidates: int = 16,
+                 rounds: int = 200, restart_after: int = 8):
+    """``count`` points per env of ``shapes`` (the shapes of envs ``ids``), (n, count, 2), uniform in
+    the room inset by each point's clearance, placed greedily (see ``_place_greedy``) with draws
+    from stream ``stream`` of ``streams`` (an EnvStreams).  Returns the points and a mask of those
+    that found no place within ``rounds`` rounds of ``candidates`` draws."""
     n = shapes.center.shape[0]
     clearance, spacing = _per_point(clearance, count), _per_point(spacing, count)
     anchors = np.zeros((n, 0, 2)) if anchors is None else np.ascontiguousarray(anchors, np.float64).reshape(n, -1, 2)
     inset = np.maximum(room_half[None, :] - clearance[:, None], 1e-6)               # (count, 2)
     out = np.zeros((n, count, 2))
     todo = np.ones((n, count), bool)
-    stuck = np.zeros(n, np.int64)
-    for _ in range(rounds):
-        rows = np.flatnonzero(todo.any(axis=1))
-        if not len(rows):
-            break
-        # greedy placement can paint itself into a corner (the points already placed leave no room
-        # for the rest): after a few fruitless rounds an env starts over with all its points
-        stuck[rows] += 1
-        restart = rows[stuck[rows] > restart_after]
-        todo[restart], stuck[restart] = True, 0
-        u = draw(rows, 2 * count * candidates).reshape(len(rows), count, candidates, 2)
-        cands = (u * 2.0 - 1.0) * inset[None, :, None, :]
-        sub_out, sub_todo = out[rows], todo[rows]
-        _place_points(cands, shapes.center[rows], shapes.yaw[rows], shapes.half, shapes.radius, shapes.is_box,
-                      clearance, spacing, anchors[rows], float(anchor_min), sub_out, sub_todo)
-        out[rows], todo[rows] = sub_out, sub_todo
+    keys, counters = streams.kernel_state(stream, ids)
+    _place_points(keys, counters, np.asarray(ids, np.int64), inset, np.ascontiguousarray(shapes.center),
+                  np.ascontiguousarray(shapes.yaw), shapes.half, shapes.radius, shapes.is_box, clearance, spacing,
+                  anchors, float(anchor_min), candidates, rounds, restart_after, out, todo)
     return out, todo

@@ -195,8 +195,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
     def _place(self, stream: str, ids: np.ndarray, shapes: Shapes, what: str, **kw) -> np.ndarray:
         """Points for envs ``ids`` from ``place_points``, drawn from ``stream``; a room too crowded to
         place them stops with one sentence."""
-        draw = lambda rows, k: self.streams.uniform(stream, ids[rows], k)  # noqa: E731
-        points, failed = place_points(draw, shapes, self._room_half, **kw)
+        points, failed = place_points(self.streams, stream, ids, shapes, self._room_half, **kw)
         if failed.any():
             raise ConfigError("env.room", list(self.layout.size),
                               f"could not place the {what} with the required clearance; use a larger room, "

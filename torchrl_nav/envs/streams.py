@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import zlib
 
+import numba
 import numpy as np
 import torch
 
@@ -27,6 +28,30 @@ def _mix(x: np.ndarray) -> np.ndarray:
     x = (x ^ (x >> np.uint64(30))) * _M1
     x = (x ^ (x >> np.uint64(27))) * _M2
     return x ^ (x >> np.uint64(31))
+
+
+_S11, _S27, _S30, _S31 = np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
+_TO_UNIT = 1.0 / (1 << 53)
+
+
+@numba.njit(cache=True)
+def _mix_one(x):
+    """_mix for one uint64 inside compiled code (uint64 arithmetic wraps there too)."""
+    x = x + _GOLDEN
+    x = (x ^ (x >> _S30)) * _M1
+    x = (x ^ (x >> _S27)) * _M2
+    return x ^ (x >> _S31)
+
+
+@numba.njit(cache=True)
+def draw_uniform(key, counters, row, out):
+    """``len(out)`` uniforms of one env's stream into ``out``, advancing its counter: the same
+    numbers ``EnvStreams.uniform`` gives that env (for kernels that draw as they go)."""
+    start = counters[row]
+    for j in range(out.shape[0]):
+        bits = _mix_one(key ^ _mix_one(start + np.uint64(j)))
+        out[j] = (bits >> _S11) * _TO_UNIT
+    counters[row] = start + np.uint64(out.shape[0])
 
 
 class EnvStreams:
@@ -54,6 +79,13 @@ class EnvStreams:
             base = _mix(np.uint64(self.seed & 0xFFFFFFFFFFFFFFFF) ^ (salt << np.uint64(32)))
             keys = self._keys[name] = _mix(base ^ _mix(self.env_ids))
         return keys[ids]
+
+    def kernel_state(self, name: str, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(keys of envs ``ids``, the stream's counters by env): what ``draw_uniform`` needs to draw
+        from stream ``name`` inside compiled code (it advances the counters in place)."""
+        ids = np.asarray(ids, dtype=np.int64)
+        counter = self.counters.setdefault(name, np.zeros(len(self.env_ids), np.uint64))
+        return np.ascontiguousarray(self._key(name, ids)), counter
 
     def uniform(self, name: str, ids: np.ndarray, k: int = 1) -> np.ndarray:
         ids = np.asarray(ids, dtype=np.int64)
