@@ -333,6 +333,13 @@ def machine_info() -> dict:
             "loadavg_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
 
 
+def machine_summary(machine: dict, loadavg_end: list, compare: str = "rows of one run") -> str:
+    """The machine line of a results table: CPU, usable CPUs and the load around the run."""
+    return (f"{machine['cpu_model']}, {machine['cpus_usable']} usable CPUs, load average "
+            f"{machine['loadavg_start'][0]:.2f} at the start and {loadavg_end[0]:.2f} at the end (other jobs share "
+            f"the machine: compare {compare} only)")
+
+
 def fmt(x: float) -> str:
     return f"{x:,.0f}"
 

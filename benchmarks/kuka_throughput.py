@@ -43,7 +43,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_result, fmt, machine_info,  # noqa: E402
-                                       time_once, warm_up)
+                                       machine_summary, time_once, warm_up)
 from torchrl_nav.envs.batch_render import BatchRenderer  # noqa: E402
 
 
@@ -282,9 +282,8 @@ def write(result: dict, out: Path) -> None:
     (out / "kuka_throughput.json").write_text(json.dumps(result, indent=2))
     m, cfg = result["machine"], result["config"]
     lines = [f"# kuka_grasp throughput ({m['date']})", "",
-             f"{m['cpu_model']}, {m['cpus_usable']} usable CPUs, load average {m['loadavg_start'][0]:.2f} at the start "
-             f"and {result['loadavg_end'][0]:.2f} at the end (other jobs share the machine: compare rows of one run "
-             f"only); MuJoCo nthread={cfg['nthread']}, MUJOCO_GL={os.environ.get('MUJOCO_GL')}; uniformly random "
+             machine_summary(m, result["loadavg_end"])
+             + f"; MuJoCo nthread={cfg['nthread']}, MUJOCO_GL={os.environ.get('MUJOCO_GL')}; uniformly random "
              f"actions; best of {cfg['repeats']} repeats taken round-robin over rows. One env step = one image and "
              "80 physics substeps (1/3 s); render rows count frames.", "",
              "| envs | row | what | per s | repeats |", "|---:|---|---|---:|---:|"]

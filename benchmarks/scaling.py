@@ -55,7 +55,7 @@ if str(REPO) not in sys.path:
 import numpy as np  # noqa: E402
 
 from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_raw_batch, bench_result, fmt,  # noqa: E402
-                                       machine_info, time_once, warm_up)
+                                       machine_info, machine_summary, time_once, warm_up)
 from benchmarks.social_nav_throughput import _task as social_nav_task  # noqa: E402
 from benchmarks.social_nav_throughput import bench_raw as social_nav_raw  # noqa: E402
 
@@ -352,9 +352,8 @@ def curve_table(task: str, name: str, curve: dict) -> list[str]:
 def write_markdown(result: dict, path: Path) -> None:
     m, cfg = result["machine"], result["settings"]
     lines = [f"# Env throughput scaling ({m['date']})", "",
-             f"{m['cpu_model']}, {m['cpus_usable']} usable CPUs, load average {m['loadavg_start'][0]:.2f} at the "
-             f"start and {result['loadavg_end'][0]:.2f} at the end (other jobs share the machine: compare rows "
-             f"of one curve only). One process, MuJoCo nthread=0, uniformly random actions; per curve every "
+             machine_summary(m, result["loadavg_end"], "rows of one curve")
+             + ". One process, MuJoCo nthread=0, uniformly random actions; per curve every "
              f"row warmed up, then best of {cfg['repeats']} repeats of ~{cfg['target_s']} s taken round-robin. "
              "raw: the same model and sensors in mujoco.batch.Batch, nothing else; ours: BatchedMujocoEnv "
              "step_and_maybe_reset." + (" **--quick run.**" if result["quick"] else ""), ""]
