@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from torchrl_nav.envs.streams import EnvStreams
+from torchrl_nav.envs.task_kernels import clip_actions, diverged_rows
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.numerics import NumericalFault
 
@@ -160,11 +161,12 @@ class MujocoTask:
         if action.shape != (self.num_envs, self.action_dim):
             raise ValueError(f"{self.name}: actions must have shape ({self.num_envs}, {self.action_dim}) "
                              f"(num_envs, action_dim), got {action.shape}")
-        if not np.isfinite(action).all():
+        clipped = np.empty((self.num_envs, self.action_dim))
+        if clip_actions(action, clipped) >= 0:
             rows = np.flatnonzero(~np.isfinite(action).all(axis=1))
             raise ValueError(f"{self.name}: actions must be finite numbers in [-1, 1]; env rows "
                              f"{rows[:5].tolist()} hold NaN or inf")
-        return np.clip(action.astype(np.float64, copy=False), -1.0, 1.0)
+        return clipped
 
     def step(self, action: np.ndarray) -> StepResult:
         reward, terminated, info = self._simulate(self.to_action(action))
@@ -197,11 +199,10 @@ class MujocoTask:
         unstable") and carries on from the initial state; its clock then lags
         the clock the step count implies, which is how we notice it.
         """
-        expected = (self.steps + 1) * self.frame_skip * self.model.opt.timestep
-        lagging = np.abs(self.sim_time - expected) > 0.5 * self.model.opt.timestep
-        finite = np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1)
-        bad = lagging | ~finite | self._sim_errors
-        self._sim_errors[:] = False
+        bad = np.empty(self.num_envs, bool)
+        dt = float(self.model.opt.timestep)
+        diverged_rows(self.steps, self.sim_time, self.qpos, self.qvel, self._sim_errors, self.frame_skip, dt,
+                      0.5 * dt, bad)
         return bad
 
     def physics_step(self, nstep: int) -> None:
