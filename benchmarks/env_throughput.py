@@ -180,13 +180,23 @@ def _torchrl_loop(env):
     return run
 
 
-def bench_torchrl(num_envs: int, nthread: int = 0) -> Bench:
-    env = _make_ours_env(num_envs, nthread)
-    key = "ours/torchrl" if nthread == 0 else f"ours/torchrl/nthread={nthread}"
-    bench = Bench(key, f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset", num_envs, _torchrl_loop(env),
-                  num_envs)
+def torchrl_bench(task, key: str = "ours/torchrl", label: str | None = None) -> Bench:
+    """The TorchRL row of any task: ``_torchrl_loop`` over ``BatchedMujocoEnv(task)``."""
+    from torchrl_nav.envs.batched import BatchedMujocoEnv
+
+    env = BatchedMujocoEnv(task)
+    bench = Bench(key, label or f"BatchedMujocoEnv({type(task).__name__}) step_and_maybe_reset", task.num_envs,
+                  _torchrl_loop(env), task.num_envs, close=env.close)
     bench.env = env  # for the breakdown pass
     return bench
+
+
+def bench_torchrl(num_envs: int, nthread: int = 0) -> Bench:
+    from torchrl_nav.envs.registry import make_task
+
+    key = "ours/torchrl" if nthread == 0 else f"ours/torchrl/nthread={nthread}"
+    return torchrl_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=nthread), key,
+                         f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset")
 
 
 def breakdown_torchrl(env, run, steps: int) -> dict:

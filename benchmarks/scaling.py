@@ -54,8 +54,8 @@ if str(REPO) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_raw_batch, bench_result, fmt,  # noqa: E402
-                                       machine_info, machine_summary, time_once, warm_up)
+from benchmarks.env_throughput import (Bench, bench_raw_batch, bench_result, fmt, machine_info,  # noqa: E402
+                                       machine_summary, time_once, torchrl_bench, warm_up)
 from benchmarks.social_nav_throughput import _task as social_nav_task  # noqa: E402
 from benchmarks.social_nav_throughput import bench_raw as social_nav_raw  # noqa: E402
 
@@ -95,15 +95,6 @@ class Point:
 
 
 # ---- rows shared by the tasks --------------------------------------------------------
-
-def ours_bench(task) -> Bench:
-    """The TorchRL row: env_throughput's loop over BatchedMujocoEnv.step_and_maybe_reset."""
-    from torchrl_nav.envs.batched import BatchedMujocoEnv
-
-    env = BatchedMujocoEnv(task)
-    return Bench("ours/torchrl", f"BatchedMujocoEnv({type(task).__name__}) step_and_maybe_reset", task.num_envs,
-                 _torchrl_loop(env), task.num_envs, close=env.close)
-
 
 def _copy_reset_state(task, batch) -> None:
     """Start every raw sim where a reset of ``task`` puts its sim: walls, targets and robot in place,
@@ -189,11 +180,11 @@ def policy_beams(beams: int) -> int:
 def drone2d_point(num_envs: int) -> tuple[Bench, Bench]:
     from torchrl_nav.envs.registry import make_task
 
-    return bench_raw_batch(num_envs, 0), ours_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0))
+    return bench_raw_batch(num_envs, 0), torchrl_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0))
 
 
 def social_nav_point(num_envs: int, people: int, beams: int) -> tuple[Bench, Bench]:
-    return social_nav_raw(num_envs, people, beams, 0), ours_bench(social_nav_task(num_envs, people, beams))
+    return social_nav_raw(num_envs, people, beams, 0), torchrl_bench(social_nav_task(num_envs, people, beams))
 
 
 def _maze_task(num_envs: int, beams: int | None):
@@ -208,7 +199,7 @@ def maze_point(num_envs: int, beams: int | None) -> tuple[Bench, Bench]:
     probe = _maze_task(1, beams)
     raw = raw_batch_bench(probe, num_envs, command_ctrl_box(probe, (0, 1, 2)), lidar_rays(probe),
                           f" + ray({len(probe.lidar.angles)} beams)")
-    return raw, ours_bench(_maze_task(num_envs, beams))
+    return raw, torchrl_bench(_maze_task(num_envs, beams))
 
 
 def _target_follow_task(num_envs: int, robot: str):
@@ -220,7 +211,7 @@ def _target_follow_task(num_envs: int, robot: str):
 def target_follow_point(num_envs: int, robot: str) -> tuple[Bench, Bench]:
     probe = _target_follow_task(1, robot)
     box = command_ctrl_box(probe, probe._act) if robot == "kinematic" else wheel_ctrl_box(probe)
-    return raw_batch_bench(probe, num_envs, box, what=f" ({robot})"), ours_bench(_target_follow_task(num_envs, robot))
+    return raw_batch_bench(probe, num_envs, box, what=f" ({robot})"), torchrl_bench(_target_follow_task(num_envs, robot))
 
 
 def kuka_point(num_envs: int, size: int) -> tuple[Bench, Bench]:

@@ -28,8 +28,8 @@ if str(REPO) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_result, fmt, machine_info,  # noqa: E402
-                                       task_loop_bench, time_once, warm_up)
+from benchmarks.env_throughput import (Bench, bench_result, fmt, machine_info, task_loop_bench,  # noqa: E402
+                                       time_once, torchrl_bench, warm_up)
 
 
 def _task(num_envs: int, people: int, beams: int, nthread: int = 0):
@@ -72,11 +72,7 @@ def bench_task(num_envs: int, people: int, beams: int) -> Bench:
 
 
 def bench_torchrl(num_envs: int, people: int, beams: int) -> Bench:
-    from torchrl_nav.envs.batched import BatchedMujocoEnv
-
-    env = BatchedMujocoEnv(_task(num_envs, people, beams))
-    return Bench("ours/torchrl", "BatchedMujocoEnv(SocialNavTask) step_and_maybe_reset", num_envs,
-                 _torchrl_loop(env), num_envs)
+    return torchrl_bench(_task(num_envs, people, beams))
 
 
 def main(argv=None) -> dict:

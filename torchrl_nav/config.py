@@ -179,8 +179,10 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    for env_cfg in (cfg.env, eval_env_config(cfg)):
-        probe_task(env_cfg, action_mode)
+    probe_task(cfg.env, action_mode)
+    eval_env = eval_env_config(cfg)
+    if eval_env is not cfg.env:  # evaluations change some keys: that env must build too
+        probe_task(eval_env, action_mode)
     check_collector(cfg)
     _positive_int("total_frames", cfg.total_frames)
     for backend in cfg.logger.backends:
