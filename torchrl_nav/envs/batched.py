@@ -75,7 +75,6 @@ class BatchedMujocoEnv(EnvBase):
         n = self.task.num_envs
         declared = {**self.task.info_keys, **MujocoTask.core_info_keys}
         keys = {k: _TORCH_DTYPES[kind] for k, kind in declared.items()}
-        self._info_dtypes = keys
         self._info_numpy_dtypes = {k: _NUMPY_DTYPES[kind] for k, kind in declared.items()}
         spec = Composite(shape=(n,), device=self.device)
         for key, dtype in keys.items():

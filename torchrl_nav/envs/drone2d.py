@@ -93,13 +93,6 @@ class Drone2DTask(MujocoTask):
         self.score = np.zeros(n, np.int64)
         self.out_steps = np.zeros(n, np.int64)
         self.respawn_steps = int(np.ceil(params.respawn_seconds * self.frames_per_second / self.frame_skip))
-        # the per-frame rules' work arrays (drone2d_rules fills them every step)
-        self._dist = np.zeros((n, self.frame_skip))
-        self._hit_at = np.zeros(n, np.int64)
-        self._start = np.zeros(n, np.int64)
-        self._crashed = np.zeros(n, bool)
-        self._alive_frames = np.zeros(n, np.int64)
-        self._dist_sum = np.zeros(n)
         self._left_right = np.array([[1.0, -1.0]])
         self.rw = {k: float(params.reward.get(k, 0.0)) for k in ("alive", "distance", "balloon", "crash")}
 
@@ -138,9 +131,9 @@ class Drone2DTask(MujocoTask):
         traj = self.physics_rollout(self.frame_skip)  # (n, F, nq): x, z, pitch after each frame
         px, pz = traj[:, :, 0], traj[:, :, 1]
         in_game = self.out_steps == 0
-        dist, hit_at, start = self._dist, self._hit_at, self._start
-        start[:] = 0
-        hits = np.zeros(self.num_envs, np.int64)
+        n = self.num_envs
+        dist, hit_at, start = np.empty((n, self.frame_skip)), np.empty(n, np.int64), np.zeros(n, np.int64)
+        hits = np.zeros(n, np.int64)
         while True:  # one pass per balloon reached within this step (rarely more than one)
             balloon_distance(px, pz, self.balloon, in_game, start, self.p.hit_radius, dist, hit_at)
             ids = np.flatnonzero(hit_at >= 0)
@@ -150,9 +143,8 @@ class Drone2DTask(MujocoTask):
             self._new_balloons(ids)
             start[:] = -1
             start[ids] = hit_at[ids] + 1  # frames after the hit are scored against the new balloon
-        crashed, alive_frames, dist_sum = self._crashed, self._alive_frames, self._dist_sum
+        crashed, alive_frames, dist_sum = np.empty(n, bool), np.empty(n, np.int64), np.empty(n)
         frame_totals(dist, in_game, self.p.crash_distance, crashed, alive_frames, dist_sum)
-        crashed = crashed.copy()
         self._after_crash(crashed, ~in_game)
         self.score += hits
         terms = {"alive": self.rw["alive"] * alive_frames,
