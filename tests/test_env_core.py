@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import gymnasium
 import numpy as np
+import pytest
 import torch
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from tensordict import TensorDict
@@ -58,6 +59,25 @@ def test_masked_reset_touches_only_the_masked_sims():
     np.testing.assert_array_equal(env.task.qpos[[1, 3]], 0.0)
     assert list(env.task.steps) == [steps_before[0], 0, steps_before[2], 0]
 
+
+@pytest.mark.parametrize("name, params", [("drone2d", {}), ("social_nav", {}), ("maze", {}), ("target_follow", {}),
+                                          ("target_follow", {"robot": "wheeled"}), ("kuka_grasp", {})])
+def test_partial_reset_from_saved_rows_equals_mujocos_reset(name, params):
+    # static_reset_state copies the row MuJoCo's reset wrote at the first full reset; a twin task
+    # that calls Batch.reset for every partial reset must end each episode start in the same state
+    fast, slow = (make_task(name, params, num_envs=3, seed=2) for _ in range(2))
+    slow.static_reset_state = False
+    rng = np.random.default_rng(0)
+    for task in (fast, slow):
+        task.reset()
+    for _ in range(3):
+        action = rng.uniform(-1, 1, (3, fast.action_dim))
+        for task in (fast, slow):
+            task.step(action)
+        obs = [task.reset(np.array([0, 2])) for task in (fast, slow)]
+        np.testing.assert_array_equal(obs[0], obs[1])
+        np.testing.assert_array_equal(fast.batch.state, slow.batch.state)
+    assert fast._reset_rows is not None and slow._reset_rows is None
 
 def test_batched_partial_reset_matches_torchrl_generic_one():
     """BatchedMujocoEnv's own step_and_maybe_reset gives exactly what EnvBase's gives,

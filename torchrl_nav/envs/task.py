@@ -67,6 +67,11 @@ class MujocoTask:
     max_steps: int
     frame_skip: int = 1  # physics substeps per env step
     forward_on_reset = True  # False when observations read only qpos/qvel (saves a C call per reset)
+    # True: a reset puts a sim in the state row MuJoCo's own reset gave it at the first full reset,
+    # so partial resets copy that row instead of calling Batch.reset (a thread-pool dispatch that
+    # cost ~0.1-0.2 ms a step with a few sims to reset); False where per-episode model edits could
+    # change what mj_resetData writes (qpos0, mocap body poses, eq_active0)
+    static_reset_state = True
     stage_params: tuple[str, ...] = ()  # parameters a curriculum may change between episodes
     has_expert = False  # True: ``expert_action()`` labels every state (imitation learning reads it)
 
@@ -96,6 +101,7 @@ class MujocoTask:
         self.episode_return = np.zeros(self.num_envs)
         self.sim_resets = 0
         self._all = np.arange(self.num_envs)
+        self._reset_rows: np.ndarray | None = None  # each sim's state row right after MuJoCo's reset
 
     # ---- hooks -----------------------------------------------------------
     def _reset_sims(self, ids: np.ndarray) -> None:
@@ -135,7 +141,7 @@ class MujocoTask:
         """Reset sims ``ids`` (all if None) and return the whole batch's observation."""
         ids = self._all if ids is None else np.asarray(ids, np.int64)
         if len(ids):
-            self.batch.reset(ids=ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+            self._reset_state_rows(ids)
             self.steps[ids] = 0
             self.episodes[ids] += 1
             self.episode_return[ids] = 0.0
@@ -143,6 +149,15 @@ class MujocoTask:
             if self.forward_on_reset:
                 self.batch.forward(ids=ids)
         return self._observe_after_reset(ids)
+
+    def _reset_state_rows(self, ids: np.ndarray) -> None:
+        """MuJoCo's reset of sims ``ids`` (no stages computed: the task writes the episode's state next)."""
+        if self._reset_rows is None or not self.static_reset_state or len(ids) == self.num_envs:
+            self.batch.reset(ids=ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+            if self.static_reset_state and len(ids) == self.num_envs:
+                self._reset_rows = self.batch.state.copy()
+            return
+        self.batch.state[ids] = self._reset_rows[ids]
 
     def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
         """The batch's observation after resetting ``ids`` (tasks may recompute just those rows)."""
