@@ -14,6 +14,7 @@ from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.registry import make_task
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.experts.pid import PAPER_GAINS, Drone2DPID, pid_policy
 
 DT = 1.0 / 60.0
@@ -223,6 +224,18 @@ def test_discrete_actions_are_the_papers_dqn_thrusts():
     np.testing.assert_allclose(cont.thrusts(act(1, 0.0, 1.0))[0], np.array([0.043, 0.037]) * N_PER_PAPER)
 
 
+def test_grid5_discrete_set_is_the_continuous_formula_on_a_grid():
+    task = make_task("drone2d", {"discrete_set": "grid5"}, num_envs=25, seed=0, nthread=1, action_mode="discrete")
+    grid = task.to_action(np.arange(25))
+    assert len(np.unique(grid, axis=0)) == 25 and set(grid.ravel()) == {-1.0, -0.5, 0.0, 0.5, 1.0}
+    # the same thrusts as the continuous env (d = differential, not discrete_differential)
+    np.testing.assert_allclose(task.thrusts(grid), task_of(num_envs=25).thrusts(grid), rtol=0, atol=0)
+    np.testing.assert_array_equal(task.discrete_as_continuous(), grid)
+    assert BatchedMujocoEnv(task).action_spec.shape == (25, 25)
+    with pytest.raises(ConfigError, match="env.discrete_set"):
+        task_of(discrete_set="grid3")
+
+
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
 def test_check_env_specs(action_mode):
     task = make_task("drone2d", {"mode": "train"}, num_envs=3, seed=0, nthread=1, action_mode=action_mode)
@@ -263,6 +276,20 @@ def test_pid_scores_at_least_50_balloons_per_game():
     assert r.truncated.all()
     score = r.info["score"].astype(float)
     assert score.mean() >= 50, f"PID scored {score.mean():.1f} balloons per game"
+
+
+def test_pid_rounded_to_the_grid5_actions_still_scores_50():
+    # the grid5 set can express what the PID does: a DQN on it is not capped below the PID
+    task = task_of(mode="game", num_envs=20, seed=0)
+    grid = make_task("drone2d", {"discrete_set": "grid5"}, num_envs=1, action_mode="discrete").discrete_actions
+    pid = Drone2DPID(differential=task.p.differential)
+    obs = task.reset()
+    with torch.no_grad():
+        for _ in range(task.max_steps):
+            a = pid(torch.from_numpy(obs)).numpy()
+            nearest = ((a[:, None, :] - grid[None]) ** 2).sum(-1).argmin(1)
+            obs = task.step(grid[nearest]).obs
+    assert task.score.mean() >= 50, f"the rounded PID scored {task.score.mean():.1f}"
 
 
 def test_pid_gains_override():

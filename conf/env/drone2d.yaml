@@ -12,6 +12,7 @@ respawn_seconds: 3.0         # paper: a crash puts the drone out for 3 s
 frame_skip: 5                # paper: each action is held for 5 frames of 1/60 s
 differential: 0.003          # paper's d (hover thrust = 0.04): 0.0006 = SAC run 2, 0.003 = SAC_2
 discrete_differential: 0.0006  # the DQN tilt actions (0.0406, 0.0394)
+discrete_set: paper          # DQN actions: paper (the 5 above) or grid5 ((a0, a1) on a 5 x 5 grid, d = differential)
 gravity: 9.81                # m/s^2 (paper: 0.08 px/frame^2)
 px_per_m: 29.358             # the length scale, used to keep the reward in the paper's pixel units
 hit_radius: 1.703            # paper: 50 px

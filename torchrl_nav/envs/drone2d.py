@@ -28,6 +28,15 @@ from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 
 PAPER_HOVER = 0.04  # the paper's hover thrust per rotor, px/frame^2
+_GRID = np.linspace(-1.0, 1.0, 5)
+DISCRETE_SETS = {
+    # the paper's five DQN actions as (a0, a1) of the thrust formula, with d = discrete_differential:
+    # hover, up, down, two tilts
+    "paper": np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]),
+    # (a0, a1) on a 5 x 5 grid of the continuous formula (d = differential): thrust and tilt in one
+    # step, which the paper's set cannot do (the PID rounded to this grid scores as it does unrounded)
+    "grid5": np.stack(np.meshgrid(_GRID, _GRID, indexing="ij"), -1).reshape(-1, 2),
+}
 
 
 @dataclass
@@ -39,6 +48,7 @@ class Drone2DParams:
     frame_skip: int = 5              # paper: each action held for 5 frames of 1/60 s
     differential: float = 0.003      # paper's d (hover = 0.04): 0.0006 (SAC run 2) or 0.003 (SAC_2)
     discrete_differential: float = 0.0006  # the DQN tilt actions (0.0406, 0.0394)
+    discrete_set: str = "paper"      # the discrete actions: paper (5) or grid5 (25, see DISCRETE_SETS)
     gravity: float = 9.81            # m/s^2 (0.08 px/frame^2)
     px_per_m: float = 29.358         # the length scale, for the pixel-based reward
     hit_radius: float = 1.703        # 50 px
@@ -56,8 +66,7 @@ class Drone2DTask(MujocoTask):
     name = "drone2d"
     obs_dim = 9
     action_dim = 2
-    # the paper's five DQN actions as (a0, a1) of the thrust formula, with d = discrete_differential
-    discrete_actions = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    discrete_actions = DISCRETE_SETS["paper"]  # env.discrete_set picks the instance's
     forward_on_reset = False  # observations read qpos/qvel only
     stage_params = ("balloon_half_extent",)  # how far balloons appear (a curriculum can start them close)
     info_keys = {"reward/alive": float, "reward/distance": float, "reward/balloon": float, "reward/crash": float,
@@ -73,6 +82,9 @@ class Drone2DTask(MujocoTask):
         unknown = set(params.reward) - {"alive", "distance", "balloon", "crash"}
         if unknown:
             raise ConfigError("env.reward", sorted(unknown), "reward terms are alive, distance, balloon, crash")
+        if params.discrete_set not in DISCRETE_SETS:
+            raise ConfigError("env.discrete_set", params.discrete_set, f"choose {' or '.join(DISCRETE_SETS)}")
+        self.discrete_actions = DISCRETE_SETS[params.discrete_set]
         model = load_mjcf(mjcf)
         model.opt.gravity[:] = (0.0, 0.0, -params.gravity)
         self.p = params
@@ -83,7 +95,7 @@ class Drone2DTask(MujocoTask):
         super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
         mass = float(model.body("drone").mass[0])
         self.hover_force = mass * params.gravity / 2.0
-        d = params.discrete_differential if action_mode == "discrete" else params.differential
+        d = params.discrete_differential if action_mode == "discrete" and self._paper_set else params.differential
         self.diff_force = self.hover_force * d / PAPER_HOVER
         self.mocap_pos = self.batch.bind("mocap_pos")
         n = self.num_envs
@@ -110,8 +122,14 @@ class Drone2DTask(MujocoTask):
         self.out_steps[ids] = 0
         self._new_balloons(ids)  # the drone starts at the origin, at rest (MuJoCo's reset state)
 
+    @property
+    def _paper_set(self) -> bool:
+        return self.p.discrete_set == "paper"
+
     def discrete_as_continuous(self) -> np.ndarray:
-        # the DQN tilts use d = discrete_differential; in continuous mode a1 is scaled by d
+        if not self._paper_set:  # the grid is of continuous actions already
+            return self.discrete_actions
+        # the paper's tilts use d = discrete_differential; in continuous mode a1 is scaled by d
         scale = np.array([1.0, self.p.discrete_differential / self.p.differential])
         return self.discrete_actions * scale
 
