@@ -2,14 +2,14 @@
 
     python -m benchmarks all [--full] [--only NAME ...] [--list]     (make bench: the quick mode)
 
-Quick mode (the default; not yet timed end to end): the throughput benchmarks
+Quick mode (the default; about 5 min on 2 idle cores before task_peers joined): the throughput benchmarks
 (ours against raw MuJoCo, Stable-Baselines3 and TorchRL's MujocoEnv in the same run), the
-scaling curves of every task against its raw MuJoCo limit, worker scaling, decision time and
-the tabular Q baseline, with shorter timings, written to benchmarks/results/quick/ so the
-committed full results stay. Full mode: every benchmark at its defaults, including the
-learning studies (hours), written to benchmarks/results/. Each mode writes suite_<mode>.json:
-the machine, versions, commit, and per benchmark its command, exit code, wall time and output
-files.
+per-task peer table (every task against the same three peers), the scaling curves of every
+task against its raw MuJoCo limit, worker scaling, decision time and the tabular Q baseline,
+with shorter timings, written to benchmarks/results/quick/ so the committed full results stay.
+Full mode: every benchmark at its defaults, including the learning studies (hours), written to
+benchmarks/results/. Each mode writes suite_<mode>.json: the machine, versions, commit, and per
+benchmark its command, exit code, wall time and output files.
 """
 from __future__ import annotations
 
@@ -35,6 +35,7 @@ SUITE: dict[str, tuple[str, list[str] | None, list[str]]] = {
     "kuka_throughput": ("kuka_throughput.py", ["--num-envs", "1", "16", "64", "--repeats", "2"], []),
     "scaling_workers": ("scaling_workers.py", ["--repeats", "3"], []),
     "scaling": ("scaling.py", ["--quick"], []),
+    "task_peers": ("task_peers.py", ["--quick"], []),
     "target_follow_decision_time": ("target_follow_decision_time.py", ["--calls", "300"], []),
     "maze_tabular_q": ("maze_tabular_q.py", ["--pairs", "2"], []),
     "drone2d_vs_sb3": ("drone2d_vs_sb3.py", None, []),

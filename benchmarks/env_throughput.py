@@ -263,10 +263,10 @@ def _gym_factory(gym_id: str, root: str):
     _warnings.filterwarnings("ignore", module="gymnasium")
     import gymnasium
 
-    if gym_id == OURS_GYM_ID:
-        import torchrl_nav.envs.registry  # noqa: F401  (registers the id)
-    else:
+    if gym_id == PLAIN_GYM_ID:
         import benchmarks.peers.drone2d_plain_gym  # noqa: F401
+    else:
+        import torchrl_nav.envs.registry  # noqa: F401  (registers our ids: every task's GYM_IDS)
     return gymnasium.make(gym_id)
 
 
@@ -281,7 +281,7 @@ def bench_sb3(gym_id: str, tag: str, vec: str, n: int) -> Bench:
 
     def run(k):
         for _ in range(k):
-            venv.step(rng.uniform(-1.0, 1.0, (n, 2)).astype(np.float32))
+            venv.step(rng.uniform(-1.0, 1.0, (n, *venv.action_space.shape)).astype(np.float32))
 
     return Bench(f"sb3/{tag}/{vec}x{n}", f"SB3 {vec}({n}) over gym.make('{gym_id}')", n, run, n, close=venv.close)
 

@@ -63,3 +63,29 @@ def test_scaling_curve_writes_raw_ours_and_ratio_for_every_point(tmp_path):
     assert [p["x"] for p in points] == [1, 4]
     assert all(p["error"] is None and p["raw"] > 0 and p["ours"] > 0 and p["ratio"] > 0 for p in points)
     assert (tmp_path / "scaling_drone2d.png").stat().st_size > 0 and (tmp_path / "scaling.md").exists()
+
+
+def test_task_peers_writes_raw_ours_sb3_and_mujocoenv_rows_and_their_ratios(tmp_path):
+    import json
+    import math
+
+    from benchmarks.task_peers import main
+
+    main(["--tasks", "target_follow", "--num-envs", "16", "--repeats", "1", "--target-s", "0.02",
+          "--out", str(tmp_path)])
+    result = json.loads((tmp_path / "task_peers.json").read_text())
+    task = result["tasks"]["target_follow"]
+    rows, s = task["rows"], task["summary"]
+    assert {"raw", "ours/torchrl", "sb3/ours-gym/DummyVecEnvx8", "sb3/ours-gym/SubprocVecEnvx2",
+            "torchrl-mujocoenv/single", "torchrl-mujocoenv/parallel"} <= set(rows)
+    assert all(r["steps_per_s"] > 0 and len(r["steps_per_s_repeats"]) == 1 for r in rows.values())
+    assert task["mujocoenv"]["error"] is None and "physics only" in task["mujocoenv"]["note"]
+    sb3 = rows[s["sb3_best"]]["steps_per_s"]
+    assert sb3 == max(r["steps_per_s"] for k, r in rows.items() if k.startswith("sb3/"))
+    raw, ours, mujocoenv = (rows[k]["steps_per_s"] for k in ("raw", "ours/torchrl", "torchrl-mujocoenv/parallel"))
+    assert math.isclose(s["ours_over_raw"], ours / raw) and math.isclose(s["ours_over_sb3"], ours / sb3)
+    assert math.isclose(s["raw_over_sb3"], raw / sb3) and math.isclose(s["ours_over_mujocoenv"], ours / mujocoenv)
+    assert s["meets"]["raw"] == (ours / raw >= 0.5) and s["meets"]["mujocoenv"] == (ours / mujocoenv >= 20)
+    assert s["meets"]["sb3"] == (None if raw / sb3 < 3 else ours / sb3 >= 3)
+    assert result["commit"] and result["machine"]["cpus_usable"] >= 1
+    assert "| target_follow | 16 |" in (tmp_path / "task_peers.md").read_text()
