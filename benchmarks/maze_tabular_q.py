@@ -30,12 +30,15 @@ if str(REPO) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from torchrl_nav.baselines.grid_q import QLearningParams, grid_maze, run_greedy, train_q_table  # noqa: E402
-from torchrl_nav.envs.mazes import maze_seed  # noqa: E402
+# torchrl_nav is imported where it is used: importing it pulls in torchrl (seconds), and markdown()
+# is also imported by benchmarks/readme_results.py, which only renders saved results
 
 
 def one_pair(k: int, cells: tuple[int, int], learner_seeds: int) -> dict:
     """Every learner seed on pair k: A's table on A and on B, and a table learnt on B from zero."""
+    from torchrl_nav.baselines.grid_q import QLearningParams, grid_maze, run_greedy, train_q_table
+    from torchrl_nav.envs.mazes import maze_seed
+
     seed_a, seed_b = int(maze_seed(k, "train")), int(maze_seed(k, "test"))
     maze_a, maze_b = grid_maze(seed_a, cells), grid_maze(seed_b, cells)
     runs = []
@@ -91,6 +94,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--cells", type=int, nargs=2, default=[13, 13])
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     args = ap.parse_args(argv)
+    from torchrl_nav.baselines.grid_q import QLearningParams
+
     t = time.perf_counter()
     pairs = [one_pair(k, tuple(args.cells), args.learner_seeds) for k in range(args.pairs)]
     seconds = time.perf_counter() - t

@@ -75,6 +75,23 @@ def bench_torchrl(num_envs: int, people: int, beams: int) -> Bench:
     return torchrl_bench(_task(num_envs, people, beams))
 
 
+def render(result: dict) -> str:
+    """The .md report of one run's result (also the README's table, via benchmarks/readme_results.py)."""
+    cfg, rows, raw_key = result["config"], result["rows"], result["raw_best"]
+    lines = [f"# social_nav env throughput ({result['machine']['date']})", "",
+             f"{cfg['num_envs']} envs, {cfg['beams']}-beam LiDAR, {cfg['people']} people, uniformly random actions; "
+             f"best of {cfg['repeats']} repeats taken round-robin over rows.", "",
+             "| row | what | env steps/s | repeats |", "|---|---|---:|---:|"]
+    for key, r in rows.items():
+        lines.append(f"| {key} | {r['label']} | {fmt(r['steps_per_s'])} | "
+                     f"{' / '.join(fmt(x) for x in r['steps_per_s_repeats'])} |")
+    lines += ["", "| ratio | value | target |", "|---|---:|---:|"]
+    for name, value in result["ratios"].items():
+        target = result["target"].get(name)
+        lines.append(f"| {name} ({raw_key}) | {value:.2f} | {'>= 0.5' if target else ''} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short runs, for a smoke test")
@@ -103,18 +120,7 @@ def main(argv=None) -> dict:
               "ours-numpy / raw-best": rows["ours/numpy"]["steps_per_s"] / raw}
     result = {"machine": machine_info(), "config": {**cfg, "num_envs": n, "people": people, "beams": beams},
               "rows": rows, "raw_best": raw_key, "ratios": ratios, "target": {"ours-TorchRL / raw-best": 0.5}}
-    lines = [f"# social_nav env throughput ({result['machine']['date']})", "",
-             f"{n} envs, {beams}-beam LiDAR, {people} people, uniformly random actions; best of "
-             f"{cfg['repeats']} repeats taken round-robin over rows.", "",
-             "| row | what | env steps/s | repeats |", "|---|---|---:|---:|"]
-    for key, r in rows.items():
-        lines.append(f"| {key} | {r['label']} | {fmt(r['steps_per_s'])} | "
-                     f"{' / '.join(fmt(x) for x in r['steps_per_s_repeats'])} |")
-    lines += ["", "| ratio | value | target |", "|---|---:|---:|"]
-    for name, value in ratios.items():
-        target = result["target"].get(name)
-        lines.append(f"| {name} ({raw_key}) | {value:.2f} | {'>= 0.5' if target else ''} |")
-    text = "\n".join(lines) + "\n"
+    text = render(result)
     print(text)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

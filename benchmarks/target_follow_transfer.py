@@ -75,6 +75,36 @@ def elapsed(run_dir: Path) -> float:
     return float(rows[-1]["time/elapsed_s"])
 
 
+def _ci(value) -> str:
+    return f"{value[0]:.3f} +- {value[1]:.3f}"
+
+
+def seed_row(seed, entry: dict) -> str:
+    """One seed's table row: the three policies' success on wheels and the wall-clock to the target."""
+    times = " / ".join("not reached" if t is None else f"{t:.0f}"
+                       for t in (entry["transfer_time_to_target_s"], entry["scratch_time_to_target_s"]))
+    times += " (reached in pre-training)" if entry.get("reached_in_pretraining") else ""
+    return (f"| {seed} | {_ci(entry['kinematic_on_wheels'])} | {_ci(entry['finetuned'])} | "
+            f"{_ci(entry['scratch'])} | {times} |")
+
+
+def render(result: dict) -> str:
+    """The .md report of a study's result (also read by benchmarks/readme_results.py)."""
+    cfg = result["config"]
+    lines = [f"# target_follow: kinematic pre-training + wheeled fine-tuning vs wheeled from scratch "
+             f"({cfg['episodes']} test episodes on the wheeled robot, mixed patterns)", "",
+             "| seed | kinematic policy on wheels | after fine-tuning | from scratch | "
+             f"wall-clock to {cfg['target']:.0%} on wheels: pre-training + fine-tuning / scratch (s) |",
+             "|---|---:|---:|---:|---:|"]
+    lines += [seed_row(seed, entry) for seed, entry in result["seeds"].items()]
+    summary = result.get("summary")
+    if summary:
+        lines += ["", f"Mean wall-clock to {cfg['target']:.0%} on wheels over seeds {cfg['seeds']}: pre-training "
+                  f"(+ fine-tuning) {summary['mean_transfer_s']:.0f} s, from scratch {summary['mean_scratch_s']:.0f} s; "
+                  f"the transfer path was faster on {summary['seeds_transfer_faster']} of {summary['seeds']} seeds."]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
@@ -90,10 +120,6 @@ def main(argv=None) -> dict:
     runs = Path(args.runs)
     total = args.scratch_frames or args.pretrain_frames + args.finetune_frames
     result = {"config": vars(args), "seeds": {}}
-    lines = [f"# target_follow: kinematic pre-training + wheeled fine-tuning vs wheeled from scratch "
-             f"({args.episodes} test episodes on the wheeled robot, mixed patterns)", "",
-             "| seed | kinematic policy on wheels | after fine-tuning | from scratch | "
-             f"wall-clock to {args.target:.0%} on wheels: pre-training + fine-tuning / scratch (s) |", "|---|---:|---:|---:|---:|"]
     for seed in args.seeds:
         kin = train(runs / f"kinematic_s{seed}", args.pretrain_frames, seed, "env.robot=kinematic")
         fine = train(runs / f"finetune_s{seed}", args.finetune_frames, seed, "env.robot=wheeled", f"init_from={kin}")
@@ -109,26 +135,20 @@ def main(argv=None) -> dict:
                  "transfer_time_to_target_s": t_transfer,
                  "scratch_time_to_target_s": t_scratch, "runs": [str(kin), str(fine), str(scratch)]}
         result["seeds"][seed] = entry
-        fmt = lambda v: f"{v[0]:.3f} +- {v[1]:.3f}"  # noqa: E731
-        times = " / ".join("not reached" if t is None else f"{t:.0f}" for t in (t_transfer, t_scratch))
-        times += " (reached in pre-training)" if t_kin is not None else ""
-        lines.append(f"| {seed} | {fmt(before)} | {fmt(after)} | {fmt(alone)} | {times} |")
-        print(lines[-1], flush=True)
+        print(seed_row(seed, entry), flush=True)
     times = [(e["transfer_time_to_target_s"], e["scratch_time_to_target_s"]) for e in result["seeds"].values()]
     if all(t is not None for pair in times for t in pair):
         transfer, scratch = (float(np.mean(v)) for v in zip(*times))
         faster = sum(a < b for a, b in times)
         result["summary"] = {"mean_transfer_s": transfer, "mean_scratch_s": scratch,
                              "seeds_transfer_faster": faster, "seeds": len(times)}
-        lines += ["", f"Mean wall-clock to {args.target:.0%} on wheels over seeds {args.seeds}: pre-training "
-                  f"(+ fine-tuning) {transfer:.0f} s, from scratch {scratch:.0f} s; the transfer path was faster "
-                  f"on {faster} of {len(times)} seeds."]
+    text = render(result)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"target_follow_transfer_pretrain{args.pretrain_frames // 1000}k"
     (out / f"{stem}.json").write_text(json.dumps(result, indent=2, default=float))
-    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    (out / f"{stem}.md").write_text(text)
+    print(text, end="")
     return result
 
 

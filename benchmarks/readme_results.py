@@ -1,0 +1,548 @@
+"""The README's "Results" tables, generated from the benchmarks' JSON in benchmarks/results/.
+
+    python benchmarks/readme_results.py           # rewrite the generated blocks of README.md in place
+    python benchmarks/readme_results.py --check   # exit 1, naming the stale blocks, if README.md is out of date
+        [--readme README.md] [--results benchmarks/results]
+
+Each generated block sits in README.md between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->``
+(NAME: a key of ``BLOCKS``). A block holds one table built from one JSON file (ours beside the paper's
+number where the paper reports one), or the benchmark script's own tables rendered by the script's own
+function; then one line on how it was measured with the command that reruns it, then the figures the
+benchmark saved. Everything outside the markers is hand-written and left alone: the analysis prose and
+the drone2d tournament table, which has no JSON. The papers' numbers that no JSON carries are in the
+small dicts below, taken from ../shared/papers/*.md. tests/test_readme_results.py runs ``--check``, so
+the committed README cannot drift from the committed JSON.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+from benchmarks.env_throughput import fmt  # noqa: E402
+from benchmarks.kuka_agents import PAPER as KUKA_PAPER  # noqa: E402
+from benchmarks.maze_tabular_q import markdown as tabular_q_markdown  # noqa: E402
+from benchmarks.social_nav_throughput import render as social_nav_throughput_render  # noqa: E402
+from benchmarks.target_follow_transfer import render as transfer_render  # noqa: E402
+
+# the papers' numbers where a JSON does not carry them (../shared/papers/*.md, as the README's tables gave them)
+SOCIAL_NAV_PAPER = {"ppo": "0.70 (20 episodes)", "ppo_cl": "0.80 (20 episodes)"}  # success, 3 people
+TARGET_FOLLOW_PAPER = {"finetuned": "0.758"}  # 758 of 1000 test episodes after fine-tuning on the simulator
+MAZE_PAPER = "no rate over mazes: its student exited its training maze (in 256 s) and one unfamiliar maze"
+KUKA_PAPER_NOTE = "its success and its time to the 50% stop on a 20-thread workstation"
+
+
+class ReadmeError(Exception):
+    """A README or results folder the blocks cannot be generated into or from."""
+
+
+class Part(NamedTuple):
+    lines: list[str]  # the block's tables and any generated sentence under them
+    how: str          # how it was measured (one sentence, no final period)
+    command: str      # the command that reruns it
+
+
+@dataclass(frozen=True)
+class Block:
+    source: str                                 # JSON stem in the results folder
+    build: Callable[[dict], Part]
+    figures: tuple[tuple[str, str], ...] = ()   # (png in the results folder, alt text)
+
+
+# ---- formatting -----------------------------------------------------------------------
+
+def row_line(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
+def md_table(header: list[str], rows: list[list[str]], align: str) -> list[str]:
+    """A markdown table; ``align`` has one letter per column, l(eft) or r(ight)."""
+    rule = ["---:" if a == "r" else "---" for a in align]
+    return [row_line(header), row_line(rule), *(row_line(r) for r in rows)]
+
+
+def ci(mean: float, half: float, digits: int = 3) -> str:
+    return f"{mean:.{digits}f} +- {half:.{digits}f}"
+
+
+def joined(values, spec: str = ".2f") -> str:
+    """Per-seed values side by side; '-' where one is missing (e.g. no exit, so no time)."""
+    return ", ".join("-" if v is None else format(v, spec) for v in values)
+
+
+def same_or_each(cells: list[str]) -> str:
+    """One value when every seed gives it, else each seed's."""
+    return cells[0] if len(set(cells)) == 1 else ", ".join(cells)
+
+
+def minutes(seconds: float) -> str:
+    return f"{seconds / 60:.1f} min"
+
+
+def kilo(frames: float) -> str:
+    return f"{frames / 1000:,.0f}k"
+
+
+def flags(config: dict, names: tuple[str, ...]) -> str:
+    """The command-line flags that rerun a study with the configuration its JSON records.
+
+    Derived, not written by hand: a study rerun with other flags then makes its block stale (``--check``
+    fails) instead of leaving a command in the README that no longer reproduces the table."""
+    parts = []
+    for name in names:
+        value = config.get(name)
+        if value is not None:
+            text = " ".join(map(str, value)) if isinstance(value, list) else str(value)
+            parts.append(f"--{name.replace('_', '-')} {text}")
+    return " ".join(parts)
+
+
+def body(md: str) -> list[str]:
+    """A script's own .md report without its title: the README section gives the context."""
+    lines = [line for line in md.strip("\n").split("\n") if not line.startswith("# ")]
+    while lines and not lines[0].strip():
+        lines.pop(0)
+    return lines
+
+
+# ---- drone2d ---------------------------------------------------------------------------
+
+SB3_AGENTS = {"ours": "ours (`algo=sac` defaults, 256 batched envs)",
+              "sb3_default": "SB3 SAC at its defaults (1 env)",
+              "sb3_oursettings": "SB3 SAC at our settings (8 envs, DummyVecEnv)"}
+
+
+def balloons(point: dict | None) -> str:
+    return "n/a" if point is None else ci(point["balloons"], point["ci95"] or 0.0, 1)
+
+
+def drone2d_vs_sb3(d: dict) -> Part:
+    tag = f"{d['target']:g}"  # the summary's keys are named after the target: wall_s_to_66, frames_to_66
+    rows = []
+    for name, agent in d["agents"].items():
+        s = agent["summary"]
+        wall, frames_then = s[f"wall_s_to_{tag}"], s[f"frames_to_{tag}"]
+        reached = "no" if wall is None else f"after {wall:.0f} s ({frames_then:,} frames)"
+        frames = "-" if s["frames_total"] is None else f"{s['frames_total']:,}"
+        rows.append([SB3_AGENTS.get(name, name), frames, balloons(s["best"]), balloons(s["final"]), reached])
+    header = ["agent", f"frames in {d['minutes']:g} min", "best", "final", f"paper's {tag} reached"]
+    how = (f"{d['minutes']:g} minutes of wall clock per agent, evaluations and start-up included; balloons per "
+           f"100-s game on the same {d['eval']} (95% CI); {d['machine']}")
+    return Part(md_table(header, rows, "lrrrl"), how, d["command"])
+
+
+# ---- social_nav ------------------------------------------------------------------------
+
+SOCIAL_NAV_ARMS = {"ppo": "PPO (`experiment=social_nav_ppo`)",
+                   "ppo_cl": "PPO + four_stage (`experiment=social_nav_ppo_cl`)"}
+
+
+def social_nav_curriculum(d: dict) -> Part:
+    cfg = d["config"]
+    main_people = cfg["people"][0]  # the final scene's crowd; the others test how the policy degrades
+    rows = []
+    for arm, by_people in d["arms"].items():
+        for i, (people, r) in enumerate(sorted(by_people.items(), key=lambda kv: int(kv[0]))):
+            label = SOCIAL_NAV_ARMS.get(arm, arm) if i == 0 else f"the same, with {people} people"
+            paper = SOCIAL_NAV_PAPER.get(arm, "-") if int(people) == main_people else "-"
+            rows.append([label, ci(r["success"], r["success_ci95"]), joined(r["per_seed"], ".3f"),
+                         f"{r['collision']:.3f}", f"{r['intimate_ratio']:.3f}", paper])
+    header = ["policy", "success (pooled, 95% CI)", "per seed", "collision", "intimate-zone steps", "paper"]
+    t = d["tests"]
+    welch = "n/a" if t["welch_p_over_seeds"] is None else f"{t['welch_p_over_seeds']:.3g}"
+    tests = (f"With {main_people} people, PPO + curriculum - PPO = {t['difference']:+.3f}: two-proportion z-test "
+             f"on the pooled episodes p = {t['two_proportion_p']:.3g}, Welch's t-test over seeds p = {welch}.")
+    how = (f"{len(cfg['seeds'])} seeds x {cfg['frames']:,} frames of training per arm, then {cfg['episodes']} test "
+           "episodes per policy on the final scene (evaluation seed 1000: the same rooms, starts, goals and "
+           "people for every policy)")
+    command = "python benchmarks/social_nav_curriculum.py " + flags(cfg, ("seeds", "frames", "episodes", "people"))
+    return Part(md_table(header, rows, "lrlrrr") + ["", tests], how, command)
+
+
+def social_nav_throughput(d: dict) -> Part:
+    how = ("ours, `BatchedMujocoEnv` step_and_maybe_reset, against the raw limit, `Batch.step` of the same model "
+           "plus one `Batch.ray` call casting the same beams and nothing else, timed in the same run")
+    return Part(body(social_nav_throughput_render(d)), how, "python benchmarks/social_nav_throughput.py")
+
+
+# ---- target_follow ---------------------------------------------------------------------
+
+TRANSFER_FLAGS = ("seeds", "pretrain_frames", "finetune_frames", "scratch_frames", "episodes", "target")
+TRANSFER_HOW = ("DDPG with the default [128, 128] networks and the egocentric observation; {episodes} test "
+                "episodes on the wheeled robot per policy and seed, mixed patterns (evaluation seed 1000); the "
+                "wall-clock to {target:.0%} comes from each run's periodic evaluations")
+
+
+def transfer_command(cfg: dict) -> str:
+    return "python benchmarks/target_follow_transfer.py " + flags(cfg, TRANSFER_FLAGS)
+
+
+def target_follow_transfer(d: dict) -> Part:
+    cfg, seeds = d["config"], list(d["seeds"].values())
+    scratch_frames = cfg.get("scratch_frames") or cfg["pretrain_frames"] + cfg["finetune_frames"]
+
+    def success(key: str) -> str:
+        return same_or_each([ci(*e[key]) for e in seeds])
+
+    def seconds(key: str) -> str:
+        return joined([e[key] for e in seeds], ".0f")
+
+    # the kinematic policy's own time to the target exists only where its evaluations ran on wheels
+    kinematic = (seconds("transfer_time_to_target_s") if all(e.get("reached_in_pretraining") for e in seeds)
+                 else "-")
+    pretrain = ", ".join(f"{e['pretrain_s']:.0f} s" for e in seeds)
+    rows = [[f"pre-trained on the kinematic model ({kilo(cfg['pretrain_frames'])} frames, {pretrain}), "
+             "no fine-tuning", success("kinematic_on_wheels"), kinematic, "-"],
+            [f"the same after {kilo(cfg['finetune_frames'])} frames of fine-tuning on wheels", success("finetuned"),
+             seconds("transfer_time_to_target_s"), TARGET_FOLLOW_PAPER["finetuned"]],
+            [f"trained on wheels from scratch ({kilo(scratch_frames)} frames)", success("scratch"),
+             seconds("scratch_time_to_target_s"), "-"]]
+    seed_list = ", ".join(map(str, cfg["seeds"]))
+    header = ["policy", f"success on wheels (95% CI; seeds {seed_list})",
+              f"wall-clock to {cfg['target']:.0%} on wheels (s)", "paper"]
+    how = TRANSFER_HOW.format(**cfg) + ", the fine-tuned policy's counting its whole pre-training"
+    return Part(md_table(header, rows, "lrrr"), how, transfer_command(cfg))
+
+
+def target_follow_transfer_pretrain40k(d: dict) -> Part:
+    how = (TRANSFER_HOW.format(**d["config"]) + ", 100 episodes every 10k frames, on the wheeled robot in every "
+           "run (`eval.env.robot=wheeled`, set by `experiment=target_follow_transfer`), so the pre-training's "
+           "own time to the target counts")
+    return Part(body(transfer_render(d)), how, transfer_command(d["config"]))
+
+
+DECISION_ACTORS = {"paper": "the paper's sizes (`experiment=target_follow_paper`)", "default": "default, [128, 128]"}
+
+
+def target_follow_decision_time(d: dict) -> Part:
+    cfg = d["config"]
+    rows = [[DECISION_ACTORS.get(name, name), f"{r['params']:,}", f"{r['median_ms']:.3f}", f"{r['p90_ms']:.3f}",
+             f"{d['paper_ms']:g}" if name == "paper" else "-"] for name, r in d["rows"].items()]
+    header = ["actor", "parameters", "one decision, median (ms)", "p90 (ms)", "paper (ms)"]
+    update = (f"One DDPG update of the paper-sized actor and critic at the paper's batch of 200: "
+              f"{d['paper_ddpg_update_s_batch200']:.2f} s.")
+    threads = f"{cfg['threads']} torch thread" + ("" if cfg["threads"] == 1 else "s")
+    how = (f"batch 1, {cfg['calls']} calls of the TorchRL actor module under torch.no_grad after 50 warm-up "
+           f"calls, {threads}")
+    command = "python benchmarks/target_follow_decision_time.py " + flags(cfg, ("calls", "threads"))
+    return Part(md_table(header, rows, "lrrrr") + ["", update], how, command)
+
+
+# ---- maze ------------------------------------------------------------------------------
+
+MAZE_METHODS = {"dagger": "BC + DAgger (`experiment=maze_bc_dagger`)",
+                "bc": "behaviour cloning only (`algo.beta_decay=1.0`)",
+                "paper": "the paper's method, PPO on its reward (`experiment=maze_paper`)"}
+MAZE_METRICS = {"success": "exits", "no_wall_contact": "no wall contact", "time_ratio_of_means": "time / expert"}
+
+
+def seeds_label(seeds: list[int]) -> str:
+    return ("seed " if len(seeds) == 1 else "seeds ") + ", ".join(map(str, seeds))
+
+
+def maze_cells(results: list[dict], sizes: list[str]) -> list[str]:
+    """Every size's metrics, each seed's value side by side."""
+    return [joined([r[size][key] for r in results]) for size in sizes for key in MAZE_METRICS]
+
+
+def maze_student(d: dict) -> Part:
+    sizes = list(d["expert"])
+    rows = [["the expert's labels driving the student", "-", *maze_cells([d["expert"]], sizes)]]
+    methods = dict.fromkeys(r["method"] for r in d["runs"])  # in the order they ran
+    for method in methods:
+        runs = [r for r in d["runs"] if r["method"] == method]
+        training = (", ".join(dict.fromkeys(kilo(r["frames"]) for r in runs)) + " frames, "
+                    + ", ".join(f"{r['train_wall_s'] / 60:.1f}" for r in runs) + " min")
+        label = f"{MAZE_METHODS.get(method, method)}, {seeds_label([r['seed'] for r in runs])}"
+        rows.append([label, training, *maze_cells([r["solo"] for r in runs], sizes)])
+    header = ["agent", "training", *(f"{size}: {name}" if i == 0 else name
+                                     for size in sizes for i, name in enumerate(MAZE_METRICS.values()))]
+    how = (f"the student alone (`env.mode=solo`, no expert) on {d['episodes']} unseen test-set mazes per size "
+           "(evaluation seed 1000: the same mazes for every agent); time / expert: its mean time to exit over the "
+           f"right-hand expert's walk at 0.2 m/s on the same mazes. The paper reports {MAZE_PAPER}")
+    student = sorted({r["seed"] for r in d["runs"] if r["method"] != "paper"})
+    paper = sorted({r["seed"] for r in d["runs"] if r["method"] == "paper"})
+    command = (f"python benchmarks/maze_student.py --seeds {' '.join(map(str, student))} "
+               f"--paper-seeds {' '.join(map(str, paper))} --episodes {d['episodes']}")
+    return Part(md_table(header, rows, "ll" + "r" * (len(header) - 2)), how, command)
+
+
+def maze_tabular_q(d: dict) -> Part:
+    cfg = d["config"]
+    lines = body("\n".join(tabular_q_markdown(d["pairs"], cfg["learner_seeds"], d["seconds"])))
+    how = ("the maze paper's motivating baseline: a Q-table learnt on one grid maze until its greedy walk is the "
+           "shortest path, then run greedily on another maze, against a table learnt on that maze from zero")
+    command = "python benchmarks/maze_tabular_q.py " + flags(cfg, ("pairs", "learner_seeds", "cells"))
+    return Part(lines, how, command)
+
+
+# ---- kuka_grasp ------------------------------------------------------------------------
+
+KUKA_AGENTS = {  # README order; {seed} from the JSON
+    "kuka_dqn": "DQN, grayscale 48 x 48, 7 actions (`experiment=kuka_dqn`, 102k frames, seed {seed}; "
+                "`pretrained/kuka_dqn`)",
+    "kuka_ppo_keypoints": "PPO with spatial-softmax keypoints (`experiment=kuka_ppo_keypoints`, 102k frames, "
+                          "seed {seed})",
+    "kuka_ppo": "PPO (`experiment=kuka_ppo`, seed {seed})",
+    "kuka_ppov3": "PPOv3, shared conv trunk (`experiment=kuka_ppov3`, 102k frames, seed {seed})",
+    "kuka_ppov4": "PPOv4, PPOv3 + self-attention (`experiment=kuka_ppov4`, 102k frames, seed {seed})",
+    "kuka_ppov1": "PPOv1, 84 x 84, BatchNorm, Xavier, LeakyReLU (`experiment=kuka_ppov1`, 102k frames, "
+                  "seed {seed})",
+    "kuka_ppov2": "PPOv2, PPOv1 with 2 worker processes of 32 envs (`experiment=kuka_ppov2`, 102k frames, "
+                  "seed {seed})",
+}
+
+
+def kuka_order(run: dict) -> int:
+    return list(KUKA_AGENTS).index(run["variant"]) if run["variant"] in KUKA_AGENTS else len(KUKA_AGENTS)
+
+
+def kuka_row(r: dict) -> list[str]:
+    t50 = ("not reached" if r["time_to_50_s"] is None
+           else f"{minutes(r['time_to_50_s'])} ({r['frames_to_50'] / 1000:.1f}k frames)")
+    success, time = KUKA_PAPER.get(r["variant"], (None, None))
+    label = KUKA_AGENTS.get(r["variant"], f"`experiment={r['variant']}`, seed {{seed}}").format(seed=r["seed"])
+    return [label, ci(r["success"], r["success_ci95"]), t50, minutes(r["train_wall_s"]),
+            "-" if success is None else f"{success} ({time})"]
+
+
+def kuka_agents(d: dict) -> Part:
+    runs = sorted(d["runs"], key=kuka_order)
+    header = ["agent", "success (test objects)", "time to 50% rolling success", "training", "paper"]
+    how = (f"success over {d['episodes']} episodes with the held-out test objects (evaluation seed 1000, 95% CI); "
+           "time to 50%: training wall-clock until the success of the last 100 training episodes first reaches "
+           f"0.5 (evaluations excluded); paper: {KUKA_PAPER_NOTE}")
+    command = (f"python benchmarks/kuka_agents.py --variants {' '.join(r['variant'] for r in d['runs'])} "
+               f"--seed {' '.join(sorted({str(r['seed']) for r in d['runs']}))} --episodes {d['episodes']}")
+    return Part(md_table(header, [kuka_row(r) for r in runs], "lrllr"), how, command)
+
+
+def kuka_breakdown(n: str, p: dict) -> str:
+    return (f"Where a {n}-env step goes: physics {p['physics']:.3f} s, reset + settle {p['reset_settle']:.3f} s, "
+            f"render {p['render']:.3f} s, IK {p['ik']:.3f} s, other {p['other']:.3f} s: {p['total']:.3f} s in all "
+            f"({p['physics'] / p['total']:.0%} physics).")
+
+
+def kuka_throughput(d: dict) -> Part:
+    cfg, size = d["config"], d["config"]["sizes"][0]
+    by_envs: dict[int, dict[str, float]] = {}
+    for r in d["rows"]:
+        by_envs.setdefault(r["envs"], {})[r["key"]] = r["steps_per_s"]
+    rows = []
+    for n, sps in by_envs.items():
+        ours, loop = sps[f"ours/render/{size}px"], sps[f"raw/render-loop/{size}px"]
+        rows.append([str(n), fmt(sps["raw/physics"]), fmt(sps["ours/torchrl"]), fmt(ours), fmt(loop),
+                     f"{ours / loop:.2f}"])
+    header = ["envs", "raw physics (env steps/s)", "ours, TorchRL (env steps/s)", f"images/s: ours, {size} px",
+              f"images/s: `mujoco.Renderer` loop, {size} px", "ours / loop"]
+    lines = md_table(header, rows, "rrrrrr") + [""]
+    lines += [kuka_breakdown(n, p) for n, p in d["breakdown_s_per_env_step"].items()]
+    how = (f"uniformly random actions, MuJoCo nthread={cfg['nthread']}, best of {cfg['repeats']} round-robin repeats "
+           f"of ~{cfg['target_s']:g} s per row; one env step = one image and 80 physics substeps; raw physics: "
+           "`task.batch.step(nstep=80)` with the servo targets held")
+    return Part(lines, how, "python benchmarks/kuka_throughput.py")
+
+
+# ---- throughput ------------------------------------------------------------------------
+
+def scaling_name(task: str, curve: dict) -> str:
+    fixed = ", ".join(f"{k} {v}" for k, v in curve["fixed"].items())
+    return task + (f" ({fixed})" if fixed else "")
+
+
+def scaling_ratio(point: dict | None) -> str:
+    if point is None:
+        return "-"
+    return "failed" if point["error"] is not None else f"{point['ratio']:.2f}"
+
+
+def scaling(d: dict) -> Part:
+    curves = [(task, curve) for task, by_name in d["tasks"].items() for curve in by_name.values()]
+    per_envs = [(t, c) for t, c in curves if c["xlabel"] == "num_envs"]
+    xs = sorted({p["x"] for _, c in per_envs for p in c["points"]})
+    rows = [[scaling_name(t, c), *(scaling_ratio(next((p for p in c["points"] if p["x"] == x), None)) for x in xs)]
+            for t, c in per_envs]
+    lines = md_table(["ours / raw at num_envs", *map(str, xs)], rows, "l" + "r" * len(xs))
+    others = [[f"{scaling_name(t, c)}: {c['xlabel']}", ", ".join(f"{p['x']}: {scaling_ratio(p)}" for p in c["points"])]
+              for t, c in curves if c["xlabel"] != "num_envs"]
+    lines += [""] + md_table(["ours / raw against", "x: ours / raw"], others, "ll")
+    cfg = d["settings"]
+    how = (f"every point's env steps/s (uniformly random actions, one process, MuJoCo nthread={cfg['nthread']}, best of "
+           f"{cfg['repeats']} round-robin repeats of ~{cfg['target_s']:g} s) over its raw limit, the same model and "
+           "sensors in `mujoco.batch.Batch` stepping plus the same ray casts or renders and nothing else, measured in "
+           f"the same run; {d['seconds']:.0f} s in all")
+    return Part(lines, how, "python benchmarks/scaling.py")
+
+
+SB3_PEERS = {"sb3/plain-gym/DummyVecEnvx8": "DummyVecEnv(8) over a plain Gymnasium env of the same model"}
+
+
+def ratio(d: dict, numerator: str, denominator: str) -> dict:
+    """The JSON's ratio whose numerator and denominator row keys start with these prefixes."""
+    return next(q for q in d["ratios"]
+                if (q["numerator"] or "").startswith(numerator) and (q["denominator"] or "").startswith(denominator))
+
+
+def ratio_text(q: dict, spec: str, unit: str = "", target_unit: str = "") -> str:
+    value = "n/a" if q["value"] is None else format(q["value"], spec)
+    return value + unit + ("" if q["target"] is None else f" (target {q['target']:g}{target_unit})")
+
+
+def env_throughput(d: dict) -> Part:
+    rows, n = d["rows"], d["num_envs"]
+
+    def sps(key: str | None) -> str:
+        row = rows.get(key or "")
+        return "n/a" if row is None or row.get("steps_per_s") is None else fmt(row["steps_per_s"])
+
+    torchrl, sb3 = ratio(d, "ours/torchrl", "raw/nthread=0"), ratio(d, "ours/torchrl", "sb3/")
+    parallel = ratio(d, "ours/torchrl", "torchrl-mujocoenv/parallel")
+    big, big_sb3 = ratio(d, "scale/ours", "scale/raw"), ratio(d, "scale/ours", "sb3/")
+    sb3_key, parallel_key = sb3["denominator"], parallel["denominator"]
+    table = [
+        [f"raw `mujoco.batch.Batch({n})` stepping, both cores", sps("raw/nthread=0"), "1"],
+        ["ours: `BatchedMujocoEnv`, TorchRL step_and_maybe_reset", sps("ours/torchrl"),
+         ratio_text(torchrl, ".2f", " of raw")],
+        ["ours inside a TorchRL `Collector` (its own random policy)", sps("ours/collector"),
+         ratio_text(ratio(d, "ours/collector", "raw/nthread=0"), ".2f", " of raw")],
+        [f"SB3 best: {SB3_PEERS.get(sb3_key) or rows.get(sb3_key, {}).get('label', sb3_key)}", sps(sb3_key),
+         "ours = " + ratio_text(sb3, ".2f", "x", "x")],
+        [f"TorchRL `MujocoEnv` in ParallelEnv({rows.get(parallel_key, {}).get('envs', '?')})", sps(parallel_key),
+         "ours = " + ratio_text(parallel, ".0f", "x", "x")],
+        [f"the same with {rows.get(big['numerator'], {}).get('envs', '?')} envs: ours / raw",
+         f"{sps(big['numerator'])} / {sps(big['denominator'])}",
+         f"{ratio_text(big, '.2f')}; {ratio_text(big_sb3, '.2f', 'x', 'x')} SB3 best"],
+    ]
+    cfg, m = d["settings"], d["machine"]
+    how = (f"{n} envs, uniformly random actions, every row built and warmed up, then {cfg['repeats']} round-robin "
+           f"repeats of ~{cfg['target_s']:g} s per row, best kept; {m['cpus_usable']} CPUs, load average "
+           f"{m['loadavg_start'][0]:.2f} at the start and {m['loadavg_end'][0]:.2f} at the end")
+    return Part(md_table(["measured side by side in one run", "env steps/s", "ratio"], table, "lrl"), how,
+                "python benchmarks/env_throughput.py")
+
+
+# ---- the blocks ------------------------------------------------------------------------
+
+SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
+BLOCKS: dict[str, Block] = {
+    "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
+        ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
+    "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (
+        ("social_nav_curriculum.png", "social_nav: periodic evaluation success against frames, both arms"),)),
+    "target_follow_transfer": Block("target_follow_transfer_pretrain100k", target_follow_transfer),
+    "target_follow_decision_time": Block("target_follow_decision_time", target_follow_decision_time),
+    "target_follow_transfer_pretrain40k": Block("target_follow_transfer_pretrain40k",
+                                                target_follow_transfer_pretrain40k),
+    "maze_student": Block("maze_student", maze_student),
+    "maze_tabular_q": Block("maze_tabular_q", maze_tabular_q),
+    "kuka_agents": Block("kuka_agents", kuka_agents),
+    "kuka_throughput": Block("kuka_throughput", kuka_throughput, (
+        ("kuka_throughput.png", "kuka_grasp: what the policy sees, one oracle episode per row, the reset image "
+                                "then every step's (84 px)"),)),
+    "social_nav_throughput": Block("social_nav_throughput", social_nav_throughput),
+    "scaling": Block("scaling", scaling, tuple(
+        (f"scaling_{task}.png", f"{task}: env steps/s of ours and raw, and ours / raw, along each curve")
+        for task in SCALING_TASKS)),
+    "env_throughput": Block("env_throughput", env_throughput),
+}
+
+
+# ---- README blocks ---------------------------------------------------------------------
+
+def link(path: Path, readme_dir: Path) -> str:
+    return Path(os.path.relpath(path, readme_dir)).as_posix()
+
+
+def load(results: Path, stem: str, name: str) -> dict:
+    path = results / f"{stem}.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ReadmeError(f"results block '{name}' needs {path}, which does not exist") from None
+
+
+def render_block(name: str, results: Path, readme_dir: Path) -> str:
+    """The markdown between a block's markers: table(s), how it was measured and its rerun, figures."""
+    block = BLOCKS[name]
+    part = block.build(load(results, block.source, name))
+    source = link(results / f"{block.source}.json", readme_dir)
+    lines = [*part.lines, "", f"Measured: {part.how}. Rerun: `{part.command}` (writes `{source}`)."]
+    for png, alt in block.figures:
+        if (results / png).is_file():  # embed only what the benchmark saved
+            lines += ["", f"![{alt}]({link(results / png, readme_dir)})"]
+    return "\n".join(lines)
+
+
+def markers(name: str) -> tuple[str, str]:
+    return f"<!-- results:{name} -->", f"<!-- /results:{name} -->"
+
+
+def block_span(text: str, name: str, readme: Path) -> tuple[int, int]:
+    """Offsets of a block's content: from after its start marker to its end marker."""
+    start, end = markers(name)
+    i, j = text.find(start), text.find(end)
+    if text.count(start) != 1 or text.count(end) != 1 or j < i:
+        raise ReadmeError(f"{readme}: results block '{name}' needs exactly one '{start}' followed by one '{end}'")
+    return i + len(start), j
+
+
+def unknown_blocks(text: str) -> list[str]:
+    """Marker names in the README that no entry of BLOCKS generates (a renamed or removed block)."""
+    found = re.findall(r"<!-- /?results:([\w.-]+) -->", text)
+    return sorted(set(found) - set(BLOCKS))
+
+
+def update(text: str, results: Path, readme: Path) -> tuple[str, list[str]]:
+    """The README with every block regenerated, and the names of the blocks that changed."""
+    unknown = unknown_blocks(text)
+    if unknown:
+        raise ReadmeError(f"{readme}: unknown results block(s) {', '.join(unknown)} (not in readme_results.BLOCKS)")
+    stale = []
+    for name in BLOCKS:
+        i, j = block_span(text, name, readme)
+        content = "\n\n" + render_block(name, results, readme.parent) + "\n\n"
+        if text[i:j] != content:
+            stale.append(name)
+            text = text[:i] + content + text[j:]
+    return text, stale
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--check", action="store_true",
+                    help="change nothing; exit 1 naming the blocks that differ from what the JSON gives")
+    ap.add_argument("--readme", type=Path, default=REPO / "README.md")
+    ap.add_argument("--results", type=Path, default=REPO / "benchmarks" / "results")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        new, stale = update(args.readme.read_text(), args.results, args.readme)
+    except ReadmeError as err:
+        print(f"readme_results: {err}", file=sys.stderr)
+        return 2
+    if args.check:
+        if stale:
+            print(f"{args.readme}: results block(s) out of date with {args.results}: {', '.join(stale)} "
+                  "(run python benchmarks/readme_results.py)", file=sys.stderr)
+            return 1
+        return 0
+    if stale:
+        args.readme.write_text(new)
+    print(f"{args.readme}: rewrote {', '.join(stale)}" if stale else f"{args.readme}: every results block up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
