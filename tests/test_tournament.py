@@ -6,7 +6,7 @@ import pytest
 
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.logging.rerun import SceneRecorder
-from torchrl_nav.tournament import format_tournament, run_tournament
+from torchrl_nav.tournament import format_tournament, run_tournament, tournament_record
 
 from conftest import make_cfg
 
@@ -27,6 +27,11 @@ def test_entrants_face_the_same_balloons(tmp_path):
     assert results["random"].per_episode["balloons_per_100s"].mean() < 10
     table = format_tournament(results, {"pid": 55})
     assert table.splitlines()[1].startswith("pid") and "paper: pid 55" in table
+    record = tournament_record(results, 4, 1000, {"pid": 55})
+    pid = record["agents"]["pid"]
+    assert record["metric"] == "balloons_per_100s" and pid["games"] == 4 and record["reference"] == {"pid": 55}
+    assert pid["per_game"] == results["pid"].per_episode["balloons_per_100s"].tolist()
+    assert f"{pid['mean']:.1f} +- {pid['ci95']:.1f}" in table.splitlines()[1]
 
 
 def test_unknown_entrant_is_one_sentence():

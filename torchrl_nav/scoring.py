@@ -1,6 +1,7 @@
 """Scoring a saved run, a checkpoint or a scripted policy (behind launch/evaluate.py)."""
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import EvalResult, evaluate, make_eval_env
 from torchrl_nav.experts.registry import EXPERT_POLICIES
 from torchrl_nav.logging.rerun import SceneRecorder
+from torchrl_nav.provenance import git_commit
 
 
 def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
@@ -84,7 +86,7 @@ def format_table(result: EvalResult, label: str) -> str:
 
 def tournament(cfg: DictConfig) -> tuple[str, Path]:
     """Play ``cfg.tournament.policies`` on the same games; return the table and the .rrd."""
-    from torchrl_nav.tournament import format_tournament, run_tournament
+    from torchrl_nav.tournament import format_tournament, run_tournament, tournament_record
 
     check_env(cfg.env)
     t = cfg.tournament
@@ -99,4 +101,7 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
     finally:
         recorder.close()
     reference = dict(t.reference) if t.get("reference") else None
+    record = tournament_record(results, t.episodes, cfg.seed, reference)
+    record.update(policies=list(t.policies), env=OmegaConf.to_container(cfg.env), commit=git_commit(), rrd=str(out))
+    out.with_suffix(".json").write_text(json.dumps(record, indent=1))
     return format_tournament(results, reference), out

@@ -84,6 +84,19 @@ def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=No
             for k, e in enumerate(entrants)}
 
 
+def tournament_record(results: dict[str, EvalResult], games: int, seed: int,
+                      reference: dict[str, float] | None = None) -> dict:
+    """The tournament as plain data (what its JSON file holds): per agent the headline's mean,
+    95% CI and every game's value, the games, the evaluation seed and the paper's values."""
+    headline = next(iter(results.values())).headline
+    agents = {}
+    for name, r in results.items():
+        mean, half = mean_ci95(r.per_episode[headline])
+        agents[name] = {"mean": float(mean), "ci95": float(half), "games": len(r.per_episode[headline]),
+                        "per_game": [float(v) for v in r.per_episode[headline]]}
+    return {"metric": headline, "games": games, "seed": seed, "agents": agents, "reference": reference or {}}
+
+
 def format_tournament(results: dict[str, EvalResult], reference: dict[str, float] | None = None) -> str:
     headline = next(iter(results.values())).headline
     lines = [f"{'agent':<28}{headline + ' (mean +- 95% CI)':>36}{'return':>12}{'games':>7}"]
