@@ -129,3 +129,10 @@ def test_transfer_pretraining_is_scored_on_the_wheeled_robot(tmp_path):
     assert cfg.env.robot == "kinematic" and eval_env_config(cfg).robot == "wheeled"
     env = make_eval_env(eval_env_config(cfg), 2, 0, "continuous")
     assert env.task.mjcf == "diffdrive_wheeled.xml"
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")))
+def test_every_shipped_experiment_passes_the_start_checks(tmp_path, name):
+    # an experiment file that names a key its task or algorithm does not take fails before any work
+    plan = plan_run(make_cfg([f"run_dir={tmp_path / 'run'}", f"experiment={name}"]))
+    assert plan.cfg.total_frames > 0
