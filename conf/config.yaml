@@ -24,6 +24,7 @@ init_from: null              # a run folder or checkpoint whose network weights 
 checkpoint:
   interval: 10               # iterations between checkpoints (a crash loses at most this many)
   keep_last: 2
+  keep_best: true            # checkpoints/best: the networks of the best periodic evaluation (best.json: which)
   fallback: false            # on resume, if the newest checkpoint cannot be read: false = stop and say so,
                              # true = continue from the newest readable one
 early_stop:                  # the kuka paper's stop: end training once the mean of metric over the last

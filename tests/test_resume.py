@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+import json
 
 import pytest
 from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
@@ -192,3 +193,23 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
     assert (progress.iteration, progress.frames) == (6, 1536)  # continued from iteration 3 to 6
     iterations = [int(r["iteration"]) for r in csv.DictReader(open(plan.run_dir / "metrics.csv"))]
     assert iterations == [1, 2, 3, 4, 5, 6]  # iteration 4 was redone once, not duplicated
+
+
+def test_best_evaluation_is_kept_and_scores_the_same_when_reloaded(tiny_cfg):
+    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.scoring import load_trained_agent
+
+    cfg = tiny_cfg(*SAC, "total_frames=1536", "eval.interval=1")
+    plan = plan_run(cfg)
+    run_training(plan)
+    with open(plan.run_dir / "metrics.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("eval/balloons_per_100s")]
+    periodic = [float(r["eval/balloons_per_100s"]) for r in rows[:6]]  # the last row adds the final evaluation
+    info = json.loads((plan.run_dir / "checkpoints" / "best.json").read_text())
+    assert info["score"] == max(periodic) and info["iteration"] == 1 + periodic.index(max(periodic))
+    _, action_mode, agent, path = load_trained_agent(plan.run_dir, plan.run_dir / "checkpoints" / "best")
+    assert path.name == "best"
+    again = evaluate(agent.eval_policy, make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, action_mode))
+    assert again.scalars()["eval/balloons_per_100s"] == pytest.approx(info["score"])
+    # the rotating checkpoints still resolve to the newest one, not to best
+    assert resolve_checkpoint_path(plan.run_dir / "checkpoints").name.startswith("checkpoint-")

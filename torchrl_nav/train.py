@@ -21,6 +21,7 @@ from torchrl._utils import logger as torchrl_logger
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
+from torchrl_nav.best_policy import BestPolicy
 from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config, task_overrides
 from torchrl_nav.early_stop import EarlyStop
@@ -147,6 +148,8 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         policy = TensorDictSequential(agent.policy, broadcast)
         main_env.transform.apply(curriculum.stage)  # a resumed run draws its first episodes in its stage
     early_stop = EarlyStop.from_config(cfg)
+    best = BestPolicy(run_dir / "checkpoints", eval_env.task.headline_metric) \
+        if cfg.checkpoint.get("keep_best", True) else None
     if frames_left > 0:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
@@ -168,6 +171,8 @@ def run_training(plan: RunPlan) -> dict[str, float]:
                 if progress.iteration % cfg.eval.interval == 0:
                     last_eval = evaluate(agent.eval_policy, eval_env).scalars()
                     row.update(last_eval)
+                    if best is not None:
+                        best.offer(last_eval, agent.loss, progress.iteration, progress.frames)
                     t_last = time.perf_counter()  # evaluation time is not training throughput
                 metrics.append(row)
                 log_row(loggers, row)
