@@ -33,6 +33,7 @@ from benchmarks.kuka_agents import PAPER as KUKA_PAPER  # noqa: E402
 from benchmarks.maze_tabular_q import markdown as tabular_q_markdown  # noqa: E402
 from benchmarks.social_nav_throughput import render as social_nav_throughput_render  # noqa: E402
 from benchmarks.target_follow_transfer import render as transfer_render  # noqa: E402
+from benchmarks import task_peers as peers  # noqa: E402
 
 # the papers' numbers where a JSON does not carry them (../shared/papers/*.md, as the README's tables gave them)
 SOCIAL_NAV_PAPER = {"ppo": "0.70 (20 episodes)", "ppo_cl": "0.80 (20 episodes)"}  # success, 3 people
@@ -430,6 +431,16 @@ def env_throughput(d: dict) -> Part:
                 "python benchmarks/env_throughput.py")
 
 
+def task_peers(d: dict) -> Part:
+    # the script's own table and notes (what each MujocoEnv peer does)
+    lines = peers.markdown_table(peers.HEADER, peers.table_body(d["tasks"]))
+    lines += [""] + [f"- {n}" for n in peers.notes(d["tasks"])]
+    m = d["machine"]
+    how = (peers.method_sentence(d["settings"]).rstrip(".") + f"; {m['cpus_usable']} CPUs, load average "
+           f"{m['loadavg_start'][0]:.2f} at the start and {d['loadavg_end'][0]:.2f} at the end")
+    return Part(lines, how, d["command"])
+
+
 # ---- the blocks ------------------------------------------------------------------------
 
 SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
@@ -453,6 +464,7 @@ BLOCKS: dict[str, Block] = {
         (f"scaling_{task}.png", f"{task}: env steps/s of ours and raw, and ours / raw, along each curve")
         for task in SCALING_TASKS)),
     "env_throughput": Block("env_throughput", env_throughput),
+    "task_peers": Block("task_peers", task_peers),
 }
 
 
