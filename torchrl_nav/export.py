@@ -16,13 +16,21 @@ from torchrl_nav.scoring import load_trained_agent
 PRETRAINED = Path(__file__).resolve().parents[1] / "pretrained"
 
 
-def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000) -> dict:
+def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, checkpoint: str | None = None) -> dict:
+    """Copy ``run``'s newest checkpoint (or ``checkpoint``: a path, or "best" for the run's best periodic
+    evaluation, checkpoints/best) to pretrained/``name``, scored over ``episodes`` from ``seed``.  The
+    best checkpoint was picked on the training run's own evaluation episodes: score it from another
+    seed for an unbiased number."""
     if not name or Path(name).name != name or name in (".", ".."):
         raise ConfigError("name", name, "it must be a plain folder name under pretrained/")
     run = Path(run)
     if not (run / "run.json").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
-    cfg, action_mode, agent, ckpt = load_trained_agent(run)
+    if checkpoint == "best":
+        checkpoint = run / "checkpoints" / "best"
+        if not checkpoint.is_dir():
+            raise ConfigError("checkpoint", "best", f"{run} has no checkpoints/best (runs with checkpoint.keep_best)")
+    cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint)
     result = evaluate(agent.eval_policy, make_eval_env(cfg.env, episodes, seed, action_mode))
 
     out = PRETRAINED / name
@@ -30,12 +38,18 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000)
         shutil.rmtree(out)
     (out / "checkpoints").mkdir(parents=True)
     shutil.copy(run / "config.yaml", out / "config.yaml")
-    Checkpoint(loss=agent.loss).save(out / "checkpoints" / ckpt.name)
     progress = Checkpoint.manifest(ckpt).get("metadata", {})
+    saved_as = ckpt.name
+    best_info = ckpt.parent / "best.json"
+    if ckpt.name == "best" and best_info.is_file():  # which evaluation it was: iteration, frames, score
+        progress = {**progress, "best": json.loads(best_info.read_text())}
+        # named like a rotated checkpoint of that iteration, so the folder resolves as any run's does
+        saved_as = f"checkpoint-{progress['best']['iteration']:012d}"
+    Checkpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)
     summary = {k: {"mean": m, "ci95": h} for k, (m, h) in result.summary().items()}
     manifest = {"name": name, "env": cfg.env.name, "algo": cfg.algo.name,
                 "produced_by": json.loads((run / "run.json").read_text()),
-                "checkpoint": ckpt.name, "checkpoint_metadata": progress,
+                "checkpoint": saved_as, "checkpoint_metadata": progress,
                 "evaluation": {"episodes": episodes, "seed": seed, "metrics": summary,
                                "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}"},
                 "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z")}

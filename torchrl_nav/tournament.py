@@ -50,7 +50,8 @@ class RoutedPolicy(TensorDictModuleBase):
 
 
 def make_entrant(spec: str, env_cfg) -> Entrant:
-    """``pid`` / ``random`` / an expert of the task, or a run (or pretrained) folder."""
+    """``pid`` / ``random`` / an expert of the task, a run (or pretrained) folder, or one checkpoint of a
+    run (``<run>/checkpoints/best``)."""
     from torchrl_nav.scoring import load_trained_agent
 
     experts = EXPERT_POLICIES.get(env_cfg.name, {})
@@ -62,11 +63,13 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
     if not path.exists():
         raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
                           "or a run folder")
-    run_cfg, action_mode, agent, _ = load_trained_agent(path)
+    one_checkpoint = not (path / "config.yaml").is_file() and (path.parents[1] / "config.yaml").is_file()
+    run, checkpoint = (path.parents[1], path) if one_checkpoint else (path, None)
+    run_cfg, action_mode, agent, _ = load_trained_agent(run, checkpoint)
     run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
         raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
-    return Entrant(path.name, policy, action_mode == "discrete")
+    return Entrant(f"{run.name}/{path.name}" if one_checkpoint else path.name, policy, action_mode == "discrete")
 
 
 def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:

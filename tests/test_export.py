@@ -1,0 +1,50 @@
+"""Shipping a policy: pretrained/<name>/ with weights and a manifest, from the newest or the best checkpoint."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from torchrl_nav import export
+from torchrl_nav.config import plan_run
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.scoring import load_trained_agent
+from torchrl_nav.tournament import run_tournament
+from torchrl_nav.train import run_training
+
+SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
+       "algo.batch_size=64", "total_frames=1024", "eval.interval=1"]
+
+
+@pytest.fixture
+def trained(tiny_cfg):
+    plan = plan_run(tiny_cfg(*SAC))
+    run_training(plan)
+    return plan
+
+
+def test_export_of_the_best_checkpoint_records_which_evaluation_it_was(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
+    manifest = export.export_run(trained.run_dir, "best_sac", episodes=4, seed=2000, checkpoint="best")
+    best = json.loads((trained.run_dir / "checkpoints" / "best.json").read_text())
+    assert manifest["checkpoint_metadata"]["best"] == best
+    assert manifest["checkpoint"] == f"checkpoint-{best['iteration']:012d}"
+    assert manifest["evaluation"]["seed"] == 2000 and manifest["produced_by"][0]["seed"] == trained.cfg.seed
+    cfg, _, _, path = load_trained_agent(tmp_path / "pretrained" / "best_sac")
+    assert path.name == manifest["checkpoint"] and cfg.algo.name == "sac"
+    newest = export.export_run(trained.run_dir, "newest_sac", episodes=4)
+    assert newest["checkpoint"].startswith("checkpoint-")
+
+
+def test_export_of_best_without_one_is_one_sentence(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
+    (trained.run_dir / "checkpoints" / "best").rename(trained.run_dir / "moved")
+    with pytest.raises(ConfigError, match="checkpoints/best"):
+        export.export_run(trained.run_dir, "x", episodes=4, checkpoint="best")
+    assert not (tmp_path / "pretrained").exists()  # nothing was written
+
+
+def test_a_tournament_entrant_can_be_one_checkpoint_of_a_run(trained):
+    best = trained.run_dir / "checkpoints" / "best"
+    results = run_tournament([str(best), str(trained.run_dir)], trained.cfg.env, games=2, seed=1000)
+    assert set(results) == {f"{trained.run_dir.name}/best", trained.run_dir.name}
