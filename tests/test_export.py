@@ -9,7 +9,7 @@ from torchrl_nav import export
 from torchrl_nav.config import plan_run
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.scoring import load_trained_agent
-from torchrl_nav.tournament import run_tournament
+from torchrl_nav.tournament import entrant_source, run_tournament
 from torchrl_nav.train import run_training
 
 SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
@@ -34,6 +34,11 @@ def test_export_of_the_best_checkpoint_records_which_evaluation_it_was(trained, 
     assert path.name == manifest["checkpoint"] and cfg.algo.name == "sac"
     newest = export.export_run(trained.run_dir, "newest_sac", episodes=4)
     assert newest["checkpoint"].startswith("checkpoint-")
+    # a tournament names how each trained entrant was made
+    shipped = entrant_source(str(tmp_path / "pretrained" / "best_sac"))
+    assert shipped["produced_by"] == manifest["produced_by"] and shipped["checkpoint_metadata"]["best"] == best
+    assert entrant_source(str(trained.run_dir / "checkpoints" / "best"))["checkpoint"] == "best"
+    assert entrant_source("pid") is None
 
 
 def test_export_of_best_without_one_is_one_sentence(trained, tmp_path, monkeypatch):

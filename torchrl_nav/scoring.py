@@ -86,7 +86,7 @@ def format_table(result: EvalResult, label: str) -> str:
 
 def tournament(cfg: DictConfig) -> tuple[str, Path]:
     """Play ``cfg.tournament.policies`` on the same games; return the table and the .rrd."""
-    from torchrl_nav.tournament import format_tournament, run_tournament, tournament_record
+    from torchrl_nav.tournament import entrant_source, format_tournament, run_tournament, tournament_record
 
     check_env(cfg.env)
     t = cfg.tournament
@@ -102,6 +102,7 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
         recorder.close()
     reference = dict(t.reference) if t.get("reference") else None
     record = tournament_record(results, t.episodes, cfg.seed, reference)
-    record.update(policies=list(t.policies), env=OmegaConf.to_container(cfg.env), commit=git_commit(), rrd=str(out))
+    record.update(policies=list(t.policies), env=OmegaConf.to_container(cfg.env), commit=git_commit(), rrd=str(out),
+                  sources={spec: entrant_source(spec) for spec in t.policies})
     out.with_suffix(".json").write_text(json.dumps(record, indent=1))
     return format_tournament(results, reference), out

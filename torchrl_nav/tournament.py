@@ -6,6 +6,8 @@ balloon sequence).  Game 0 of every agent is drawn into one Rerun scene.
 """
 from __future__ import annotations
 
+import json
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,6 +87,23 @@ def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=No
     return {e.name: EvalResult({m: v[k * games:(k + 1) * games] for m, v in result.per_episode.items()},
                                result.headline)
             for k, e in enumerate(entrants)}
+
+
+def entrant_source(spec: str) -> dict | None:
+    """How a trained entrant was made: the commands, commits and seeds of its run (a pretrained
+    folder's manifest says the same of the run it was exported from); None for experts and random."""
+    path = Path(spec)
+    if not path.exists():
+        return None
+    run = path if (path / "config.yaml").is_file() else path.parents[1]
+    manifest, run_info = run / "manifest.json", run / "run.json"
+    if manifest.is_file():
+        data = json.loads(manifest.read_text())
+        return {"produced_by": data["produced_by"], "checkpoint": data["checkpoint"],
+                "checkpoint_metadata": data.get("checkpoint_metadata", {})}
+    if run_info.is_file():
+        return {"produced_by": json.loads(run_info.read_text()), "checkpoint": path.name if run != path else None}
+    return None
 
 
 def tournament_record(results: dict[str, EvalResult], games: int, seed: int,
