@@ -30,6 +30,7 @@ if str(REPO) not in sys.path:
 
 from benchmarks.env_throughput import fmt  # noqa: E402
 from benchmarks.kuka_agents import PAPER as KUKA_PAPER  # noqa: E402
+from benchmarks.learning_cost import how as learning_cost_how, table as learning_cost_table  # noqa: E402
 from benchmarks.maze_tabular_q import markdown as tabular_q_markdown  # noqa: E402
 from benchmarks.social_nav_throughput import render as social_nav_throughput_render  # noqa: E402
 from benchmarks.target_follow_transfer import render as transfer_render  # noqa: E402
@@ -113,6 +114,14 @@ def body(md: str) -> list[str]:
     while lines and not lines[0].strip():
         lines.pop(0)
     return lines
+
+
+# ---- learning cost ---------------------------------------------------------------------
+
+def learning_cost(d: dict) -> Part:
+    """Frames and wall-clock to each paper's headline, per task and algorithm: benchmarks/learning_cost.py's
+    own table of its JSON (which already holds what it read from the studies and any long run)."""
+    return Part(learning_cost_table(d), learning_cost_how(d), d["command"])
 
 
 # ---- drone2d ---------------------------------------------------------------------------
@@ -445,6 +454,7 @@ def task_peers(d: dict) -> Part:
 
 SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
 BLOCKS: dict[str, Block] = {
+    "learning_cost": Block("learning_cost", learning_cost),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
     "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (
