@@ -39,6 +39,7 @@ SUITE: dict[str, tuple[str, list[str] | None, list[str]]] = {
     "target_follow_decision_time": ("target_follow_decision_time.py", ["--calls", "300"], []),
     "maze_tabular_q": ("maze_tabular_q.py", ["--pairs", "2"], []),
     "drone2d_vs_sb3": ("drone2d_vs_sb3.py", None, []),
+    "learning_cost": ("learning_cost.py", [], []),  # reads the learning studies' JSON: seconds
     "social_nav_vs_sb3": ("social_nav_vs_sb3.py", None, []),
     "maze_student": ("maze_student.py", None, ["--seeds", "0", "1", "2", "--paper-seeds", "0"]),
     "social_nav_curriculum": ("social_nav_curriculum.py", None, []),
