@@ -45,6 +45,7 @@ SUITE: dict[str, tuple[str, list[str] | None, list[str]]] = {
     "social_nav_curriculum": ("social_nav_curriculum.py", None, []),
     "target_follow_transfer": ("target_follow_transfer.py", None, []),
     "kuka_agents": ("kuka_agents.py", None, []),
+    "drone2d_agents": ("drone2d_agents.py", None, []),
 }
 TAKES_OUT = set(SUITE) - {"drone2d_vs_sb3"}
 
