@@ -8,8 +8,7 @@ Each generated block sits in README.md between ``<!-- results:NAME -->`` and ``<
 (NAME: a key of ``BLOCKS``). A block holds one table built from one JSON file (ours beside the paper's
 number where the paper reports one), or the benchmark script's own tables rendered by the script's own
 function; then one line on how it was measured with the command that reruns it, then the figures the
-benchmark saved. Everything outside the markers is hand-written and left alone: the analysis prose and
-the drone2d tournament table, which has no JSON. The papers' numbers that no JSON carries are in the
+benchmark saved. Everything outside the markers is hand-written and left alone: the analysis prose. The papers' numbers that no JSON carries are in the
 small dicts below, taken from ../shared/papers/*.md. tests/test_readme_results.py runs ``--check``, so
 the committed README cannot drift from the committed JSON.
 """
@@ -133,6 +132,40 @@ SB3_AGENTS = {"ours": "ours (`algo=sac` defaults, 256 batched envs)",
 
 def balloons(point: dict | None) -> str:
     return "n/a" if point is None else ci(point["balloons"], point["ci95"] or 0.0, 1)
+
+
+TOURNAMENT_EXPERTS = {"pid": "PID, cascaded, gains adapted (`torchrl_nav/experts/pid.py`)", "random": "random"}
+
+
+def produced_by(source: dict | None) -> str:
+    """The command(s) that trained an entrant, with seed and the checkpoint it plays."""
+    if not source:
+        return "-"
+    runs = source["produced_by"]
+    commands = "; then ".join(f"`{r['command']}`" for r in runs)
+    meta = source.get("checkpoint_metadata") or {}
+    best = meta.get("best")
+    which = (f"its best periodic evaluation ({best['score']:g} at {best['frames']:,} frames)" if best
+             else f"checkpoint {source['checkpoint']}" if source.get("checkpoint") else "its last checkpoint")
+    return f"{commands} (seed {runs[0]['seed']}; {which})"
+
+
+def drone2d_tournament(d: dict) -> Part:
+    ref = d.get("reference") or {}
+    by_spec = dict(zip((a for a in d["agents"]), d["policies"]))  # agent names follow the policies' order
+    rows = []
+    for name, a in sorted(d["agents"].items(), key=lambda kv: -kv[1]["mean"]):
+        spec = by_spec.get(name, name)
+        label = TOURNAMENT_EXPERTS.get(name, f"`{spec}`")
+        paper = ref.get(name, ref.get("sac", "-") if "sac" in name else "-")
+        rows.append([label, ci(a["mean"], a["ci95"], 1), produced_by(d["sources"].get(spec)), str(paper)])
+    rows.append(["human", "not measured (`python launch/play.py`)", "-", str(ref.get("human", "-"))])
+    header = ["agent", f"{d['metric'].replace('_', ' ')} (95% CI)", "trained with", "paper"]
+    how = (f"one tournament: {d['games']} games per agent, the same balloon sequences for every agent (evaluation "
+           f"seed {d['seed']}), deterministic policies, commit {d['commit'][:10]}")
+    command = (f"python launch/evaluate.py tournament=drone2d seed={d['seed']} "
+               f"'tournament.policies=[{','.join(d['policies'])}]' out=benchmarks/results/drone2d_tournament.rrd")
+    return Part(md_table(header, rows, "lrll"), how, command)
 
 
 def drone2d_vs_sb3(d: dict) -> Part:
@@ -455,6 +488,7 @@ def task_peers(d: dict) -> Part:
 SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
 BLOCKS: dict[str, Block] = {
     "learning_cost": Block("learning_cost", learning_cost),
+    "drone2d_tournament": Block("drone2d_tournament", drone2d_tournament),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
     "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (

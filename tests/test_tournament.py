@@ -60,3 +60,17 @@ def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
 
     assert math.isfinite(scored()["min_person_gap_m"][0])  # the run's own scene: 3 people
     assert math.isnan(scored("env_overrides={num_people: 0}")["min_person_gap_m"][0])  # nobody around
+
+
+def test_a_discrete_entrant_plays_its_own_action_set_in_the_tournament_formula():
+    from torchrl_nav.envs.drone2d import DISCRETE_SETS
+    from torchrl_nav.tournament import discrete_table
+
+    tournament_env = make_cfg([]).env  # continuous, d = 0.003
+    paper = discrete_table(make_cfg(["env.discrete_set=paper"]).env, tournament_env).numpy()
+    np.testing.assert_allclose(paper, DISCRETE_SETS["paper"] * [1.0, 0.0006 / 0.003], rtol=1e-6)
+    grid = discrete_table(make_cfg(["env.discrete_set=grid5"]).env, tournament_env).numpy()
+    np.testing.assert_array_equal(grid, DISCRETE_SETS["grid5"])
+    # a grid5 entrant trained with d = 0.0015 tilts half as hard in a d = 0.003 tournament
+    half = discrete_table(make_cfg(["env.discrete_set=grid5", "env.differential=0.0015"]).env, tournament_env)
+    np.testing.assert_allclose(half.numpy(), DISCRETE_SETS["grid5"] * [1.0, 0.5], rtol=1e-6)

@@ -11,12 +11,12 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import RandomPolicy
 
+from torchrl_nav.config import task_overrides
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import EvalResult, evaluate, make_eval_env
 from torchrl_nav.experts.registry import EXPERT_POLICIES
@@ -27,7 +27,9 @@ from torchrl_nav.logging.metrics import mean_ci95
 class Entrant:
     name: str
     policy: object
-    discrete: bool  # emits one-hot actions of the task's discrete set
+    # (K, action_dim): its one-hot discrete actions as the tournament env's continuous actions; None
+    # for a continuous-action entrant
+    table: torch.Tensor | None = None
 
 
 class RoutedPolicy(TensorDictModuleBase):
@@ -36,17 +38,16 @@ class RoutedPolicy(TensorDictModuleBase):
     in_keys = ["observation"]
     out_keys = ["action"]
 
-    def __init__(self, entrants: list[Entrant], games: int, discrete_table: np.ndarray | None):
+    def __init__(self, entrants: list[Entrant], games: int):
         super().__init__()
         self.entrants, self.games = entrants, games
-        self.table = None if discrete_table is None else torch.as_tensor(discrete_table, dtype=torch.float32)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         actions = []
         for k, e in enumerate(self.entrants):
             sub = e.policy(td[k * self.games:(k + 1) * self.games].clone())
             a = sub["action"]
-            actions.append(self.table[a.argmax(-1)] if e.discrete else a.float())
+            actions.append(a.float() if e.table is None else e.table[a.argmax(-1)])
         td["action"] = torch.cat(actions)
         return td
 
@@ -58,9 +59,9 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
 
     experts = EXPERT_POLICIES.get(env_cfg.name, {})
     if spec in experts:
-        return Entrant(spec, experts[spec](env_cfg), False)
+        return Entrant(spec, experts[spec](env_cfg))
     if spec == "random":
-        return Entrant("random", None, False)
+        return Entrant("random", None)
     path = Path(spec)
     if not path.exists():
         raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
@@ -71,7 +72,18 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
     run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
         raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
-    return Entrant(f"{run.name}/{path.name}" if one_checkpoint else path.name, policy, action_mode == "discrete")
+    table = discrete_table(run_env, env_cfg) if action_mode == "discrete" else None
+    return Entrant(f"{run.name}/{path.name}" if one_checkpoint else path.name, policy, table)
+
+
+def discrete_table(run_env, env_cfg) -> torch.Tensor:
+    """A discrete entrant's actions (of the task its run trained on: drone2d's paper set or grid5, with
+    its own thrust differences) as continuous actions of the tournament's env."""
+    from torchrl_nav.envs.registry import make_task, task_params
+
+    task = make_task(env_cfg.name, task_overrides(env_cfg), num_envs=1, seed=0, nthread=1)
+    trained = task_params(run_env.name, task_overrides(run_env))
+    return torch.as_tensor(task.discrete_as_continuous(trained), dtype=torch.float32)
 
 
 def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:
@@ -80,8 +92,7 @@ def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=No
     for e in entrants:
         if e.policy is None:
             e.policy = RandomPolicy(env.action_spec[:games])
-    table = env.task.discrete_as_continuous() if env.task.discrete_actions is not None else None
-    policy = RoutedPolicy(entrants, games, table)
+    policy = RoutedPolicy(entrants, games)
     result = evaluate(policy, env, recorder=recorder, record_rows=[k * games for k in range(len(entrants))],
                       agents=[e.name for e in entrants])
     return {e.name: EvalResult({m: v[k * games:(k + 1) * games] for m, v in result.per_episode.items()},

@@ -23,8 +23,9 @@ env:
     crash: -1000.0
 algo:
   name: sac
+  total_frames: 400000
   frames_per_batch: 2048
-  buffer_size: 1500000
+  buffer_size: 1000000
   batch_size: 512
   utd_ratio: 0.0625
   warmup_frames: 4096
@@ -50,17 +51,24 @@ logger:
   - csv
   - rerun
 seed: 0
-total_frames: 1500000
+total_frames: 5000000
 torch_threads: 1
-progress: false
-run_dir: /tmp/runs/sac_d003
+progress: true
+run_dir: outputs/2026-12-14/01-41-13_drone2d_sac_s0
 resume: null
 init_from: null
 checkpoint:
   interval: 10
   keep_last: 2
+  fallback: false
+early_stop:
+  enabled: false
+  metric: success
+  threshold: 0.5
+  episodes: 100
 eval:
-  interval: 20
+  interval: 10
   episodes: 20
   seed: 1000
   record_envs: 3
+  env: {}

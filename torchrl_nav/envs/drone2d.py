@@ -126,12 +126,12 @@ class Drone2DTask(MujocoTask):
     def _paper_set(self) -> bool:
         return self.p.discrete_set == "paper"
 
-    def discrete_as_continuous(self) -> np.ndarray:
-        if not self._paper_set:  # the grid is of continuous actions already
-            return self.discrete_actions
-        # the paper's tilts use d = discrete_differential; in continuous mode a1 is scaled by d
-        scale = np.array([1.0, self.p.discrete_differential / self.p.differential])
-        return self.discrete_actions * scale
+    def discrete_as_continuous(self, trained: Drone2DParams | None = None) -> np.ndarray:
+        # the same thrusts: the paper's tilts differ by discrete_differential, the grid's by differential,
+        # and this task's continuous a1 by its differential (a ratio above 1 is clipped when played)
+        p = trained or self.p
+        d = p.discrete_differential if p.discrete_set == "paper" else p.differential
+        return DISCRETE_SETS[p.discrete_set] * np.array([1.0, d / self.p.differential])
 
     def thrusts(self, action: np.ndarray) -> np.ndarray:
         """The paper's thrust formula: T = hover (1 + a0) +- d a1, left then right, in N."""

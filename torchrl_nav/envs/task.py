@@ -238,9 +238,10 @@ class MujocoTask:
             self._sim_errors[np.asarray(err.ids, np.int64)] = True
         return buf
 
-    def discrete_as_continuous(self) -> np.ndarray:
-        """(K, action_dim): the continuous action that does what each discrete action does
-        (lets a discrete-action agent play in a continuous-action batch, e.g. a tournament)."""
+    def discrete_as_continuous(self, trained=None) -> np.ndarray:
+        """(K, action_dim): the continuous actions of this task that do what each discrete action of a
+        task with parameters ``trained`` (default: this task's) does, so a discrete-action agent can
+        play in a continuous-action batch, e.g. a tournament."""
         return self.discrete_actions
 
     # ---- evaluation ------------------------------------------------------
