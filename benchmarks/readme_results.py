@@ -185,6 +185,28 @@ def drone2d_vs_sb3(d: dict) -> Part:
 
 # ---- social_nav ------------------------------------------------------------------------
 
+SOCIAL_NAV_SB3_AGENTS = {"ours": "ours (`experiment=social_nav_ppo`, 64 batched envs)",
+                         "sb3_default": "SB3 PPO at its defaults (DummyVecEnv of 8 envs)",
+                         "sb3_oursettings": "SB3 PPO at our settings (64 envs, DummyVecEnv)"}
+
+
+def social_nav_vs_sb3(d: dict) -> Part:
+    def success(point: dict | None) -> str:
+        return "n/a" if point is None else ci(point["success"], point["ci95"] or 0.0, 2)
+
+    rows = []
+    for name, agent in d["agents"].items():
+        s = agent["summary"]
+        wall, frames_then = s["wall_s_to_target"], s["frames_to_target"]
+        reached = "no" if wall is None else f"after {wall:.0f} s ({frames_then:,} frames)"
+        rows.append([SOCIAL_NAV_SB3_AGENTS.get(name, name), f"{s['frames_total']:,}", success(s["best"]),
+                     success(s["final"]), reached])
+    header = ["agent", f"frames in {d['minutes']:g} min", "best", "final", f"paper's {d['target']:.2f} reached"]
+    how = (f"{d['minutes']:g} minutes of wall clock per agent, one after the other, evaluations and start-up "
+           f"included; success on the same {d['eval']} (95% CI); {d['machine']}")
+    return Part(md_table(header, rows, "lrrrl"), how, d["command"])
+
+
 SOCIAL_NAV_ARMS = {"ppo": "PPO (`experiment=social_nav_ppo`)",
                    "ppo_cl": "PPO + four_stage (`experiment=social_nav_ppo_cl`)"}
 
@@ -491,6 +513,8 @@ BLOCKS: dict[str, Block] = {
     "drone2d_tournament": Block("drone2d_tournament", drone2d_tournament),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
+    "social_nav_vs_sb3": Block("social_nav_vs_sb3", social_nav_vs_sb3, (
+        ("social_nav_vs_sb3.png", "social_nav: success against wall-clock minutes, ours and SB3's PPO"),)),
     "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (
         ("social_nav_curriculum.png", "social_nav: periodic evaluation success against frames, both arms"),)),
     "target_follow_transfer": Block("target_follow_transfer_pretrain100k", target_follow_transfer),
