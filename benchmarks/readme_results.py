@@ -168,6 +168,20 @@ def drone2d_tournament(d: dict) -> Part:
     return Part(md_table(header, rows, "lrll"), how, command)
 
 
+def drone2d_agents(d: dict) -> Part:
+    """The script's own table and its d = 0.003 / 0.0006 verdicts (its figure and run list stay in its .md)."""
+    from benchmarks.drone2d_agents import table
+
+    lines = body(table(d))
+    method = lines.pop(0)  # the "how it was measured" paragraph, which the block's line carries
+    while not lines[0].startswith("|"):
+        lines.pop(0)
+    lines = lines[:next(i for i, line in enumerate(lines) if line.startswith("Dashed lines"))]
+    while lines and not lines[-1].strip():
+        lines.pop()
+    return Part(lines, method.rstrip("."), d["settings"]["command"])
+
+
 def drone2d_vs_sb3(d: dict) -> Part:
     tag = f"{d['target']:g}"  # the summary's keys are named after the target: wall_s_to_66, frames_to_66
     rows = []
@@ -511,6 +525,8 @@ SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
 BLOCKS: dict[str, Block] = {
     "learning_cost": Block("learning_cost", learning_cost),
     "drone2d_tournament": Block("drone2d_tournament", drone2d_tournament),
+    "drone2d_agents": Block("drone2d_agents", drone2d_agents, (
+        ("drone2d_agents.png", "drone2d: every agent's periodic evaluations against env frames and wall clock"),)),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
     "social_nav_vs_sb3": Block("social_nav_vs_sb3", social_nav_vs_sb3, (
