@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import pytest
 
@@ -12,13 +13,16 @@ from torchrl_nav.scoring import load_trained_agent
 from torchrl_nav.tournament import entrant_source, run_tournament
 from torchrl_nav.train import run_training
 
+from conftest import TINY, make_cfg
+
 SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
        "algo.batch_size=64", "total_frames=1024", "eval.interval=1"]
 
 
-@pytest.fixture
-def trained(tiny_cfg):
-    plan = plan_run(tiny_cfg(*SAC))
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    # one tiny run for the module (tests that change it work on a copy)
+    plan = plan_run(make_cfg(TINY + [f"run_dir={tmp_path_factory.mktemp('export') / 'run'}", *SAC]))
     run_training(plan)
     return plan
 
@@ -43,9 +47,10 @@ def test_export_of_the_best_checkpoint_records_which_evaluation_it_was(trained, 
 
 def test_export_of_best_without_one_is_one_sentence(trained, tmp_path, monkeypatch):
     monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
-    (trained.run_dir / "checkpoints" / "best").rename(trained.run_dir / "moved")
+    run = shutil.copytree(trained.run_dir, tmp_path / "run")
+    shutil.rmtree(run / "checkpoints" / "best")
     with pytest.raises(ConfigError, match="checkpoints/best"):
-        export.export_run(trained.run_dir, "x", episodes=4, checkpoint="best")
+        export.export_run(run, "x", episodes=4, checkpoint="best")
     assert not (tmp_path / "pretrained").exists()  # nothing was written
 
 
