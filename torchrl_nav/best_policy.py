@@ -17,10 +17,19 @@ from pathlib import Path
 from torchrl.checkpoint import Checkpoint
 
 
+BEST, BEST_INFO = "best", "best.json"  # in a run's checkpoints/ folder
+
+
+def best_info(checkpoint: Path) -> dict | None:
+    """What ``best.json`` says of ``checkpoint`` if it is a run's best one (metric, score, iteration, frames)."""
+    info = checkpoint.parent / BEST_INFO
+    return json.loads(info.read_text()) if checkpoint.name == BEST and info.is_file() else None
+
+
 class BestPolicy:
     def __init__(self, checkpoints: Path, metric: str):
-        self.path = checkpoints / "best"
-        self.info_path = checkpoints / "best.json"
+        self.path = checkpoints / BEST
+        self.info_path = checkpoints / BEST_INFO
         self.key = f"eval/{metric}"
         # a resumed run keeps competing with the best it had saved
         self.score = json.loads(self.info_path.read_text())["score"] if self.info_path.is_file() else -math.inf

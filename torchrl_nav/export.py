@@ -9,6 +9,7 @@ from pathlib import Path
 
 from torchrl.checkpoint import Checkpoint
 
+from torchrl_nav.best_policy import BEST, best_info
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import evaluate, make_eval_env
 from torchrl_nav.scoring import load_trained_agent
@@ -26,8 +27,8 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
     run = Path(run)
     if not (run / "run.json").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
-    if checkpoint == "best":
-        checkpoint = run / "checkpoints" / "best"
+    if checkpoint == BEST:
+        checkpoint = run / "checkpoints" / BEST
         if not checkpoint.is_dir():
             raise ConfigError("checkpoint", "best", f"{run} has no checkpoints/best (runs with checkpoint.keep_best)")
     cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint)
@@ -40,9 +41,9 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
     shutil.copy(run / "config.yaml", out / "config.yaml")
     progress = Checkpoint.manifest(ckpt).get("metadata", {})
     saved_as = ckpt.name
-    best_info = ckpt.parent / "best.json"
-    if ckpt.name == "best" and best_info.is_file():  # which evaluation it was: iteration, frames, score
-        progress = {**progress, "best": json.loads(best_info.read_text())}
+    best = best_info(ckpt)
+    if best is not None:  # which evaluation it was: iteration, frames, score
+        progress = {**progress, "best": best}
         # named like a rotated checkpoint of that iteration, so the folder resolves as any run's does
         saved_as = f"checkpoint-{progress['best']['iteration']:012d}"
     Checkpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)

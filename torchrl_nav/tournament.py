@@ -66,14 +66,21 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
     if not path.exists():
         raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
                           "or a run folder")
-    one_checkpoint = not (path / "config.yaml").is_file() and (path.parents[1] / "config.yaml").is_file()
-    run, checkpoint = (path.parents[1], path) if one_checkpoint else (path, None)
+    run, checkpoint = run_and_checkpoint(path)
     run_cfg, action_mode, agent, _ = load_trained_agent(run, checkpoint)
     run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
         raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
     table = discrete_table(run_env, env_cfg) if action_mode == "discrete" else None
-    return Entrant(f"{run.name}/{path.name}" if one_checkpoint else path.name, policy, table)
+    return Entrant(path.name if checkpoint is None else f"{run.name}/{path.name}", policy, table)
+
+
+def run_and_checkpoint(path: Path) -> tuple[Path, Path | None]:
+    """(run folder, None) for a run or pretrained folder; (its run, the checkpoint) for one checkpoint of
+    a run (``<run>/checkpoints/<name>``)."""
+    if not (path / "config.yaml").is_file() and (path.parents[1] / "config.yaml").is_file():
+        return path.parents[1], path
+    return path, None
 
 
 def discrete_table(run_env, env_cfg) -> torch.Tensor:
@@ -106,14 +113,14 @@ def entrant_source(spec: str) -> dict | None:
     path = Path(spec)
     if not path.exists():
         return None
-    run = path if (path / "config.yaml").is_file() else path.parents[1]
+    run, checkpoint = run_and_checkpoint(path)
     manifest, run_info = run / "manifest.json", run / "run.json"
     if manifest.is_file():
         data = json.loads(manifest.read_text())
         return {"produced_by": data["produced_by"], "checkpoint": data["checkpoint"],
                 "checkpoint_metadata": data.get("checkpoint_metadata", {})}
     if run_info.is_file():
-        return {"produced_by": json.loads(run_info.read_text()), "checkpoint": path.name if run != path else None}
+        return {"produced_by": json.loads(run_info.read_text()), "checkpoint": checkpoint and checkpoint.name}
     return None
 
 

@@ -95,7 +95,8 @@ class Drone2DTask(MujocoTask):
         super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
         mass = float(model.body("drone").mass[0])
         self.hover_force = mass * params.gravity / 2.0
-        d = params.discrete_differential if action_mode == "discrete" and self._paper_set else params.differential
+        d = params.discrete_differential if action_mode == "discrete" and params.discrete_set == "paper" \
+            else params.differential
         self.diff_force = self.hover_force * d / PAPER_HOVER
         self.mocap_pos = self.batch.bind("mocap_pos")
         n = self.num_envs
@@ -121,10 +122,6 @@ class Drone2DTask(MujocoTask):
         self.score[ids] = 0
         self.out_steps[ids] = 0
         self._new_balloons(ids)  # the drone starts at the origin, at rest (MuJoCo's reset state)
-
-    @property
-    def _paper_set(self) -> bool:
-        return self.p.discrete_set == "paper"
 
     def discrete_as_continuous(self, trained: Drone2DParams | None = None) -> np.ndarray:
         # the same thrusts: the paper's tilts differ by discrete_differential, the grid's by differential,

@@ -152,12 +152,12 @@ class MujocoTask:
 
     def _reset_state_rows(self, ids: np.ndarray) -> None:
         """MuJoCo's reset of sims ``ids`` (no stages computed: the task writes the episode's state next)."""
-        if self._reset_rows is None or not self.static_reset_state or len(ids) == self.num_envs:
-            self.batch.reset(ids=ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
-            if self.static_reset_state and len(ids) == self.num_envs:
-                self._reset_rows = self.batch.state.copy()
+        if self._reset_rows is not None and len(ids) < self.num_envs:
+            self.batch.state[ids] = self._reset_rows[ids]
             return
-        self.batch.state[ids] = self._reset_rows[ids]
+        self.batch.reset(ids=ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+        if self.static_reset_state and len(ids) == self.num_envs:
+            self._reset_rows = self.batch.state.copy()
 
     def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
         """The batch's observation after resetting ``ids`` (tasks may recompute just those rows)."""
