@@ -85,7 +85,9 @@ def test_task_peers_writes_raw_ours_sb3_and_mujocoenv_rows_and_their_ratios(tmp_
     raw, ours, mujocoenv = (rows[k]["steps_per_s"] for k in ("raw", "ours/torchrl", "torchrl-mujocoenv/parallel"))
     assert math.isclose(s["ours_over_raw"], ours / raw) and math.isclose(s["ours_over_sb3"], ours / sb3)
     assert math.isclose(s["raw_over_sb3"], raw / sb3) and math.isclose(s["ours_over_mujocoenv"], ours / mujocoenv)
-    assert s["meets"]["raw"] == (ours / raw >= 0.5) and s["meets"]["mujocoenv"] == (ours / mujocoenv >= 20)
+    assert s["meets"]["raw"] == (ours / raw >= 0.5)
+    # the n/a rule: a target the raw limit itself misses is not applied
+    assert s["meets"]["mujocoenv"] == (None if raw / mujocoenv < 20 else ours / mujocoenv >= 20)
     assert s["meets"]["sb3"] == (None if raw / sb3 < 3 else ours / sb3 >= 3)
     assert result["commit"] and result["machine"]["cpus_usable"] >= 1
     assert "| target_follow | 16 |" in (tmp_path / "task_peers.md").read_text()
