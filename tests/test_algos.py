@@ -21,6 +21,13 @@ TINY_ALGOS = {
     "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
             "algo.batch_size=512", "algo.buffer_size=30000", "algo.tau=0.05", "algo.hidden=[64,64]",
             "algo.eps_annealing_frames=10000", "algo.lr=1e-3", "total_frames=30000"],
+    # the options beside the defaults: a dueling Q-net with 3-step returns; a clipped Gaussian policy
+    "dqn_dueling_3step": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048",
+                          "algo.utd_ratio=0.0625", "algo.batch_size=512", "algo.buffer_size=30000", "algo.tau=0.05",
+                          "algo.hidden=[64,64]", "algo.eps_annealing_frames=10000", "algo.lr=1e-3",
+                          "algo.dueling=true", "algo.n_step=3", "total_frames=30000"],
+    "ppo_normal": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
+                   "algo.distribution=normal", "total_frames=120000"],
     "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
              "algo.batch_size=512", "algo.buffer_size=40000", "algo.tau=0.05", "algo.actor_lr=1e-3",
              "algo.critic_lr=1e-3", "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000",

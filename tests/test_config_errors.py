@@ -136,3 +136,20 @@ def test_every_shipped_experiment_passes_the_start_checks(tmp_path, name):
     # an experiment file that names a key its task or algorithm does not take fails before any work
     plan = plan_run(make_cfg([f"run_dir={tmp_path / 'run'}", f"experiment={name}"]))
     assert plan.cfg.total_frames > 0
+
+
+def test_networks_that_cannot_read_images_stop_before_the_run(tmp_path):
+    msg = plan_error(tmp_path, "env=kuka_grasp", "algo=sac")
+    assert "algo.name='sac'" in msg and "images" in msg and "algo=ppo or algo=dqn" in msg
+    msg = plan_error(tmp_path, "env=kuka_grasp", "algo=dqn", "algo.dueling=true")
+    assert "algo.dueling=True" in msg and "algo.dueling=false" in msg
+
+
+def test_n_step_below_one(tmp_path):
+    msg = plan_error(tmp_path, "algo=dqn", "algo.n_step=0")
+    assert "algo.n_step=0" in msg and ">= 1" in msg
+
+
+def test_unknown_action_distribution(tmp_path):
+    msg = plan_error(tmp_path, "algo=ppo", "algo.distribution=beta")
+    assert "algo.distribution='beta'" in msg and "tanh_normal" in msg and "normal" in msg

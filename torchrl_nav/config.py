@@ -14,6 +14,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
+from torchrl_nav.algos.ppo import DISTRIBUTIONS
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.envs.registry import TASKS, make_task, task_params
@@ -66,10 +67,10 @@ def check_env(env_cfg: DictConfig) -> None:
         load_mjcf(env_cfg.mjcf)
 
 
-def probe_task(env_cfg: DictConfig, action_mode: str) -> None:
+def probe_task(env_cfg: DictConfig, action_mode: str):
     """Build the task once with a single env: its own value checks (e.g. an unknown robot) stop
     the run here, before a run folder exists."""
-    make_task(env_cfg.name, task_overrides(env_cfg), num_envs=1, seed=0, nthread=1, action_mode=action_mode,
+    return make_task(env_cfg.name, task_overrides(env_cfg), num_envs=1, seed=0, nthread=1, action_mode=action_mode,
               mjcf=env_cfg.mjcf)
 
 
@@ -95,6 +96,22 @@ def check_algo(algo_cfg: DictConfig) -> None:
         if str(key).endswith("lr") and (not isinstance(value, (int, float)) or value <= 0):
             raise ConfigError(f"algo.{key}", value, "a learning rate must be a number > 0")
     _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
+    if "distribution" in algo_cfg and algo_cfg.distribution not in DISTRIBUTIONS:
+        raise ConfigError("algo.distribution", algo_cfg.distribution, f"choose one of {', '.join(DISTRIBUTIONS)}")
+    if "n_step" in algo_cfg:
+        _positive_int("algo.n_step", algo_cfg.n_step)
+
+
+def check_networks(algo_cfg: DictConfig, task) -> None:
+    """Image observations need a network with a conv trunk: PPO's and DQN's (not the dueling head)."""
+    if len(getattr(task, "obs_shape", (task.obs_dim,))) != 3:
+        return
+    if algo_cfg.name not in ("ppo", "dqn"):
+        raise ConfigError("algo.name", algo_cfg.name, f"env {task.name} observes images, which train with "
+                          "algo=ppo or algo=dqn")
+    if algo_cfg.get("dueling", False):
+        raise ConfigError("algo.dueling", True, f"the dueling head takes flat observations and env {task.name} "
+                          "observes images; set algo.dueling=false")
 
 
 def check_collector(cfg: DictConfig) -> None:
@@ -179,7 +196,7 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    probe_task(cfg.env, action_mode)
+    check_networks(cfg.algo, probe_task(cfg.env, action_mode))
     eval_env = eval_env_config(cfg)
     if eval_env is not cfg.env:  # evaluations change some keys: that env must build too
         probe_task(eval_env, action_mode)

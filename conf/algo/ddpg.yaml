@@ -10,6 +10,7 @@ warmup_frames: 4096
 actor_lr: 1.0e-3
 critic_lr: 1.0e-3
 gamma: 0.99
+n_step: 1                    # n-step returns (TorchRL MultiStep on each collected batch); 1 = TD(0)
 tau: 0.05                    # fast target nets: few updates per frame
 ou_sigma: 0.2
 ou_theta: 0.15

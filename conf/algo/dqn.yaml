@@ -9,6 +9,7 @@ utd_ratio: 0.0625            # gradient updates per collected frame (128 per bat
 warmup_frames: 4096
 lr: 1.0e-3
 gamma: 0.99
+n_step: 1                    # n-step returns (TorchRL MultiStep on each collected batch); 1 = TD(0)
 tau: 0.05                    # fast target net: few updates per frame
 eps_start: 1.0
 eps_end: 0.05
@@ -16,4 +17,5 @@ eps_annealing_frames: 60_000
 grad_clip: 10.0
 reward_scale: 0.01
 hidden: [64, 64]
+dueling: false               # TorchRL's DuelingMlpDQNet: hidden[:-1] shared, then value and advantage heads of hidden[-1]
 activation: relu

@@ -13,4 +13,5 @@ minibatch_size: 4096
 grad_clip: 1.0
 reward_scale: 0.01           # rewards seen by the loss (logged returns stay raw)
 hidden: [64, 64]
+distribution: tanh_normal    # continuous actions: tanh_normal (network std, squashed) or normal (state-independent std, clipped by the env)
 activation: tanh

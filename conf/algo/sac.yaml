@@ -12,6 +12,7 @@ critic_lr: 1.0e-3
 alpha_lr: 1.0e-3
 alpha_init: 0.05             # rewards are scaled by 0.01: alpha = 1 drowns them in the entropy bonus
 gamma: 0.99
+n_step: 1                    # n-step returns (TorchRL MultiStep on each collected batch); 1 = TD(0)
 tau: 0.05                    # fast target nets: few updates per frame
 grad_clip: null
 reward_scale: 0.01

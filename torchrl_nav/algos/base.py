@@ -13,6 +13,7 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase
 from torchrl.objectives import LossModule, SoftUpdate
 
+from torchrl_nav.algos.multistep import NStep
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.numerics import backward_and_step
 
@@ -96,7 +97,8 @@ def total_loss(loss_td: TensorDictBase) -> torch.Tensor:
 
 
 class OffPolicyAgent(Agent):
-    """Replay buffer, warm-up, updates-to-data ratio and target networks, shared by SAC, DQN and DDPG.
+    """Replay buffer, warm-up, updates-to-data ratio, n-step returns and target networks, shared by
+    SAC, DQN and DDPG.
 
     TorchRL's losses detach the critic inside the actor loss, so one optimiser over the
     summed loss terms (with one learning rate per parameter group) is exact.
@@ -113,9 +115,10 @@ class OffPolicyAgent(Agent):
         self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(int(cfg.buffer_size)),
                                              batch_size=int(cfg.batch_size))
         self.frames_seen = 0
+        self.n_step = NStep(cfg.gamma, cfg.get("n_step", 1))
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
-        flat = batch.reshape(-1)
+        flat = self.n_step(batch).reshape(-1)
         self.buffer.extend(flat)
         self.frames_seen += flat.numel()
         if self.exploration is not None:

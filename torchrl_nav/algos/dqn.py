@@ -2,19 +2,35 @@
 from __future__ import annotations
 
 from tensordict.nn import TensorDictSequential
+from torch import nn
 from torchrl.modules import EGreedyModule, QValueActor
+from torchrl.modules.models.models import DuelingMlpDQNet
 from torchrl.objectives import DQNLoss
 
-from torchrl_nav.algos.base import OffPolicyAgent, adam
+from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.models.mlp import ACTIVATIONS
 from torchrl_nav.models.vision import observation_net
+
+
+def q_network(cfg, env, n_actions: int) -> nn.Module:
+    """The observation net with one output per action, or TorchRL's dueling net (value + advantage
+    heads over a shared trunk: the small action gaps of a 5-frame hold are learned apart from V)."""
+    if not cfg.get("dueling", False):
+        return observation_net(cfg, env, n_actions)
+    *trunk, width = list(cfg.hidden)  # flat observations only: config.check_networks
+    activation = ACTIVATIONS[cfg.activation]
+    return DuelingMlpDQNet(n_actions,
+                           mlp_kwargs_feature={"in_features": obs_dim(env), "num_cells": trunk,
+                                               "out_features": width, "activation_class": activation},
+                           mlp_kwargs_output={"depth": 1, "num_cells": width, "activation_class": activation})
 
 
 class DQNAgent(OffPolicyAgent):
     name = "dqn"
 
     def __init__(self, cfg, env):
-        net = observation_net(cfg, env, env.action_spec.shape[-1])
-        self.qnet = QValueActor(net, in_keys=["observation"], spec=env.action_spec)
+        self.qnet = QValueActor(q_network(cfg, env, env.action_spec.shape[-1]), in_keys=["observation"],
+                                spec=env.action_spec)
         loss = DQNLoss(self.qnet, loss_function="l2", delay_value=True, double_dqn=True,
                        action_space=env.action_spec)
         loss.make_value_estimator(gamma=cfg.gamma)

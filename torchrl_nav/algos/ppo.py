@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import torch
-from tensordict.nn import NormalParamExtractor, TensorDictModule
+from tensordict.nn import AddStateIndependentNormalScale, NormalParamExtractor, TensorDictModule
 from torch import nn
-from torchrl.modules import ActorValueOperator, OneHotCategorical, ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.modules import (ActorValueOperator, IndependentNormal, OneHotCategorical, ProbabilisticActor, TanhNormal,
+                             ValueOperator)
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
@@ -14,15 +15,30 @@ from torchrl_nav.models.vision import image_shape, make_trunk, observation_net
 from torchrl_nav.numerics import backward_and_step
 
 
+DISTRIBUTIONS = ("tanh_normal", "normal")
+
+
+def actor_outputs(cfg, env) -> int:
+    """Logits (discrete), loc and scale (tanh_normal) or loc alone (normal: the scale is a parameter)."""
+    n = env.action_spec.shape[-1]
+    return n if is_discrete(env) or cfg.get("distribution", "tanh_normal") == "normal" else 2 * n
+
+
 def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = "observation") -> ProbabilisticActor:
-    """A categorical (discrete) or tanh-Gaussian (continuous) actor; ``net`` maps ``in_key`` to the
-    distribution's parameters (default: a network over the observation)."""
-    n_out = env.action_spec.shape[-1] * (1 if is_discrete(env) else 2)
-    net = net if net is not None else observation_net(cfg, env, n_out)
+    """A categorical actor (discrete actions) or, for continuous ones, ``algo.distribution``:
+    tanh_normal, a tanh-squashed Gaussian whose std the network outputs (samples stay in bounds), or
+    normal, a Gaussian with a state-independent std whose samples the env clips to [-1, 1] (as
+    Stable-Baselines3's PPO).  ``net`` maps ``in_key`` to the distribution's parameters."""
+    net = net if net is not None else observation_net(cfg, env, actor_outputs(cfg, env))
     if is_discrete(env):
         module = TensorDictModule(net, in_keys=[in_key], out_keys=["logits"])
         return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
                                   distribution_class=OneHotCategorical, return_log_prob=True)
+    if cfg.get("distribution", "tanh_normal") == "normal":
+        scale = AddStateIndependentNormalScale(env.action_spec.shape[-1])  # log-std 0: std 1 at the start
+        module = TensorDictModule(nn.Sequential(net, scale), in_keys=[in_key], out_keys=["loc", "scale"])
+        return ProbabilisticActor(module, in_keys=["loc", "scale"], distribution_class=IndependentNormal,
+                                  return_log_prob=True)
     module = TensorDictModule(nn.Sequential(net, NormalParamExtractor()), in_keys=[in_key], out_keys=["loc", "scale"])
     return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
                               distribution_class=TanhNormal,
@@ -39,8 +55,8 @@ def make_actor_critic(cfg, env):
         return make_stochastic_actor(cfg, env), ValueOperator(observation_net(cfg, env, 1), in_keys=["observation"])
     trunk = make_trunk(cfg, shape)
     common = TensorDictModule(trunk, in_keys=["observation"], out_keys=["features"])
-    n_out = env.action_spec.shape[-1] * (1 if is_discrete(env) else 2)
-    actor_head = make_stochastic_actor(cfg, env, mlp(trunk.features, n_out, cfg.hidden, cfg.activation), "features")
+    actor_head = make_stochastic_actor(cfg, env, mlp(trunk.features, actor_outputs(cfg, env), cfg.hidden,
+                                                     cfg.activation), "features")
     value_head = ValueOperator(mlp(trunk.features, 1, cfg.hidden, cfg.activation), in_keys=["features"])
     both = ActorValueOperator(common, actor_head, value_head)
     return both.get_policy_operator(), both.get_value_operator()
