@@ -6,6 +6,7 @@ from torchrl.envs.utils import RandomPolicy
 
 from torchrl_nav.config import plan_run
 from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.scoring import load_trained_agent
 from torchrl_nav.train import run_training
 
 # small but real: the same code path as a full run, sized to train for a few seconds
@@ -45,6 +46,9 @@ def test_tiny_run_beats_random(algo, tiny_cfg):
     # a random drone crashes every few seconds (-1000 each); learning to stay up is the first win
     assert final["eval/return"] > random_return + 0.25 * abs(random_return), (final, random_return)
     run = plan.run_dir
+    # the last checkpoint holds the policy that scored it (every network loads, lazy layers included)
+    _, _, reloaded, _ = load_trained_agent(run)
+    assert evaluate(reloaded.eval_policy, env).summary()["return"][0] == pytest.approx(final["eval/return"])
     for name in ("config.yaml", "metrics.csv", "learning_curve.png"):
         assert (run / name).is_file()
     assert list((run / "rollouts").glob("eval_*.rrd")) and list((run / "checkpoints").iterdir())

@@ -22,7 +22,8 @@ def q_network(cfg, env, n_actions: int) -> nn.Module:
     return DuelingMlpDQNet(n_actions,
                            mlp_kwargs_feature={"in_features": obs_dim(env), "num_cells": trunk,
                                                "out_features": width, "activation_class": activation},
-                           mlp_kwargs_output={"depth": 1, "num_cells": width, "activation_class": activation})
+                           mlp_kwargs_output={"in_features": width, "depth": 1, "num_cells": width,
+                                              "activation_class": activation})  # sized: no lazy layers to load into
 
 
 class DQNAgent(OffPolicyAgent):
