@@ -24,6 +24,13 @@ def actor_outputs(cfg, env) -> int:
     return n if is_discrete(env) or cfg.get("distribution", "tanh_normal") == "normal" else 2 * n
 
 
+def action_bounds(env) -> dict[str, torch.Tensor]:
+    """One action's low and high: the batched env's spec repeats them per sim, and bounds of shape
+    (num_envs, dim) would not broadcast against a replay sample of another batch size."""
+    n = env.action_spec.shape[-1]
+    return {"low": env.action_spec.space.low.reshape(-1, n)[0], "high": env.action_spec.space.high.reshape(-1, n)[0]}
+
+
 def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = "observation") -> ProbabilisticActor:
     """A categorical actor (discrete actions) or, for continuous ones, ``algo.distribution``:
     tanh_normal, a tanh-squashed Gaussian whose std the network outputs (samples stay in bounds), or
@@ -42,8 +49,7 @@ def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = 
     module = TensorDictModule(nn.Sequential(net, NormalParamExtractor()), in_keys=[in_key], out_keys=["loc", "scale"])
     return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
                               distribution_class=TanhNormal,
-                              distribution_kwargs={"low": env.action_spec.space.low,
-                                                   "high": env.action_spec.space.high},
+                              distribution_kwargs=action_bounds(env),
                               return_log_prob=True)
 
 
