@@ -153,3 +153,8 @@ def test_n_step_below_one(tmp_path):
 def test_unknown_action_distribution(tmp_path):
     msg = plan_error(tmp_path, "algo=ppo", "algo.distribution=beta")
     assert "algo.distribution='beta'" in msg and "tanh_normal" in msg and "normal" in msg
+
+
+def test_unknown_td_loss(tmp_path):
+    msg = plan_error(tmp_path, "algo=dqn", "algo.loss_function=l1")
+    assert "algo.loss_function='l1'" in msg and "smooth_l1" in msg

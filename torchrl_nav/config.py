@@ -14,6 +14,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
+from torchrl_nav.algos.dqn import LOSS_FUNCTIONS
 from torchrl_nav.algos.ppo import DISTRIBUTIONS
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.early_stop import EarlyStop
@@ -98,6 +99,8 @@ def check_algo(algo_cfg: DictConfig) -> None:
     _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
     if "distribution" in algo_cfg and algo_cfg.distribution not in DISTRIBUTIONS:
         raise ConfigError("algo.distribution", algo_cfg.distribution, f"choose one of {', '.join(DISTRIBUTIONS)}")
+    if "loss_function" in algo_cfg and algo_cfg.loss_function not in LOSS_FUNCTIONS:
+        raise ConfigError("algo.loss_function", algo_cfg.loss_function, f"choose one of {', '.join(LOSS_FUNCTIONS)}")
     if "n_step" in algo_cfg:
         _positive_int("algo.n_step", algo_cfg.n_step)
 

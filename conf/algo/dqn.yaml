@@ -15,6 +15,7 @@ eps_start: 1.0
 eps_end: 0.05
 eps_annealing_frames: 60_000
 grad_clip: 10.0
+loss_function: l2            # TD-error loss: l2 or smooth_l1 (Huber: a crash's -1000 does not dominate the gradient)
 reward_scale: 0.01
 hidden: [64, 64]
 dueling: false               # TorchRL's DuelingMlpDQNet: hidden[:-1] shared, then value and advantage heads of hidden[-1]

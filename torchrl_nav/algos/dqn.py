@@ -11,6 +11,8 @@ from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
 from torchrl_nav.models.mlp import ACTIVATIONS
 from torchrl_nav.models.vision import observation_net
 
+LOSS_FUNCTIONS = ("l2", "smooth_l1")  # of the TD error
+
 
 def q_network(cfg, env, n_actions: int) -> nn.Module:
     """The observation net with one output per action, or TorchRL's dueling net (value + advantage
@@ -32,7 +34,7 @@ class DQNAgent(OffPolicyAgent):
     def __init__(self, cfg, env):
         self.qnet = QValueActor(q_network(cfg, env, env.action_spec.shape[-1]), in_keys=["observation"],
                                 spec=env.action_spec)
-        loss = DQNLoss(self.qnet, loss_function="l2", delay_value=True, double_dqn=True,
+        loss = DQNLoss(self.qnet, loss_function=cfg.get("loss_function", "l2"), delay_value=True, double_dqn=True,
                        action_space=env.action_spec)
         loss.make_value_estimator(gamma=cfg.gamma)
         greedy = EGreedyModule(env.action_spec, eps_init=cfg.eps_start, eps_end=cfg.eps_end,
