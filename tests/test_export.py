@@ -58,3 +58,23 @@ def test_a_tournament_entrant_can_be_one_checkpoint_of_a_run(trained):
     best = trained.run_dir / "checkpoints" / "best"
     results = run_tournament([str(best), str(trained.run_dir)], trained.cfg.env, games=2, seed=1000)
     assert set(results) == {f"{trained.run_dir.name}/best", trained.run_dir.name}
+
+
+def test_a_failed_export_leaves_the_shipped_policy_as_it_was(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
+    first = export.export_run(trained.run_dir, "sac", episodes=4)
+    shipped = sorted(p.relative_to(tmp_path) for p in (tmp_path / "pretrained").rglob("*"))
+
+    def broken_save(self, path):
+        raise OSError("disk full")
+
+    with monkeypatch.context() as patched, pytest.raises(OSError, match="disk full"):
+        patched.setattr(export.Checkpoint, "save", broken_save)
+        export.export_run(trained.run_dir, "sac", episodes=4, seed=2000)
+    manifest = json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text())
+    assert manifest == first  # the old manifest and weights are still what loads
+    assert load_trained_agent(tmp_path / "pretrained" / "sac")[3].name == first["checkpoint"]
+    # a later export that succeeds replaces it whole
+    again = export.export_run(trained.run_dir, "sac", episodes=4, seed=2000)
+    assert json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text()) == again
+    assert [p.name for p in (tmp_path / "pretrained").iterdir()] == ["sac"], shipped

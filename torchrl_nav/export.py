@@ -34,7 +34,8 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
     cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint)
     result = evaluate(agent.eval_policy, make_eval_env(cfg.env, episodes, seed, action_mode))
 
-    out = PRETRAINED / name
+    # written into a staging folder and swapped in at the end: a failed export leaves the shipped policy as it was
+    final, out = PRETRAINED / name, PRETRAINED / f".{name}.partial"
     if out.exists():
         shutil.rmtree(out)
     (out / "checkpoints").mkdir(parents=True)
@@ -55,4 +56,13 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
                                "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}"},
                 "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    if final.exists():
+        replaced = PRETRAINED / f".{name}.replaced"
+        if replaced.exists():
+            shutil.rmtree(replaced)
+        final.rename(replaced)
+        out.rename(final)
+        shutil.rmtree(replaced)
+    else:
+        out.rename(final)
     return manifest
