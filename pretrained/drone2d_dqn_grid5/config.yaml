@@ -32,15 +32,18 @@ algo:
   warmup_frames: 4096
   lr: 0.0005
   gamma: 0.99
+  n_step: 3
   tau: 0.005
   eps_start: 1.0
   eps_end: 0.05
   eps_annealing_frames: 200000
   grad_clip: 10.0
+  loss_function: smooth_l1
   reward_scale: 0.01
   hidden:
-  - 64
-  - 64
+  - 128
+  - 128
+  dueling: true
   activation: relu
 curriculum:
   name: none
@@ -52,10 +55,10 @@ logger:
   - csv
   - rerun
 seed: 0
-total_frames: 2000000
+total_frames: 1500000
 torch_threads: 1
 progress: true
-run_dir: outputs/2026-12-14/02-07-20_drone2d_dqn_s0
+run_dir: outputs/2026-12-14/04-56-49_drone2d_dqn_s0
 resume: null
 init_from: null
 checkpoint:
