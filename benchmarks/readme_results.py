@@ -101,7 +101,7 @@ def flags(config: dict, names: tuple[str, ...]) -> str:
     parts = []
     for name in names:
         value = config.get(name)
-        if value is not None:
+        if value is not None and value != "":
             text = " ".join(map(str, value)) if isinstance(value, list) else str(value)
             parts.append(f"--{name.replace('_', '-')} {text}")
     return " ".join(parts)
@@ -243,7 +243,8 @@ def social_nav_curriculum(d: dict) -> Part:
     how = (f"{len(cfg['seeds'])} seeds x {cfg['frames']:,} frames of training per arm, then {cfg['episodes']} test "
            "episodes per policy on the final scene (evaluation seed 1000: the same rooms, starts, goals and "
            "people for every policy)")
-    command = "python benchmarks/social_nav_curriculum.py " + flags(cfg, ("seeds", "frames", "episodes", "people"))
+    command = "python benchmarks/social_nav_curriculum.py " + flags(cfg, ("seeds", "frames", "episodes", "people",
+                                                                          "tag"))
     return Part(md_table(header, rows, "lrlrrr") + ["", tests], how, command)
 
 
@@ -533,6 +534,8 @@ BLOCKS: dict[str, Block] = {
         ("social_nav_vs_sb3.png", "social_nav: success against wall-clock minutes, ours and SB3's PPO"),)),
     "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (
         ("social_nav_curriculum.png", "social_nav: periodic evaluation success against frames, both arms"),)),
+    "social_nav_curriculum_250k": Block("social_nav_curriculum_250k", social_nav_curriculum, (
+        ("social_nav_curriculum_250k.png", "social_nav: the same study at a 250k-frame budget"),)),
     "target_follow_transfer": Block("target_follow_transfer_pretrain100k", target_follow_transfer),
     "target_follow_decision_time": Block("target_follow_decision_time", target_follow_decision_time),
     "target_follow_transfer_pretrain40k": Block("target_follow_transfer_pretrain40k",

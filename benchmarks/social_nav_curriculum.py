@@ -128,6 +128,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--people", type=int, nargs="+", default=[3, 5, 8])
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     ap.add_argument("--runs", default=str(REPO / "outputs" / "curriculum_study"))
+    ap.add_argument("--tag", default="", help="suffix of the output files (social_nav_curriculum_<tag>.*), "
+                                              "to keep studies of other budgets beside the default one")
     args = ap.parse_args(argv)
     runs = Path(args.runs)
     result: dict = {"config": vars(args), "runs": {}, "arms": {}}
@@ -182,9 +184,11 @@ def main(argv=None) -> dict:
               f"Welch's t-test over seeds p = {welch}.", "", "![curves](social_nav_curriculum.png)"]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    plot(curves, out / "social_nav_curriculum.png")
-    (out / "social_nav_curriculum.json").write_text(json.dumps(result, indent=2, default=float))
-    (out / "social_nav_curriculum.md").write_text("\n".join(lines) + "\n")
+    stem = "social_nav_curriculum" + (f"_{args.tag}" if args.tag else "")
+    plot(curves, out / f"{stem}.png")
+    lines[-1] = f"![curves]({stem}.png)"
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=2, default=float))
+    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return result
 
