@@ -1,14 +1,14 @@
 """Learning cost: frames and wall-clock to reach each paper's headline result on this machine, per task and algorithm.
 
-    python benchmarks/learning_cost.py [--drone2d-run DIR] [--results benchmarks/results] [--out benchmarks/results]
+    python benchmarks/learning_cost.py [--drone2d-run DIR ...] [--results benchmarks/results] [--out benchmarks/results]
 
 Nothing is trained or rerun: the rows are assembled from the learning studies' JSON already in
 ``--results``, each row naming its source file, the command that reruns that source and the source's
 own machine and date fields where it has them:
 
 - drone2d, SAC with d = 0.003 (the paper's 66 balloons per 100-s game): ``drone2d_vs_sb3.json``, each
-  agent's first periodic evaluation at or above 66, its best and its last. ``--drone2d-run DIR`` adds one
-  training run folder (its metrics.csv evaluations, config.yaml and run.json), read once here and stored
+  agent's first periodic evaluation at or above 66, its best and its last. ``--drone2d-run DIR ...`` adds
+  a row per training run folder (SAC or DQN) (its metrics.csv evaluations, config.yaml and run.json), read once here and stored
   in the JSON, so the table can be rendered again without the run folder;
 - social_nav, PPO (the paper's 0.70 success): ``social_nav_vs_sb3.json`` where it exists, else a row
   saying it is not measured yet;
@@ -229,6 +229,7 @@ def read_drone2d_run(run: Path, target: float) -> dict:
         "total_frames": config.get("total_frames"),
         "algo": (config.get("algo") or {}).get("name"),
         "differential": env.get("differential"),
+        "discrete_set": env.get("discrete_set") if (config.get("algo") or {}).get("name") == "dqn" else None,
         "num_envs": env.get("num_envs"),
         "eval_episodes": eval_cfg.get("episodes"),
         "eval_seed": eval_cfg.get("seed"),
@@ -242,7 +243,10 @@ def read_drone2d_run(run: Path, target: float) -> dict:
 def drone2d_run_row(run: dict, target: float = DRONE2D_PAPER["value"]) -> dict:
     first, best, last = run["first_at_target"], run["best"], run["last"]
     algo = (run["algo"] or "?").upper()
-    algorithm = algo + ("" if run["differential"] is None else f", d = {run['differential']:g}")
+    if run.get("discrete_set"):  # a DQN's actions: the paper's 5 or the 5 x 5 grid of the continuous formula
+        algorithm = f"{algo}, {run['discrete_set']} actions"
+    else:
+        algorithm = algo + ("" if run["differential"] is None else f", d = {run['differential']:g}")
     agent = "ours, one long run"
     if run["num_envs"]:
         agent += f", {run['num_envs']} batched envs"
@@ -394,16 +398,16 @@ def kuka_command(d: dict) -> str:
 
 # ---- the table -------------------------------------------------------------------------
 
-def build(results: Path = RESULTS, drone2d_run: Path | None = None) -> dict:
-    """Every row, from the JSON in ``results`` (and the run folder, if given)."""
+def build(results: Path = RESULTS, drone2d_runs: list[Path] | Path | None = None) -> dict:
+    """Every row, from the JSON in ``results`` (and the run folders, if given)."""
+    drone2d_runs = [] if drone2d_runs is None else [drone2d_runs] if isinstance(drone2d_runs, Path) else drone2d_runs
     drone2d = drone2d_rows(results)
-    if drone2d_run is not None:
-        drone2d.append(drone2d_run_row(read_drone2d_run(drone2d_run, DRONE2D_PAPER["value"])))
+    drone2d += [drone2d_run_row(read_drone2d_run(run, DRONE2D_PAPER["value"])) for run in drone2d_runs]
     rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results),
             *kuka_rows(results)]
     command = "python benchmarks/learning_cost.py"
-    if drone2d_run is not None:
-        command += f" --drone2d-run {source_name(drone2d_run)}"
+    if drone2d_runs:
+        command += " --drone2d-run " + " ".join(source_name(run) for run in drone2d_runs)
     if Path(results).resolve() != RESULTS.resolve():
         command += f" --results {source_name(results)}"
     return {"command": command, "rows": rows}
@@ -488,8 +492,8 @@ def markdown(doc: dict) -> str:
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--drone2d-run", type=Path, default=None,
-                    help="a drone2d training run folder (metrics.csv, config.yaml, run.json) to add as a row")
+    ap.add_argument("--drone2d-run", type=Path, nargs="+", default=None,
+                    help="drone2d training run folders (metrics.csv, config.yaml, run.json), a row each")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where the learning studies' JSON is")
     ap.add_argument("--out", type=Path, default=RESULTS, help="folder for learning_cost.{json,md}")
     return ap.parse_args(argv)
