@@ -250,7 +250,9 @@ def drone2d_run_row(run: dict, target: float = DRONE2D_PAPER["value"]) -> dict:
     agent = "ours, one long run"
     if run["num_envs"]:
         agent += f", {run['num_envs']} batched envs"
-    if run["total_frames"]:
+    if run["total_frames"] and run["frames_run"] > 1.01 * run["total_frames"]:  # resumed with a larger total_frames=
+        agent += f"; {run['frames_run']:,} frames when read (resumed past its first total_frames, {run['total_frames']:,})"
+    elif run["total_frames"]:
         agent += f"; {run['frames_run']:,} of {run['total_frames']:,} frames when read"
     episodes = run["eval_episodes"]
     threshold_text = f"{target:g} balloons per 100-s game" + (
