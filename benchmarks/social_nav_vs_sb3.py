@@ -9,7 +9,8 @@ success rate; the target is the paper's plain-PPO test result, 70% success.
 1. ours: ``launch/train.py experiment=social_nav_ppo`` (subprocess, torch_threads=1): 64 envs
    in one MuJoCo batch x 128 steps (8192 frames per batch), 4 epochs of minibatch 2048,
    lr 3e-4, gamma 0.99, GAE lambda 0.95, clip 0.2, entropy 0.001, critic 0.5, grad norm 1.0,
-   separate tanh [128, 128] actor and critic, reward x 0.1;
+   separate tanh [128, 128] actor and critic, reward x 0.1, a Gaussian with a state-independent
+   std clipped to [-1, 1] by the env (algo.distribution=normal, as SB3's);
 2. sb3_default: ``PPO("MlpPolicy", DummyVecEnv of 8 envs)`` at SB3's defaults (2048 steps per
    env = 16384 per rollout, batch 64, 10 epochs, lr 3e-4, gamma 0.99, lambda 0.95, clip 0.2,
    no entropy bonus, vf 0.5, grad norm 0.5, tanh [64, 64], orthogonal init), raw reward;
@@ -19,10 +20,9 @@ success rate; the target is the paper's plain-PPO test result, 70% success.
    net_arch pi/vf [128, 128] tanh, PyTorch's default init (ortho_init=False) and Adam eps
    1e-8 as ours, reward x 0.1 by a TransformReward wrapper.
 
-What SB3 cannot mirror (NOT_MIRRORED, also under the markdown table): the tanh-squashed Gaussian
-with a network-output std (SB3: Gaussian, state-independent log-std, clipped actions), the
-Monte Carlo entropy estimate (SB3: exact Gaussian entropy), GAE recomputed before every epoch
-(SB3: once per rollout), and one batched MuJoCo simulation (SB3: 64 one-sim envs in turn).
+What SB3 cannot mirror (NOT_MIRRORED, also under the markdown table): GAE recomputed before every
+epoch (SB3: once per rollout) and one batched MuJoCo simulation (SB3: 64 one-sim envs in turn); the
+action distribution is the same kind (a clipped Gaussian with a state-independent std).
 
 Wall time counts everything after the agent's start, evaluations included (ours
 evaluates inline in train.py, so SB3's evaluations are counted too).
@@ -47,11 +47,9 @@ EXPERIMENT = "experiment=social_nav_ppo"
 ENV_CONF = "conf/env/social_nav.yaml"
 TARGET = 0.70  # ../shared/papers/social_nav.md: "PPO 70% success" on the test episodes
 NOT_MIRRORED = (
-    "Action distribution: ours is a tanh-squashed Gaussian whose std the actor network outputs; SB3 PPO "
-    "has a Gaussian with a state-independent log-std parameter whose samples are clipped to [-1, 1] "
-    "(it squashes only with gSDE), so log-probabilities, ratios and exploration differ.",
-    "Entropy bonus: ours is a one-sample Monte Carlo estimate of the tanh-Gaussian's entropy, SB3's the "
-    "Gaussian's exact entropy (same coefficient).",
+    "Action distribution: both are Gaussians with a state-independent log-std (initial std 1) whose samples "
+    "the env clips to [-1, 1] (ours: experiment=social_nav_ppo sets algo.distribution=normal, TorchRL's "
+    "IndependentNormal with tensordict's AddStateIndependentNormalScale); both use the exact entropy.",
     "Advantages: ours recomputes GAE and the value targets with the current critic before every epoch; "
     "SB3 computes them once per rollout.",
     "Envs: ours steps all its sims together in one MuJoCo batch (all cores); SB3's DummyVecEnv steps as many "

@@ -90,6 +90,7 @@ algo:
   hidden:
   - 128
   - 128
+  distribution: normal
   activation: tanh
 curriculum:
   name: four_stage
@@ -136,18 +137,26 @@ logger:
   backends:
   - csv
   - rerun
-seed: 0
+seed: 2
 total_frames: 2000000
 torch_threads: 1
 progress: false
-run_dir: /tmp/study/outputs/curriculum_study/ppo_cl_s0
+run_dir: outputs/ship/social_nav_ppo_cl_s2_clean
 resume: null
 init_from: null
 checkpoint:
   interval: 10
   keep_last: 2
+  keep_best: true
+  fallback: false
+early_stop:
+  enabled: false
+  metric: success
+  threshold: 0.5
+  episodes: 100
 eval:
   interval: 20
   episodes: 100
   seed: 1000
   record_envs: 3
+  env: {}
