@@ -400,9 +400,9 @@ def kuka_command(d: dict) -> str:
 
 # ---- the table -------------------------------------------------------------------------
 
-def build(results: Path = RESULTS, drone2d_runs: list[Path] | Path | None = None) -> dict:
+def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None) -> dict:
     """Every row, from the JSON in ``results`` (and the run folders, if given)."""
-    drone2d_runs = [] if drone2d_runs is None else [drone2d_runs] if isinstance(drone2d_runs, Path) else drone2d_runs
+    drone2d_runs = drone2d_runs or []
     drone2d = drone2d_rows(results)
     drone2d += [drone2d_run_row(read_drone2d_run(run, DRONE2D_PAPER["value"])) for run in drone2d_runs]
     rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results),

@@ -97,17 +97,16 @@ def check_algo(algo_cfg: DictConfig) -> None:
         if str(key).endswith("lr") and (not isinstance(value, (int, float)) or value <= 0):
             raise ConfigError(f"algo.{key}", value, "a learning rate must be a number > 0")
     _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
-    if "distribution" in algo_cfg and algo_cfg.distribution not in DISTRIBUTIONS:
-        raise ConfigError("algo.distribution", algo_cfg.distribution, f"choose one of {', '.join(DISTRIBUTIONS)}")
-    if "loss_function" in algo_cfg and algo_cfg.loss_function not in LOSS_FUNCTIONS:
-        raise ConfigError("algo.loss_function", algo_cfg.loss_function, f"choose one of {', '.join(LOSS_FUNCTIONS)}")
+    for key, allowed in (("distribution", DISTRIBUTIONS), ("loss_function", LOSS_FUNCTIONS)):
+        if key in algo_cfg and algo_cfg[key] not in allowed:
+            raise ConfigError(f"algo.{key}", algo_cfg[key], f"choose one of {', '.join(allowed)}")
     if "n_step" in algo_cfg:
         _positive_int("algo.n_step", algo_cfg.n_step)
 
 
 def check_networks(algo_cfg: DictConfig, task) -> None:
     """Image observations need a network with a conv trunk: PPO's and DQN's (not the dueling head)."""
-    if len(getattr(task, "obs_shape", (task.obs_dim,))) != 3:
+    if len(task.observation_shape) != 3:
         return
     if algo_cfg.name not in ("ppo", "dqn"):
         raise ConfigError("algo.name", algo_cfg.name, f"env {task.name} observes images, which train with "

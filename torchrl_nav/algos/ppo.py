@@ -18,10 +18,14 @@ from torchrl_nav.numerics import backward_and_step
 DISTRIBUTIONS = ("tanh_normal", "normal")
 
 
+def state_independent_std(cfg) -> bool:
+    return cfg.get("distribution", "tanh_normal") == "normal"
+
+
 def actor_outputs(cfg, env) -> int:
     """Logits (discrete), loc and scale (tanh_normal) or loc alone (normal: the scale is a parameter)."""
     n = env.action_spec.shape[-1]
-    return n if is_discrete(env) or cfg.get("distribution", "tanh_normal") == "normal" else 2 * n
+    return n if is_discrete(env) or state_independent_std(cfg) else 2 * n
 
 
 def action_bounds(env) -> dict[str, torch.Tensor]:
@@ -41,7 +45,7 @@ def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = 
         module = TensorDictModule(net, in_keys=[in_key], out_keys=["logits"])
         return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
                                   distribution_class=OneHotCategorical, return_log_prob=True)
-    if cfg.get("distribution", "tanh_normal") == "normal":
+    if state_independent_std(cfg):
         scale = AddStateIndependentNormalScale(env.action_spec.shape[-1])  # log-std 0: std 1 at the start
         module = TensorDictModule(nn.Sequential(net, scale), in_keys=[in_key], out_keys=["loc", "scale"])
         return ProbabilisticActor(module, in_keys=["loc", "scale"], distribution_class=IndependentNormal,

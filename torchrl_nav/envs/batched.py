@@ -65,7 +65,7 @@ class BatchedMujocoEnv(EnvBase):
     def _observation_leaf(self, task: MujocoTask):
         """A flat float32 vector (n, obs_dim) unless the task declares ``obs_shape`` (e.g. an image
         (C, H, W)) and ``obs_dtype``; uint8 observations are bounded to [0, 255]."""
-        shape = (task.num_envs, *getattr(task, "obs_shape", (task.obs_dim,)))
+        shape = (task.num_envs, *task.observation_shape)
         if np.dtype(getattr(task, "obs_dtype", np.float32)) == np.uint8:
             return Bounded(low=0, high=255, shape=shape, dtype=torch.uint8, device=self.device)
         return Unbounded(shape=shape, dtype=torch.float32, device=self.device)

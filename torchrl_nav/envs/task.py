@@ -159,6 +159,11 @@ class MujocoTask:
         if self.static_reset_state and len(ids) == self.num_envs:
             self._reset_rows = self.batch.state.copy()
 
+    @property
+    def observation_shape(self) -> tuple[int, ...]:
+        """One sim's observation: (obs_dim,), or the ``obs_shape`` a task declares (an image: C, H, W)."""
+        return tuple(getattr(self, "obs_shape", (self.obs_dim,)))
+
     def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
         """The batch's observation after resetting ``ids`` (tasks may recompute just those rows)."""
         return self._observe()
