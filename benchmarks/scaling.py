@@ -98,12 +98,19 @@ class Point:
 
 def _copy_reset_state(task, batch) -> None:
     """Start every raw sim where a reset of ``task`` puts its sim: walls, targets and robot in place,
-    so the raw rays hit what the task's rays hit (parked mocap walls would be misses)."""
+    so the raw rays hit what the task's rays hit (parked walls would be misses).  That includes the
+    model fields the task gives per-simulation values (the maze's wall positions)."""
+    import mujoco.batch
+
     task.reset()
     source = task.batch
     fields = ["qpos"] + (["mocap_pos", "mocap_quat"] if task.model.nmocap else [])
     for name in fields:
         batch.bind(name)[:] = source.bind(name)[0]
+    for name in mujoco.batch.MODEL_FIELDS:
+        per_sim = source.expanded(name)
+        if per_sim is not None:
+            batch.expand(name)[:] = per_sim[0]
 
 
 def raw_batch_bench(task, num_envs: int, ctrl_box: tuple[np.ndarray, np.ndarray],

@@ -9,9 +9,9 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.geometry2d import signed_distance
-from torchrl_nav.envs.mazes import (block_centers, edge_sizes, generate_maze, generate_mazes, load_maze_file,
-                                    maze_seed, parse_maze_text)
+from torchrl_nav.envs.geometry2d import Shapes, clearance, signed_distance
+from torchrl_nav.envs.mazes import (PARK, PARKED_GROUP, block_centers, edge_sizes, generate_maze, generate_mazes,
+                                    load_maze_file, maze_seed, parse_maze_text)
 from torchrl_nav.envs.registry import make_task
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.experts.right_hand import RightHandExpert, pursuit_action, right_hand_path
@@ -219,6 +219,34 @@ def test_lidar_sees_the_generated_walls():
         face = {0: xs[c] - cols[c] / 2 - pos[i, 0], 1: ys[r] - rows[r] / 2 - pos[i, 1],
                 2: pos[i, 0] - (xs[c] + cols[c] / 2), 3: pos[i, 1] - (ys[r] + rows[r] / 2)}[d]
         assert ahead[i] == pytest.approx(face, abs=1e-6) if face <= 3.5 else np.isinf(ahead[i])
+
+
+def test_each_sim_has_its_own_walls_and_parked_slots_are_hidden_from_the_lidar():
+    task = task_of(num_envs=3, cells=[5, 5], loops=0.3)
+    task.reset()
+    walls = task._wall_geoms
+    # the per-sim wall positions are what the collision checks use, and parked slots are out of the scan
+    assert np.allclose(task._geom_pos[:, walls, :2], task.walls.center)
+    parked = task.walls.center[..., 0] == PARK
+    assert parked.any() and (~parked).any()
+    assert (task._geom_group[:, walls] == np.where(parked, PARKED_GROUP, 0)).all()
+    assert not np.allclose(task.walls.center[0], task.walls.center[1])
+    pos, yaw = task.robot_pose()
+    hidden = task.lidar.scan(pos, yaw)[0]
+    task._geom_group[:, walls] = 0  # every slot visible: parked ones are 100 m away, beyond range
+    assert np.array_equal(task.lidar.scan(pos, yaw)[0], hidden)
+
+
+def test_clearance_is_the_nearest_signed_distance():
+    rng = np.random.default_rng(0)
+    n, num_shapes = 4, 7
+    shapes = Shapes(center=rng.uniform(-2, 2, (n, num_shapes, 2)), yaw=rng.uniform(-np.pi, np.pi, (n, num_shapes)),
+                    half=rng.uniform(0.1, 0.8, (num_shapes, 2)), radius=rng.uniform(0.1, 0.8, num_shapes),
+                    is_box=np.arange(num_shapes) % 2 == 0)
+    points = rng.uniform(-3, 3, (n, 50, 2))
+    expected = signed_distance(points, shapes).min(axis=-1)
+    assert (expected < 0).any()  # some points inside a shape
+    assert np.array_equal(clearance(points, shapes), expected)
 
 
 # ---- stop rules -----------------------------------------------------------------------------

@@ -100,9 +100,32 @@ def signed_distance(points: np.ndarray, shapes: Shapes, normals: bool = False):
     return (dist, normal) if normals else dist
 
 
+@numba.njit(cache=True)
+def _clearance(points, center, yaw, half, radius, is_box, bounding, out):
+    n, num_points = out.shape
+    for i in range(n):
+        for p in range(num_points):
+            px, py = points[i, p, 0], points[i, p, 1]
+            best = math.inf
+            for k in range(center.shape[1]):
+                # a shape whose bounding circle is no nearer than the best so far cannot be nearer
+                # itself (the maze's parked wall slots, 100 m away, all end here)
+                reach = best + bounding[k]
+                dx, dy = px - center[i, k, 0], py - center[i, k, 1]
+                if reach <= 0.0 or dx * dx + dy * dy >= reach * reach:
+                    continue
+                d = shape_distance(px, py, center[i, k, 0], center[i, k, 1], yaw[i, k], half[k, 0], half[k, 1],
+                                   radius[k], is_box[k])[0]
+                best = min(best, d)
+            out[i, p] = best
+
+
 def clearance(points: np.ndarray, shapes: Shapes) -> np.ndarray:
     """(n, P): each point's distance to the nearest shape (negative inside one)."""
-    return signed_distance(points, shapes).min(axis=-1)
+    out = np.empty(points.shape[:2])
+    _clearance(np.ascontiguousarray(points, np.float64), shapes.center, shapes.yaw, shapes.half, shapes.radius,
+               shapes.is_box, shapes.bounding_radius, out)
+    return out
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:

@@ -59,8 +59,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from torchrl_nav.envs.geometry2d import Shapes, clearance, wrap_angle
-from torchrl_nav.envs.mazes import (LIDAR_GROUPS, OUTWARD, PARK, SETS, block_centers, build_maze_model,
-                                    check_grid, edge_sizes, edge_slot_centers, edge_slot_halves, generate_mazes,
+from torchrl_nav.envs.mazes import (LIDAR_GROUPS, OUTWARD, PARK, PARKED_GROUP, SETS, build_maze_model,
+                                    check_grid, edge_grid, edge_slot_centers, edge_slot_halves, generate_mazes,
                                     load_maze_file, maze_seed, ring_side)
 from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.planar_base import PlanarBase
@@ -160,7 +160,10 @@ class MazeTask(PlanarBase, MujocoTask):
         n = self.num_envs
         self.mocap_pos = self.batch.bind("mocap_pos")
         mocap = lambda name: int(model.body_mocapid[model.body(name).id])  # noqa: E731
-        self._wall_mocap = None if p.maze_file else np.array([mocap(f"wall{i}") for i in range(len(halves))], int)
+        # generated mazes move their wall slots per sim; a text maze's walls stay where they were compiled
+        self._wall_geoms = None if p.maze_file else np.array([model.geom(f"wall{i}").id for i in range(len(halves))])
+        self._geom_pos = None if p.maze_file else self.batch.expand("geom_pos")
+        self._geom_group = None if p.maze_file else self.batch.expand("geom_group")
         self._expert_mocap, self._exit_mocap = mocap("expert"), mocap("exit")
         self._lidar_offset = float(model.site("lidar").pos[0])
         self.lidar = Lidar(self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS,
@@ -267,9 +270,10 @@ class MazeTask(PlanarBase, MujocoTask):
         mazes = generate_mazes(seeds, list(p.cells), p.loops, p.start_distance)
         centers = edge_slot_centers(mazes, self.max_rows, self.max_cols, p.corridor, p.wall_thickness)
         self.walls.center[ids] = centers
-        self.mocap_pos[ids[:, None], self._wall_mocap[None, :], :2] = centers
-        row_size, col_size = edge_sizes(mazes.rows, mazes.cols, p.corridor, p.wall_thickness)
-        xs, ys = block_centers(row_size, col_size)
+        self._geom_pos[ids[:, None], self._wall_geoms[None, :], :2] = centers
+        self._geom_group[ids[:, None], self._wall_geoms[None, :]] = np.where(centers[..., 0] == PARK, PARKED_GROUP, 0)
+        grid = edge_grid(mazes.rows, mazes.cols, float(p.corridor), float(p.wall_thickness))
+        row_size, col_size, xs, ys = grid.row_size, grid.col_size, grid.xs, grid.ys
         pts = np.zeros((len(ids), mazes.path.shape[1] + 1, 2))
         pts[:, :-1, 0] = xs[mazes.path[:, :, 1]]
         pts[:, :-1, 1] = ys[mazes.path[:, :, 0]]

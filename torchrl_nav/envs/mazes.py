@@ -36,8 +36,11 @@ reach E.  Every problem is one sentence naming ``env.maze_file``.  ``Maze.to_tex
 maze in this format (a generated maze's thin walls then become full blocks).
 
 MuJoCo walls.  Compiling a model per episode would be far too slow for a batched env, so a
-generated configuration compiles ONE model with a fixed budget of wall slots: one mocap body per
-cell edge of the largest grid allowed (``max_cells``), each a box ``corridor + 2 thickness`` long
+generated configuration compiles ONE model with a fixed budget of wall slots: one static box geom
+of the world body per cell edge of the largest grid allowed (``max_cells``), whose position the task
+gives per-simulation values (``Batch.expand("geom_pos")``); as mocap bodies, 60 slots made every
+physics step 2.2x as slow (8.8 against 4.0 ms for 256 sims), for kinematics of bodies that never
+move between resets.  Each slot is a box ``corridor + 2 thickness`` long
 and ``thickness`` thick (an edge plus the posts at both ends, so corners close exactly; horizontal
 slots lie along x, vertical ones along y).  Every maze of R x C cells is a subset of the edges of
 its grid: a new episode moves the slots of its walls into place and parks the others 100 m away,
@@ -47,6 +50,7 @@ text maze is the same every episode: its walls are static boxes (runs of ``#`` m
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,6 +65,7 @@ from torchrl_nav.experts.right_hand import max_path_blocks, right_hand_path, wal
 REPO = Path(__file__).resolve().parents[2]
 PARK = 100.0                                      # parked wall slots wait this far away
 LIDAR_GROUPS = np.array([1, 0, 0, 0, 0, 0], np.uint8)  # the LiDAR sees walls (group 0) only
+PARKED_GROUP = 4  # a parked slot's group: hidden from the LiDAR, so a ray does not even test it
 FREE_CHARS = " ."
 TEXT_KEY = "env.maze_file"
 SETS = ("train", "test")
@@ -556,18 +561,38 @@ def edge_slot_halves(max_rows: int, max_cols: int, corridor: float, thickness: f
     return halves, num_h
 
 
+@dataclass(frozen=True)
+class EdgeGrid:
+    """The geometry every generated maze of one grid shares: block sizes and centres, and where
+    each wall slot of the grid stands (horizontal edges (rows + 1, cols, 2), vertical (rows, cols + 1, 2))."""
+    row_size: np.ndarray
+    col_size: np.ndarray
+    xs: np.ndarray
+    ys: np.ndarray
+    h_here: np.ndarray
+    v_here: np.ndarray
+
+
+@functools.lru_cache(maxsize=16)
+def edge_grid(rows: int, cols: int, corridor: float, thickness: float) -> EdgeGrid:
+    """Computed once per grid shape: every episode reset of a batched maze env reads it."""
+    row_size, col_size = edge_sizes(rows, cols, corridor, thickness)
+    xs, ys = block_centers(row_size, col_size)
+    h_here = np.stack(np.meshgrid(xs[1::2], ys[0::2]), axis=-1)
+    v_here = np.stack(np.meshgrid(xs[0::2], ys[1::2]), axis=-1)
+    for a in (row_size, col_size, xs, ys, h_here, v_here):
+        a.flags.writeable = False  # shared by every caller
+    return EdgeGrid(row_size, col_size, xs, ys, h_here, v_here)
+
+
 def edge_slot_centers(mazes: EdgeMazes, max_rows: int, max_cols: int, corridor: float,
                       thickness: float) -> np.ndarray:
     """(m, S, 2) centre of every wall slot for each maze of the batch: its walls in place, the rest parked."""
     m, rows, cols = len(mazes.seeds), mazes.rows, mazes.cols
-    row_size, col_size = edge_sizes(rows, cols, corridor, thickness)
-    xs, ys = block_centers(row_size, col_size)
+    grid = edge_grid(rows, cols, float(corridor), float(thickness))
     h_center = np.full((m, max_rows + 1, max_cols, 2), PARK)
     v_center = np.full((m, max_rows, max_cols + 1, 2), PARK)
-    hx, hy = np.meshgrid(xs[1::2], ys[0::2])             # (rows + 1, cols)
-    vx, vy = np.meshgrid(xs[0::2], ys[1::2])             # (rows, cols + 1)
-    h_here = np.stack([hx, hy], axis=-1)[None]
-    v_here = np.stack([vx, vy], axis=-1)[None]
+    h_here, v_here = grid.h_here[None], grid.v_here[None]
     h_center[:, :rows + 1, :cols] = np.where(mazes.h_wall[..., None], h_here, PARK)
     v_center[:, :rows, :cols + 1] = np.where(mazes.v_wall[..., None], v_here, PARK)
     return np.concatenate([h_center.reshape(m, -1, 2), v_center.reshape(m, -1, 2)], axis=1)
@@ -577,8 +602,8 @@ def build_maze_model(robot_mjcf: Path, wall_halves: np.ndarray, wall_height: flo
                      static_centers: np.ndarray | None = None, extent: float = 10.0,
                      marker_radius: float = 0.08) -> mujoco.MjModel:
     """The robot's MJCF plus a floor, the walls and two markers (the expert, the exit; the LiDAR sees
-    neither). Without ``static_centers`` every wall is a mocap slot (parked until placed); with them the
-    walls are static boxes at those centres."""
+    neither). Every wall is a static box of the world body named ``wall<i>``: at ``static_centers``,
+    or without them a slot parked 100 m away until the task moves it (per-simulation geom_pos)."""
     spec = mujoco.MjSpec.from_file(str(robot_mjcf))
     world = spec.worldbody
     world.add_light(pos=[0, 0, 8], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
@@ -587,13 +612,9 @@ def build_maze_model(robot_mjcf: Path, wall_halves: np.ndarray, wall_height: flo
     box, cyl = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
     hz = wall_height / 2
     for i, (hx, hy) in enumerate(wall_halves):
-        if static_centers is None:
-            body = world.add_body(name=f"wall{i}", mocap=True, pos=[PARK, PARK, hz])
-            body.add_geom(type=box, size=[hx, hy, hz], rgba=[0.6, 0.6, 0.65, 1], group=0, contype=0, conaffinity=0)
-        else:
-            cx, cy = static_centers[i]
-            world.add_geom(name=f"wall{i}", type=box, size=[hx, hy, hz], pos=[cx, cy, hz],
-                           rgba=[0.6, 0.6, 0.65, 1], group=0, contype=0, conaffinity=0)
+        cx, cy = (PARK, PARK) if static_centers is None else static_centers[i]
+        world.add_geom(name=f"wall{i}", type=box, size=[hx, hy, hz], pos=[cx, cy, hz],
+                       rgba=[0.6, 0.6, 0.65, 1], group=0, contype=0, conaffinity=0)
     expert = world.add_body(name="expert", mocap=True, pos=[0, 0, 0.05])
     expert.add_geom(type=cyl, size=[marker_radius, 0.05, 0], rgba=[0.1, 0.7, 0.2, 0.8], group=3,
                     contype=0, conaffinity=0)
@@ -605,4 +626,4 @@ def build_maze_model(robot_mjcf: Path, wall_halves: np.ndarray, wall_height: flo
 
 __all__ = ["Maze", "EdgeMazes", "generate_maze", "generate_mazes", "parse_maze_text", "load_maze_file",
            "build_maze_model", "maze_seed", "edge_slot_centers", "edge_slot_halves", "block_centers",
-           "edge_sizes", "ring_side", "LIDAR_GROUPS", "PARK", "SETS"]
+           "edge_sizes", "edge_grid", "ring_side", "LIDAR_GROUPS", "PARK", "PARKED_GROUP", "SETS"]
