@@ -1,30 +1,45 @@
-"""drone2d: our TorchRL SAC vs Stable-Baselines3 SAC under the same wall-clock budget.
+"""drone2d: ours vs Stable-Baselines3 under the same wall-clock budget, SAC against SAC or our DQN
+against SB3's DQN and SAC.
 
 Each agent trains for ``--minutes`` of wall time (one after the other, so each gets
-the same machine) and is scored periodically on the same 20 balloon games (seed
-1000) by ``torchrl_nav.evaluate``:
+the same machine, or ``--parallel 2`` at a time, each single-threaded on its own core) and is
+scored periodically on the same 20 balloon games (seed 1000) by ``torchrl_nav.evaluate``;
+``--stop-at-target`` ends an agent at its first score of 66 balloons per 100 s or more.
 
+``--algo sac`` (drone2d_vs_sb3.json):
 1. ours: ``launch/train.py algo=sac`` (subprocess, torch_threads=1), defaults of conf/algo/sac.yaml;
 2. sb3_default: ``SAC("MlpPolicy", DummyVecEnv([make]))`` at SB3's defaults, raw reward;
 3. sb3_oursettings: 8 envs, batch 512, lr 1e-3, tau 0.05, net [64, 64], ent_coef auto_0.05,
    train_freq 2 / gradient_steps 1 (0.0625 updates per env step), 4096 warm-up steps,
    reward x 0.01.
 
+``--algo dqn`` (drone2d_vs_sb3_dqn.json), the fastest agents of each library to the paper's 66:
+1. ours: ``launch/train.py experiment=drone2d_dqn_grid5`` (25 actions, Huber loss, dueling head,
+   3-step returns, double DQN; subprocess, torch_threads=1);
+2. sb3_oursettings: SB3 DQN on the same 25 actions with the experiment's numbers, read from the
+   composed config: 8 envs, the same batch, lr, gamma, tau (a soft update per gradient step),
+   updates per env step, warm-up, epsilon schedule, 3-step returns, grad-norm clip, net and
+   reward scale; its loss is Huber as ours; it has no dueling head and no double DQN;
+3. sb3_sac_oursettings: SB3 SAC as sb3_oursettings of ``--algo sac``.
+
 Wall time counts everything after the agent's start, evaluations included (ours
 evaluates inline in train.py, so SB3's evaluations are counted too).  The machinery
 is shared with the other tasks' comparisons in benchmarks/vs_sb3_common.py.
 
     python benchmarks/drone2d_vs_sb3.py --minutes 6
+    python benchmarks/drone2d_vs_sb3.py --algo dqn --minutes 25 --stop-at-target --parallel 2
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.vs_sb3_common import Comparison, SB3Agent, compare, header, run_ours, run_sb3  # noqa: E402
+from benchmarks.vs_sb3_common import (Comparison, SB3Agent, compare, composed_config, header,  # noqa: E402
+                                      run_ours, run_sb3)
 
 TARGET = 66.0  # the paper's balloons per 100 s
 METRIC = "eval/balloons_per_100s"
@@ -36,31 +51,88 @@ DRONE2D = Comparison(
     what="Balloons per 100-s game on the same 20 games (seed 1000), 95% CI",
     target_text="66", plot_title="drone2d: TorchRL SAC (ours) vs SB3 SAC",
     ylabel="balloons per 100 s (20 games)", target_label="paper (66)", digits=1)
+DQN_EXPERIMENT = "experiment=drone2d_dqn_grid5"
+DQN_NOT_MIRRORED = (
+    "SB3's DQN has no dueling head and no double-DQN target (ours: TorchRL's DuelingMlpDQNet and "
+    "DQNLoss(double_dqn=True)); everything else is the experiment's numbers.",
+    "sb3_sac_oursettings trains SAC on the continuous actions: the fastest SB3 agent of the SAC "
+    "comparison, for the time to 66 by either library's best agent.",
+    "Envs: ours steps 256 sims in one MuJoCo batch; SB3's DummyVecEnv steps 8 one-sim Gymnasium "
+    "envs (the same task code) in turn.",
+)
+DRONE2D_DQN = dataclasses.replace(
+    DRONE2D, stem="drone2d_vs_sb3_dqn", train_args=(DQN_EXPERIMENT,), action_mode="discrete",
+    gym_kwargs={"action_mode": "discrete", "discrete_set": "grid5"}, env_overrides={"discrete_set": "grid5"},
+    title="drone2d: our DQN vs SB3 DQN and SAC", plot_title="drone2d: TorchRL DQN (ours) vs SB3 DQN and SAC",
+    notes=DQN_NOT_MIRRORED)
+SB3_N_ENVS = 8
 
 
-def sb3_agents() -> dict[str, SB3Agent]:
+def sb3_sac_oursettings() -> SB3Agent:
     from stable_baselines3 import SAC
 
     ours = dict(batch_size=512, learning_rate=1e-3, tau=0.05, gamma=0.99, ent_coef="auto_0.05",
                 train_freq=2, gradient_steps=1, learning_starts=4096, buffer_size=300_000,
                 policy_kwargs=dict(net_arch=[64, 64]))
-    return {"sb3_default": SB3Agent(SAC, n_envs=1, defaults=True),
-            "sb3_oursettings": SB3Agent(SAC, n_envs=8, kwargs=ours, reward_scale=0.01)}
+    return SB3Agent(SAC, n_envs=SB3_N_ENVS, kwargs=ours, reward_scale=0.01)
+
+
+def sb3_dqn_oursettings(algo) -> SB3Agent:
+    """SB3 DQN with our DQN's numbers (``algo``: the composed config's algo section)."""
+    from stable_baselines3 import DQN
+
+    from benchmarks.vs_sb3_common import SB3_FRAMES
+    from torchrl_nav.models.mlp import ACTIVATIONS
+
+    frames_per_update = round(1 / algo.utd_ratio)  # 16 env steps per gradient step
+    kwargs = dict(batch_size=algo.batch_size, learning_rate=algo.lr, gamma=algo.gamma, tau=algo.tau,
+                  # SB3 soft-updates every target_update_interval // n_envs vector steps: once per gradient step
+                  target_update_interval=frames_per_update, train_freq=frames_per_update // SB3_N_ENVS,
+                  gradient_steps=1, learning_starts=algo.warmup_frames, buffer_size=algo.buffer_size,
+                  exploration_initial_eps=algo.eps_start, exploration_final_eps=algo.eps_end,
+                  exploration_fraction=algo.eps_annealing_frames / SB3_FRAMES,  # of SB3's total_timesteps
+                  n_steps=algo.n_step, max_grad_norm=algo.grad_clip,
+                  policy_kwargs=dict(net_arch=list(algo.hidden), activation_fn=ACTIVATIONS[algo.activation]))
+    return SB3Agent(DQN, n_envs=SB3_N_ENVS, kwargs=kwargs, reward_scale=float(algo.reward_scale))
+
+
+def runners(algo: str, args) -> tuple[Comparison, dict]:
+    """The comparison and its agents' runners for ``--algo``."""
+    ours = lambda cmp: lambda: run_ours(cmp, args.minutes, args.ours_eval_interval,  # noqa: E731
+                                        stop_at_target=args.stop_at_target)
+    sb3 = lambda cmp, name, agent: lambda: run_sb3(cmp, name, agent, args.minutes, args.eval_every,  # noqa: E731
+                                                   stop_at_target=args.stop_at_target)
+    if algo == "sac":
+        from stable_baselines3 import SAC
+
+        return DRONE2D, {"ours": ours(DRONE2D),
+                         "sb3_default": sb3(DRONE2D, "sb3_default", SB3Agent(SAC, n_envs=1, defaults=True)),
+                         "sb3_oursettings": sb3(DRONE2D, "sb3_oursettings", sb3_sac_oursettings())}
+    dqn = sb3_dqn_oursettings(composed_config([DQN_EXPERIMENT]).algo)
+    return DRONE2D_DQN, {"ours": ours(DRONE2D_DQN),
+                         "sb3_oursettings": sb3(DRONE2D_DQN, "sb3_oursettings", dqn),
+                         # SAC plays the continuous env: its own comparison's evaluator, this table's row
+                         "sb3_sac_oursettings": sb3(DRONE2D, "sb3_sac_oursettings", sb3_sac_oursettings())}
+
+
+DEFAULT_AGENTS = {"sac": "ours,sb3_default,sb3_oursettings", "dqn": "ours,sb3_oursettings,sb3_sac_oursettings"}
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=("sac", "dqn"), default="sac", help="which comparison (see above)")
     p.add_argument("--minutes", type=float, default=6.0, help="wall-clock budget per agent")
     p.add_argument("--eval-every", type=float, default=25.0, help="SB3: seconds between evaluations")
     p.add_argument("--ours-eval-interval", type=int, default=10, help="ours: iterations (2048 frames) between evals")
-    p.add_argument("--agents", default="ours,sb3_default,sb3_oursettings")
+    p.add_argument("--stop-at-target", action="store_true", help="end each agent at its first score >= 66")
+    p.add_argument("--parallel", type=int, default=1, help="agents trained at a time (each single-threaded)")
+    p.add_argument("--agents", default=None, help="comma-separated; default: all of the comparison's")
     args = p.parse_args()
-    out = header(DRONE2D, args.minutes, "20 games, seed 1000, deterministic policy",
+    cmp, agents = runners(args.algo, args)
+    out = header(cmp, args.minutes, "20 games, seed 1000, deterministic policy",
                  "python benchmarks/drone2d_vs_sb3.py " + " ".join(sys.argv[1:]))
-    runners = {"ours": lambda: run_ours(DRONE2D, args.minutes, args.ours_eval_interval)}
-    for name, agent in sb3_agents().items():
-        runners[name] = lambda name=name, agent=agent: run_sb3(DRONE2D, name, agent, args.minutes, args.eval_every)
-    print(compare(DRONE2D, out, args.agents.split(","), runners))
+    names = (args.agents or DEFAULT_AGENTS[args.algo]).split(",")
+    print(compare(cmp, out, names, agents, parallel=args.parallel))
 
 
 if __name__ == "__main__":

@@ -40,8 +40,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.vs_sb3_common import (RESULTS, Comparison, SB3Agent, compare, header, run_ours,  # noqa: E402
-                                      run_sb3)
+from benchmarks.vs_sb3_common import (RESULTS, Comparison, SB3Agent, compare, composed_config, header,  # noqa: E402
+                                      run_ours, run_sb3)
 
 EXPERIMENT = "experiment=social_nav_ppo"
 ENV_CONF = "conf/env/social_nav.yaml"
@@ -60,14 +60,7 @@ NOT_MIRRORED = (
 
 def our_config(overrides: list[str]):
     """The config ``launch/train.py experiment=social_nav_ppo <overrides>`` runs, resolved."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
-    from torchrl_nav.app import CONF_DIR
-
-    with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
-        cfg = compose(config_name="config", overrides=[EXPERIMENT, *overrides])
-    return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    return composed_config([EXPERIMENT, *overrides])
 
 
 def size_overrides(num_envs: int | None) -> list[str]:

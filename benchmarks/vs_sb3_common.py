@@ -65,6 +65,7 @@ class Comparison:
     digits: int = 1                # decimals of the score in the table and the log
     action_mode: str = "continuous"
     gym_kwargs: dict = field(default_factory=dict)   # task parameters for gymnasium.make
+    env_overrides: dict = field(default_factory=dict)  # keys of env_conf the evaluation changes (e.g. discrete_set)
     notes: tuple[str, ...] = ()    # markdown bullets after the table (what SB3 cannot mirror, ...)
 
     @property
@@ -91,6 +92,18 @@ class SB3Agent:
         return {k: (v if isinstance(v, (int, float, str, bool, type(None), list)) else str(v)) for k, v in raw.items()}
 
 
+def composed_config(overrides: list[str]):
+    """The config ``launch/train.py <overrides>`` runs, resolved (SB3 agents at our settings read it)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from torchrl_nav.app import CONF_DIR
+
+    with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+
+
 # ---- scoring -----------------------------------------------------------------
 
 def make_evaluator(cmp: Comparison) -> Callable[[Any], tuple[float, float]]:
@@ -98,7 +111,8 @@ def make_evaluator(cmp: Comparison) -> Callable[[Any], tuple[float, float]]:
     from omegaconf import OmegaConf
     from torchrl_nav.evaluate import evaluate, make_eval_env
 
-    env = make_eval_env(OmegaConf.load(ROOT / cmp.env_conf), cmp.episodes, cmp.eval_seed, cmp.action_mode)
+    env_cfg = OmegaConf.merge(OmegaConf.load(ROOT / cmp.env_conf), cmp.env_overrides)
+    env = make_eval_env(env_cfg, cmp.episodes, cmp.eval_seed, cmp.action_mode)
 
     def score(policy) -> tuple[float, float]:
         mean, ci = evaluate(policy, env).summary()[cmp.metric]
@@ -108,15 +122,22 @@ def make_evaluator(cmp: Comparison) -> Callable[[Any], tuple[float, float]]:
 
 
 class SB3Policy:
-    """TensorDict in, TensorDict out: the SB3 model's deterministic action."""
+    """TensorDict in, TensorDict out: the SB3 model's deterministic action (one-hot for a discrete
+    action space, as our batched env reads discrete actions)."""
 
     def __init__(self, model):
         self.model = model
+        space = model.action_space
+        self.n_discrete = int(space.n) if hasattr(space, "n") else None
 
     def __call__(self, td):
         obs = td["observation"].numpy()
         action, _ = self.model.predict(obs, deterministic=True)
-        td["action"] = torch.as_tensor(np.asarray(action, np.float32)).reshape(obs.shape[0], -1)
+        if self.n_discrete is not None:
+            td["action"] = torch.nn.functional.one_hot(torch.as_tensor(np.asarray(action, np.int64)).reshape(-1),
+                                                       self.n_discrete)
+        else:
+            td["action"] = torch.as_tensor(np.asarray(action, np.float32)).reshape(obs.shape[0], -1)
         return td
 
 
@@ -157,10 +178,15 @@ def stop(proc: subprocess.Popen) -> None:
         proc.wait()
 
 
+def reached(cmp: Comparison, curve: list[dict]) -> bool:
+    return bool(curve) and curve[-1][cmp.point_key] >= cmp.target
+
+
 def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | None = None,
-             extra: list[str] | None = None) -> dict:
-    """Train ours for ``minutes`` (or until ``frames``); its curve is the run's periodic evaluations,
-    stamped with the wall time at which this process saw them."""
+             extra: list[str] | None = None, stop_at_target: bool = False) -> dict:
+    """Train ours for ``minutes`` (or until ``frames``, or with ``stop_at_target`` until an evaluation
+    reaches the target); its curve is the run's periodic evaluations, stamped with the wall time at
+    which this process saw them."""
     run_dir = Path(tempfile.mkdtemp(prefix=f"{cmp.stem}_ours_")) / "run"
     cmd = ours_command(cmp, run_dir, eval_interval, frames, extra or [])
     print("ours:", " ".join(cmd), flush=True)
@@ -178,8 +204,10 @@ def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | 
             curve.append(point(cmp, elapsed, float(r["frames"]), float(r[cmp.eval_key]),
                                r.get(cmp.eval_key + "_ci95")))
             log_point(cmp, "ours", curve[-1])
+            if stop_at_target and reached(cmp, curve):
+                break
         seen = len(rows)
-        if finished or elapsed >= budget:
+        if finished or elapsed >= budget or (stop_at_target and reached(cmp, curve)):
             break
         time.sleep(0.5)
     if proc.poll() is None:
@@ -210,8 +238,9 @@ def make_vec_env(cmp: Comparison, n_envs: int, reward_scale: float | None):
 
 
 def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, eval_every_s: float,
-                 frames: int | None, curve: list[dict]):
-    """An SB3 callback that scores the model every ``eval_every_s`` and stops it at the budget."""
+                 frames: int | None, curve: list[dict], stop_at_target: bool = False):
+    """An SB3 callback that scores the model every ``eval_every_s`` and stops it at the budget
+    (with ``stop_at_target``, also at the first score at or above the target)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Evaluate(BaseCallback):
@@ -226,7 +255,8 @@ def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, ev
             self.last = time.perf_counter()
 
         def over(self) -> bool:
-            return time.perf_counter() - t0 >= budget or (frames is not None and self.num_timesteps >= frames)
+            return (time.perf_counter() - t0 >= budget or (frames is not None and self.num_timesteps >= frames)
+                    or (stop_at_target and reached(cmp, curve)))
 
         def _on_step(self) -> bool:
             if self.over():
@@ -239,8 +269,9 @@ def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, ev
 
 
 def run_sb3(cmp: Comparison, name: str, agent: SB3Agent, minutes: float, eval_every_s: float,
-            frames: int | None = None) -> dict:
-    """Train ``agent`` for ``minutes`` (or until ``frames``), scored periodically and once at the end."""
+            frames: int | None = None, stop_at_target: bool = False) -> dict:
+    """Train ``agent`` for ``minutes`` (or until ``frames``, or the target), scored periodically and
+    once at the end (unless it stopped on reaching the target)."""
     torch.set_num_threads(1)  # as ours (torch_threads=1): more threads fight MuJoCo on few cores
     budget = minutes * 60.0
     t0 = time.perf_counter()
@@ -249,9 +280,10 @@ def run_sb3(cmp: Comparison, name: str, agent: SB3Agent, minutes: float, eval_ev
     model = agent.algo("MlpPolicy", venv, seed=0, verbose=0, device="cpu", **agent.kwargs)
     settings = agent.settings()
     curve: list[dict] = []
-    cb = sb3_callback(cmp, name, score, t0, budget, eval_every_s, frames, curve)
+    cb = sb3_callback(cmp, name, score, t0, budget, eval_every_s, frames, curve, stop_at_target)
     model.learn(total_timesteps=SB3_FRAMES, callback=cb)
-    cb.record()  # final score at the budget
+    if not (stop_at_target and reached(cmp, curve)):
+        cb.record()  # final score at the budget
     return {"curve": curve, "settings": settings}
 
 
@@ -339,20 +371,46 @@ def write_outputs(cmp: Comparison, out: dict, out_dir: Path = RESULTS) -> str:
     return table
 
 
+_RUNNERS: dict[str, Callable[[], dict]] = {}  # what a forked worker of compare(parallel > 1) runs
+
+
+def run_agent(name: str) -> dict:
+    """One agent's result; a failure is recorded, not raised (the other agents' results are kept)."""
+    print(f"== {name}", flush=True)
+    try:
+        if name not in _RUNNERS:
+            raise SystemExit(f"unknown agent {name}")
+        return _RUNNERS[name]()
+    except Exception as exc:
+        print(f"{name} failed: {exc!r}", flush=True)
+        return {"curve": [], "error": repr(exc)}
+
+
 def compare(cmp: Comparison, out: dict, names: list[str], runners: dict[str, Callable[[], dict]],
-            out_dir: Path = RESULTS) -> str:
-    """Run the named agents one after the other into ``out["agents"]``, writing the results after
-    each (partial results survive an interrupted run); returns the markdown."""
-    for name in names:
-        print(f"== {name} ({out['minutes']} min)", flush=True)
-        try:
-            if name not in runners:
-                raise SystemExit(f"unknown agent {name}")
-            a = runners[name]()
-        except Exception as exc:  # keep the other agents' results
-            print(f"{name} failed: {exc!r}", flush=True)
-            a = {"curve": [], "error": repr(exc)}
+            out_dir: Path = RESULTS, parallel: int = 1) -> str:
+    """Run the named agents into ``out["agents"]``, one after the other or ``parallel`` at a time (each
+    in a forked process; every agent is single-threaded, so on a 2-core machine 2 at a time give each
+    a core), writing the results after each (partial results survive an interrupted run); returns the
+    markdown."""
+    import concurrent.futures
+    import multiprocessing
+
+    _RUNNERS.clear()
+    _RUNNERS.update(runners)
+    if parallel > 1:
+        out["parallel"] = parallel  # the agents' wall clocks were measured two (or more) at a time
+
+    def keep(name: str, a: dict) -> None:
         a["summary"] = summarize(cmp, a["curve"])
         out["agents"][name] = a
         write_outputs(cmp, out, out_dir)
+
+    if parallel <= 1:
+        for name in names:
+            keep(name, run_agent(name))
+    else:
+        with concurrent.futures.ProcessPoolExecutor(parallel, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures = {name: pool.submit(run_agent, name) for name in names}
+            for name in names:  # in the order asked for, so the JSON's order does not depend on timing
+                keep(name, futures[name].result())
     return write_outputs(cmp, out, out_dir)
