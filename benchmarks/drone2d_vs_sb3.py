@@ -28,6 +28,7 @@ is shared with the other tasks' comparisons in benchmarks/vs_sb3_common.py.
 
     python benchmarks/drone2d_vs_sb3.py --minutes 6
     python benchmarks/drone2d_vs_sb3.py --algo dqn --minutes 25 --stop-at-target --parallel 2
+    python benchmarks/drone2d_vs_sb3.py --minutes 45 --stop-at-target --parallel 2 --agents ours,sb3_oursettings --tag to66
 """
 from __future__ import annotations
 
@@ -127,8 +128,12 @@ def main():
     p.add_argument("--stop-at-target", action="store_true", help="end each agent at its first score >= 66")
     p.add_argument("--parallel", type=int, default=1, help="agents trained at a time (each single-threaded)")
     p.add_argument("--agents", default=None, help="comma-separated; default: all of the comparison's")
+    p.add_argument("--tag", default="", help="suffix of the output files (<stem>_<tag>.*), to keep another "
+                                             "study's results beside the default one's")
     args = p.parse_args()
     cmp, agents = runners(args.algo, args)
+    if args.tag:
+        cmp = dataclasses.replace(cmp, stem=f"{cmp.stem}_{args.tag}")
     out = header(cmp, args.minutes, "20 games, seed 1000, deterministic policy",
                  "python benchmarks/drone2d_vs_sb3.py " + " ".join(sys.argv[1:]))
     names = (args.agents or DEFAULT_AGENTS[args.algo]).split(",")

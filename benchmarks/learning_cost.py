@@ -120,7 +120,9 @@ def vs_sb3_keys(summary: dict) -> tuple[str, str | None]:
 
 
 def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text: str, digits: int,
-                source: str) -> list[dict]:
+                source: str, algorithms: dict[str, str] | None = None) -> list[dict]:
+    """A row per agent of one ours-vs-SB3 JSON; ``algorithms`` names an agent's algorithm where it is
+    not ``algorithm``."""
     rows = []
     for name, agent in d["agents"].items():
         s = agent["summary"]
@@ -131,6 +133,8 @@ def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text:
         label = VS_SB3_AGENTS.get(name, name)
         label += "" if n_envs is None else f", {n_envs} env{'' if n_envs == 1 else 's'}"
         label += f"; {d['minutes']:g}-min budget"
+        if d.get("parallel", 1) > 1:
+            label += f", {d['parallel']} agents at a time (a core each)"
         best_cell = None
         if best is not None:
             text = (f"{scored(best[score], best['ci95'], digits)} at {best['frames']:,} frames, "
@@ -138,7 +142,7 @@ def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text:
             best_cell = {"value": best[score], "ci95": best["ci95"], "frames": best["frames"],
                          "seconds": best["wall_s"], "text": text}
         rows.append(make_row(
-            task, algorithm, label, paper, d["target"], threshold_text, s[f"wall_s_to_{tag}"] is not None,
+            task, (algorithms or {}).get(name, algorithm), label, paper, d["target"], threshold_text, s[f"wall_s_to_{tag}"] is not None,
             s[f"frames_to_{tag}"], s[f"wall_s_to_{tag}"], best_cell, source, d.get("command"), machine_fields(d),
             last=None if last is None else {"value": last[score], "ci95": last["ci95"], "frames": last["frames"],
                                             "seconds": last["wall_s"]},
@@ -147,14 +151,24 @@ def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text:
     return rows
 
 
+DRONE2D_DQN_ALGORITHMS = {"ours": "DQN, grid5 actions", "sb3_oursettings": "DQN, grid5 actions",
+                          "sb3_sac_oursettings": "SAC, d = 0.003"}
+
+
 def drone2d_rows(results: Path) -> list[dict]:
     d = load(results, "drone2d_vs_sb3")
     source = source_name(Path(results) / "drone2d_vs_sb3.json")
     if d is None:
         return [missing_row("drone2d", "SAC, d = 0.003", DRONE2D_PAPER, 66.0, "66 balloons per 100-s game",
                             source, "python benchmarks/drone2d_vs_sb3.py --minutes 6")]
-    return vs_sb3_rows(d, "drone2d", "SAC, d = 0.003", DRONE2D_PAPER,
+    rows = vs_sb3_rows(d, "drone2d", "SAC, d = 0.003", DRONE2D_PAPER,
                        f"{d['target']:g} balloons per 100-s game ({d['eval']})", 1, source)
+    dqn = load(results, "drone2d_vs_sb3_dqn")  # our DQN against SB3's DQN and SAC, where it has been run
+    if dqn is not None:
+        rows += vs_sb3_rows(dqn, "drone2d", "DQN, grid5 actions", DRONE2D_PAPER,
+                            f"{dqn['target']:g} balloons per 100-s game ({dqn['eval']})", 1,
+                            source_name(Path(results) / "drone2d_vs_sb3_dqn.json"), DRONE2D_DQN_ALGORITHMS)
+    return rows
 
 
 def social_nav_rows(results: Path) -> list[dict]:
@@ -400,16 +414,23 @@ def kuka_command(d: dict) -> str:
 
 # ---- the table -------------------------------------------------------------------------
 
-def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None) -> dict:
-    """Every row, from the JSON in ``results`` (and the run folders, if given)."""
+def stored_runs(previous: dict | None) -> list[dict]:
+    """The run-folder reads a previous learning_cost.json stored (its ``--drone2d-run`` rows)."""
+    return [r["run"] for r in (previous or {}).get("rows", []) if "run" in r]
+
+
+def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None, kept_runs: list[dict] | None = None) -> dict:
+    """Every row, from the JSON in ``results``, the run folders if given, and ``kept_runs``: run reads
+    stored by an earlier build (their folders need not exist any more)."""
     drone2d_runs = drone2d_runs or []
-    drone2d = drone2d_rows(results)
-    drone2d += [drone2d_run_row(read_drone2d_run(run, DRONE2D_PAPER["value"])) for run in drone2d_runs]
+    runs = [*(kept_runs or []), *(read_drone2d_run(run, DRONE2D_PAPER["value"]) for run in drone2d_runs)]
+    drone2d = drone2d_rows(results) + [drone2d_run_row(run) for run in runs]
     rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results),
             *kuka_rows(results)]
     command = "python benchmarks/learning_cost.py"
-    if drone2d_runs:
-        command += " --drone2d-run " + " ".join(source_name(run) for run in drone2d_runs)
+    dirs = [run["dir"] for run in runs]
+    if dirs:
+        command += " --drone2d-run " + " ".join(dirs)
     if Path(results).resolve() != RESULTS.resolve():
         command += f" --results {source_name(results)}"
     return {"command": command, "rows": rows}
@@ -496,6 +517,8 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--drone2d-run", type=Path, nargs="+", default=None,
                     help="drone2d training run folders (metrics.csv, config.yaml, run.json), a row each")
+    ap.add_argument("--keep-stored-runs", action="store_true",
+                    help="keep the --drone2d-run rows the existing learning_cost.json in --out stored")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where the learning studies' JSON is")
     ap.add_argument("--out", type=Path, default=RESULTS, help="folder for learning_cost.{json,md}")
     return ap.parse_args(argv)
@@ -504,7 +527,8 @@ def parse_args(argv=None):
 def main(argv=None) -> int:
     args = parse_args(argv)
     try:
-        doc = build(args.results, args.drone2d_run)
+        kept = stored_runs(load(args.out, STEM)) if args.keep_stored_runs else None
+        doc = build(args.results, args.drone2d_run, kept)
     except LearningCostError as err:
         print(f"learning_cost: {err}", file=sys.stderr)
         return 2

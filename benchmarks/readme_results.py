@@ -182,7 +182,12 @@ def drone2d_agents(d: dict) -> Part:
     return Part(lines, method.rstrip("."), d["settings"]["command"])
 
 
-def drone2d_vs_sb3(d: dict) -> Part:
+SB3_DQN_AGENTS = {"ours": "ours (`experiment=drone2d_dqn_grid5`, 256 batched envs)",
+                  "sb3_oursettings": "SB3 DQN at our settings (8 envs, DummyVecEnv; no dueling, no double DQN)",
+                  "sb3_sac_oursettings": "SB3 SAC at our SAC settings (8 envs, DummyVecEnv)"}
+
+
+def drone2d_vs_sb3(d: dict, labels: dict[str, str] = SB3_AGENTS) -> Part:
     tag = f"{d['target']:g}"  # the summary's keys are named after the target: wall_s_to_66, frames_to_66
     rows = []
     for name, agent in d["agents"].items():
@@ -190,11 +195,20 @@ def drone2d_vs_sb3(d: dict) -> Part:
         wall, frames_then = s[f"wall_s_to_{tag}"], s[f"frames_to_{tag}"]
         reached = "no" if wall is None else f"after {wall:.0f} s ({frames_then:,} frames)"
         frames = "-" if s["frames_total"] is None else f"{s['frames_total']:,}"
-        rows.append([SB3_AGENTS.get(name, name), frames, balloons(s["best"]), balloons(s["final"]), reached])
-    header = ["agent", f"frames in {d['minutes']:g} min", "best", "final", f"paper's {tag} reached"]
-    how = (f"{d['minutes']:g} minutes of wall clock per agent, evaluations and start-up included; balloons per "
-           f"100-s game on the same {d['eval']} (95% CI); {d['machine']}")
+        rows.append([labels.get(name, name), frames, balloons(s["best"]), balloons(s["final"]), reached])
+    stops = "--stop-at-target" in d["command"]
+    header = ["agent", "frames run" if stops else f"frames in {d['minutes']:g} min", "best", "final",
+              f"paper's {tag} reached"]
+    budget = f"up to {d['minutes']:g} minutes" if stops else f"{d['minutes']:g} minutes"
+    how = (f"{budget} of wall clock per agent" + (", each stopped at its first score of the target" if stops else "")
+           + (f", {d['parallel']} agents at a time, each single-threaded on its own core" if d.get("parallel", 1) > 1
+              else "") + f", evaluations and start-up included; balloons per 100-s game on the same {d['eval']} "
+           f"(95% CI); {d['machine']}")
     return Part(md_table(header, rows, "lrrrl"), how, d["command"])
+
+
+def drone2d_vs_sb3_dqn(d: dict) -> Part:
+    return drone2d_vs_sb3(d, SB3_DQN_AGENTS)
 
 
 # ---- social_nav ------------------------------------------------------------------------
@@ -530,6 +544,8 @@ BLOCKS: dict[str, Block] = {
         ("drone2d_agents.png", "drone2d: every agent's periodic evaluations against env frames and wall clock"),)),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
+    "drone2d_vs_sb3_dqn": Block("drone2d_vs_sb3_dqn", drone2d_vs_sb3_dqn, (
+        ("drone2d_vs_sb3_dqn.png", "drone2d: balloons per 100 s against wall-clock minutes, our DQN and SB3's DQN and SAC"),)),
     "social_nav_vs_sb3": Block("social_nav_vs_sb3", social_nav_vs_sb3, (
         ("social_nav_vs_sb3.png", "social_nav: success against wall-clock minutes, ours and SB3's PPO"),)),
     "social_nav_curriculum": Block("social_nav_curriculum", social_nav_curriculum, (
