@@ -132,7 +132,7 @@ def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text:
         n_envs = settings.get("n_envs")
         label = VS_SB3_AGENTS.get(name, name)
         label += "" if n_envs is None else f", {n_envs} env{'' if n_envs == 1 else 's'}"
-        label += f"; {d['minutes']:g}-min budget"
+        label += f"; {'up to ' if '--stop-at-target' in d['command'] else ''}{d['minutes']:g}-min budget"
         if d.get("parallel", 1) > 1:
             label += f", {d['parallel']} agents at a time (a core each)"
         best_cell = None
@@ -163,11 +163,14 @@ def drone2d_rows(results: Path) -> list[dict]:
                             source, "python benchmarks/drone2d_vs_sb3.py --minutes 6")]
     rows = vs_sb3_rows(d, "drone2d", "SAC, d = 0.003", DRONE2D_PAPER,
                        f"{d['target']:g} balloons per 100-s game ({d['eval']})", 1, source)
-    dqn = load(results, "drone2d_vs_sb3_dqn")  # our DQN against SB3's DQN and SAC, where it has been run
-    if dqn is not None:
-        rows += vs_sb3_rows(dqn, "drone2d", "DQN, grid5 actions", DRONE2D_PAPER,
-                            f"{dqn['target']:g} balloons per 100-s game ({dqn['eval']})", 1,
-                            source_name(Path(results) / "drone2d_vs_sb3_dqn.json"), DRONE2D_DQN_ALGORITHMS)
+    # the runs to the target (--stop-at-target) and our DQN against SB3's, where they have been run
+    for stem, algorithm, algorithms in (("drone2d_vs_sb3_to66", "SAC, d = 0.003", None),
+                                        ("drone2d_vs_sb3_dqn", "DQN, grid5 actions", DRONE2D_DQN_ALGORITHMS)):
+        more = load(results, stem)
+        if more is not None:
+            rows += vs_sb3_rows(more, "drone2d", algorithm, DRONE2D_PAPER,
+                                f"{more['target']:g} balloons per 100-s game ({more['eval']})", 1,
+                                source_name(Path(results) / f"{stem}.json"), algorithms)
     return rows
 
 

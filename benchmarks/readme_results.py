@@ -544,6 +544,8 @@ BLOCKS: dict[str, Block] = {
         ("drone2d_agents.png", "drone2d: every agent's periodic evaluations against env frames and wall clock"),)),
     "drone2d_vs_sb3": Block("drone2d_vs_sb3", drone2d_vs_sb3, (
         ("drone2d_vs_sb3.png", "drone2d: balloons per 100 s against wall-clock minutes, ours and SB3's SAC"),)),
+    "drone2d_vs_sb3_to66": Block("drone2d_vs_sb3_to66", drone2d_vs_sb3, (
+        ("drone2d_vs_sb3_to66.png", "drone2d: balloons per 100 s against wall-clock minutes to 66, ours and SB3's SAC"),)),
     "drone2d_vs_sb3_dqn": Block("drone2d_vs_sb3_dqn", drone2d_vs_sb3_dqn, (
         ("drone2d_vs_sb3_dqn.png", "drone2d: balloons per 100 s against wall-clock minutes, our DQN and SB3's DQN and SAC"),)),
     "social_nav_vs_sb3": Block("social_nav_vs_sb3", social_nav_vs_sb3, (

@@ -68,12 +68,16 @@ def test_kuka_rows_are_kuka_agents_json(doc):
 
 
 def test_drone2d_rows_are_the_vs_sb3_summaries(doc):
-    d = committed("drone2d_vs_sb3")
+    stems = [stem for stem in ("drone2d_vs_sb3", "drone2d_vs_sb3_to66", "drone2d_vs_sb3_dqn")
+             if (RESULTS / f"{stem}.json").is_file()]
+    studies = [committed(stem) for stem in stems]
     rows = rows_of(doc, "drone2d")
-    assert len(rows) == len(d["agents"])  # no --drone2d-run: no run row
-    tag = f"{d['target']:g}"
-    for row, agent in zip(rows, d["agents"].values()):
+    assert len(rows) == sum(len(d["agents"]) for d in studies)  # no --drone2d-run: no run row
+    pairs = [(d, agent) for d in studies for agent in d["agents"].values()]
+    for row, (d, agent) in zip(rows, pairs):
+        tag = f"{d['target']:g}"
         s = agent["summary"]
+        assert row["source"].endswith(".json") and row["source"].split("/")[-1][:-5] in stems
         assert row["threshold"] == d["target"] == lc.DRONE2D_PAPER["value"]
         assert row["reached"] is (s[f"wall_s_to_{tag}"] is not None)
         assert row["seconds_to"] == s[f"wall_s_to_{tag}"]
@@ -166,6 +170,16 @@ def test_a_drone2d_run_gives_its_first_eval_at_the_target_best_and_last(tmp_path
     assert part.lines == lc.table(doc) and part.command == doc["command"]
     line = next(x for x in part.lines if run.name in x)
     assert "| yes |" in line and "| 61,440 |" in line and "70.5 +- 1.5" in line
+
+
+def test_stored_run_rows_survive_a_rebuild_without_their_folders(tmp_path):
+    run = tmp_path / "02-00-00_drone2d_sac_s0"
+    write_run(run, [(20480, 10.0, 30.0), (40960, 20.0, 66.5)], last_frames=50000)
+    first = run_main(tmp_path, "--drone2d-run", str(run))
+    shutil.rmtree(run)
+    again = run_main(tmp_path, "--keep-stored-runs")  # the same --out: its learning_cost.json holds the read
+    assert again == first
+    assert rows_of(run_main(tmp_path), "drone2d")[-1].get("run") is None  # without the flag the row is gone
 
 
 def test_a_drone2d_run_below_the_target_is_not_reached(tmp_path):

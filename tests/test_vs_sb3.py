@@ -56,3 +56,46 @@ def test_drone2d_vs_sb3_help_and_renderer_reproduce_its_committed_results():
     assert markdown(DRONE2D, out) == (results / "drone2d_vs_sb3.md").read_text()
     for a in out["agents"].values():
         assert summarize(DRONE2D, a["curve"]) == a["summary"]
+
+
+def _curve(*scores):
+    return [{"wall_s": 10.0 * (i + 1), "frames": 1000 * (i + 1), "balloons": b, "ci95": 1.0}
+            for i, b in enumerate(scores)]
+
+
+def _fails():
+    raise RuntimeError("boom")
+
+
+def test_compare_runs_agents_side_by_side_in_the_order_asked_and_keeps_failures(tmp_path):
+    from benchmarks.drone2d_vs_sb3 import DRONE2D
+    from benchmarks.vs_sb3_common import compare, header
+
+    runners = {"slow": lambda: (__import__("time").sleep(0.5), {"curve": _curve(50.0, 67.0)})[1],
+               "fast": lambda: {"curve": _curve(70.0)}, "broken": _fails}
+    out = header(DRONE2D, 1.0, "20 games", "python benchmarks/drone2d_vs_sb3.py --parallel 2")
+    compare(DRONE2D, out, ["slow", "fast", "broken"], runners, tmp_path, parallel=2)
+    saved = json.loads((tmp_path / "drone2d_vs_sb3.json").read_text())
+    assert list(saved["agents"]) == ["slow", "fast", "broken"] and saved["parallel"] == 2
+    assert saved["agents"]["slow"]["summary"]["wall_s_to_66"] == 20.0
+    assert saved["agents"]["fast"]["summary"]["frames_to_66"] == 1000
+    assert "boom" in saved["agents"]["broken"]["error"] and saved["agents"]["broken"]["curve"] == []
+
+
+def test_sb3_policy_acts_one_hot_on_a_discrete_action_space():
+    import gymnasium as gym
+    import numpy as np
+    import torch
+    from tensordict import TensorDict
+
+    from benchmarks.vs_sb3_common import SB3Policy
+
+    class Model:
+        action_space = gym.spaces.Discrete(5)
+
+        def predict(self, obs, deterministic):
+            return np.arange(len(obs)) % 5, None
+
+    td = SB3Policy(Model())(TensorDict({"observation": torch.zeros(7, 3)}, batch_size=[7]))
+    assert td["action"].shape == (7, 5) and (td["action"].argmax(-1) == torch.arange(7) % 5).all()
+    assert (td["action"].sum(-1) == 1).all()
