@@ -56,15 +56,13 @@ DQN_EXPERIMENT = "experiment=drone2d_dqn_grid5"
 DQN_NOT_MIRRORED = (
     "SB3's DQN has no dueling head and no double-DQN target (ours: TorchRL's DuelingMlpDQNet and "
     "DQNLoss(double_dqn=True)); everything else is the experiment's numbers.",
-    "sb3_sac_oursettings trains SAC on the continuous actions: the fastest SB3 agent of the SAC "
-    "comparison, for the time to 66 by either library's best agent.",
     "Envs: ours steps 256 sims in one MuJoCo batch; SB3's DummyVecEnv steps 8 one-sim Gymnasium "
     "envs (the same task code) in turn.",
 )
 DRONE2D_DQN = dataclasses.replace(
     DRONE2D, stem="drone2d_vs_sb3_dqn", train_args=(DQN_EXPERIMENT,), action_mode="discrete",
     gym_kwargs={"action_mode": "discrete", "discrete_set": "grid5"}, env_overrides={"discrete_set": "grid5"},
-    title="drone2d: our DQN vs SB3 DQN and SAC", plot_title="drone2d: TorchRL DQN (ours) vs SB3 DQN and SAC",
+    title="drone2d: our DQN vs SB3", plot_title="drone2d: TorchRL DQN (ours) vs SB3",
     notes=DQN_NOT_MIRRORED)
 SB3_N_ENVS = 8
 

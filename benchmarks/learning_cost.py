@@ -431,9 +431,10 @@ def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None, kept_
     rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results),
             *kuka_rows(results)]
     command = "python benchmarks/learning_cost.py"
-    dirs = [run["dir"] for run in runs]
-    if dirs:
-        command += " --drone2d-run " + " ".join(dirs)
+    if kept_runs:
+        command += " --keep-stored-runs"
+    if drone2d_runs:
+        command += " --drone2d-run " + " ".join(source_name(run) for run in drone2d_runs)
     if Path(results).resolve() != RESULTS.resolve():
         command += f" --results {source_name(results)}"
     return {"command": command, "rows": rows}

@@ -178,7 +178,8 @@ def test_stored_run_rows_survive_a_rebuild_without_their_folders(tmp_path):
     first = run_main(tmp_path, "--drone2d-run", str(run))
     shutil.rmtree(run)
     again = run_main(tmp_path, "--keep-stored-runs")  # the same --out: its learning_cost.json holds the read
-    assert again == first
+    assert again["rows"] == first["rows"]
+    assert again["command"] == "python benchmarks/learning_cost.py --keep-stored-runs"
     assert rows_of(run_main(tmp_path), "drone2d")[-1].get("run") is None  # without the flag the row is gone
 
 
