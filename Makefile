@@ -21,8 +21,10 @@ setup: $(STAMP)
 train: $(STAMP)
 	$(PY) launch/train.py $(ARGS)
 
+# the suite in TEST_WORKERS processes (pytest-xdist; modules with a slow shared fixture stay on one worker)
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest $(ARGS)
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(ARGS)
 
 bench: $(STAMP)
 	$(PY) -m benchmarks all $(ARGS)

@@ -89,7 +89,8 @@ def train_overrides(agent: str, frames: int, seed: int, run_dir: Path, sets: dic
 
 def finished(run_dir: Path) -> bool:
     """The run's final evaluation is its last row: it recorded rollouts/eval_<last iteration>.rrd and
-    filled that row's evaluation (an earlier segment of a resumed run has its own .rrd)."""
+    filled that row's evaluation (an earlier segment of a resumed run has its own .rrd).  The study's runs
+    keep eval.record_envs > 0: with 0 a run writes no recording and would never count as finished."""
     path = run_dir / "metrics.csv"
     if not path.is_file():
         return False

@@ -21,8 +21,9 @@ def make_cfg(overrides: list[str]):
     return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
 
 
-# a tiny run: 32 drones, short batches, no progress bar, no extra loggers
-TINY = ["env.num_envs=32", "progress=false", "logger=none", "eval.episodes=8", "eval.record_envs=1",
+# a tiny run: 32 drones, short batches, no progress bar, no extra loggers, no Rerun recording (recording a
+# 100-s game costs more than a tiny run trains; test_algos records one run, the scene tests the rest)
+TINY = ["env.num_envs=32", "progress=false", "logger=none", "eval.episodes=8", "eval.record_envs=0",
         "checkpoint.interval=2"]
 
 

@@ -12,7 +12,7 @@ from torchrl_nav.train import run_training
 # small but real: the same code path as a full run, sized to train for a few seconds
 TINY_ALGOS = {
     "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
-            "total_frames=120000"],
+            "total_frames=60000"],
     # off-policy: few large batches (an update costs ~5-10 ms of overhead here), fast targets (tau),
     # a replay buffer just big enough for the run
     "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
@@ -28,7 +28,7 @@ TINY_ALGOS = {
                           "algo.hidden=[64,64]", "algo.eps_annealing_frames=10000", "algo.lr=1e-3",
                           "algo.dueling=true", "algo.n_step=3", "total_frames=30000"],
     "ppo_normal": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
-                   "algo.distribution=normal", "total_frames=120000"],
+                   "algo.distribution=normal", "total_frames=60000"],
     "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
              "algo.batch_size=512", "algo.buffer_size=40000", "algo.tau=0.05", "algo.actor_lr=1e-3",
              "algo.critic_lr=1e-3", "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000",
@@ -38,7 +38,8 @@ TINY_ALGOS = {
 
 @pytest.mark.parametrize("algo", sorted(TINY_ALGOS))
 def test_tiny_run_beats_random(algo, tiny_cfg):
-    cfg = tiny_cfg(*TINY_ALGOS[algo], "eval.interval=1000")
+    recorded = algo == "ppo"  # the recording path does not depend on the algorithm: one run records
+    cfg = tiny_cfg(*TINY_ALGOS[algo], "eval.interval=1000", f"eval.record_envs={int(recorded)}")
     plan = plan_run(cfg)
     final = run_training(plan)
     env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
@@ -51,4 +52,5 @@ def test_tiny_run_beats_random(algo, tiny_cfg):
     assert evaluate(reloaded.eval_policy, env).summary()["return"][0] == pytest.approx(final["eval/return"])
     for name in ("config.yaml", "metrics.csv", "learning_curve.png"):
         assert (run / name).is_file()
-    assert list((run / "rollouts").glob("eval_*.rrd")) and list((run / "checkpoints").iterdir())
+    assert list((run / "checkpoints").iterdir())
+    assert bool(list((run / "rollouts").glob("eval_*.rrd"))) == recorded

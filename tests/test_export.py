@@ -15,6 +15,9 @@ from torchrl_nav.train import run_training
 
 from conftest import TINY, make_cfg
 
+# one worker runs the whole module, so its module fixture (the slow part) is built once under pytest -n
+pytestmark = pytest.mark.xdist_group("export")
+
 SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
        "algo.batch_size=64", "total_frames=1024", "eval.interval=1"]
 

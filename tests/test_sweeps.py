@@ -19,6 +19,9 @@ from hydra import compose, initialize_config_dir
 from torchrl_nav.app import CONF_DIR
 from torchrl_nav.sweeps import SweepError, main as summary_main, mean_interval, summarize, t95
 
+# one worker runs the whole module, so its module fixture (the slow part) is built once under pytest -n
+pytestmark = pytest.mark.xdist_group("sweeps")
+
 ROOT = Path(__file__).resolve().parents[1]
 PLUGINS = ("hydra_plugins.hydra_joblib_launcher", "hydra_plugins.hydra_submitit_launcher",
            "hydra_plugins.hydra_optuna_sweeper")

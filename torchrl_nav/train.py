@@ -256,7 +256,9 @@ def _postfix(row: dict, last_eval: dict, headline: str) -> dict:
 
 
 def final_evaluation(cfg, agent, eval_env, run_dir: Path, progress: RunProgress) -> dict[str, float]:
-    """Evaluate the final policy and record the first few episodes as a Rerun scene."""
+    """Evaluate the final policy and record the first few episodes as a Rerun scene (none: no file)."""
+    if not cfg.eval.record_envs:
+        return evaluate(agent.eval_policy, eval_env).scalars()
     path = run_dir / "rollouts" / f"eval_{progress.iteration:06d}.rrd"
     recorder = SceneRecorder(path, app_id=f"torchrl_nav_{cfg.env.name}", blueprint=eval_env.task.scene_blueprint())
     try:
