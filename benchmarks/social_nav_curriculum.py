@@ -2,12 +2,14 @@
 
     python benchmarks/social_nav_curriculum.py [--seeds 0 1 2] [--frames 3000000] [--episodes 500]
         [--people 3 5 8] [--out benchmarks/results] [--runs outputs/curriculum_study]
+        [--env safety_stop.enabled=true ...] [--tag stop]
 
 For every seed and arm it trains ``experiment=social_nav_ppo`` or ``experiment=social_nav_ppo_cl``
 (a subprocess each, so every run is a normal run folder), then evaluates the final policy on
 ``--episodes`` test episodes of the final scene (7 obstacles, 3 people, evaluation seed 1000:
 the same episodes for every policy); the curriculum's policies again with 5 and 8 people, to
-see how they degrade.
+see how they degrade.  ``--env KEY=VALUE`` changes the env of both arms, in training and in the
+test episodes (for example the LiDAR safety stop).
 
 Reports success with 95% intervals per run and per arm (all episodes pooled), a two-proportion
 z-test on the pooled episodes and Welch's t-test on the per-seed success rates (normal
@@ -33,14 +35,16 @@ if str(REPO) not in sys.path:
 import numpy as np  # noqa: E402
 
 ARMS = {"ppo": "social_nav_ppo", "ppo_cl": "social_nav_ppo_cl"}
+# per-episode metrics also reported (means): what the collisions were, and how often the safety stop acted
+EXTRA = ("collision_person", "timeout", "stopped_ratio")
 
 
-def train(arm: str, seed: int, frames: int, runs: Path) -> Path:
+def train(arm: str, seed: int, frames: int, runs: Path, env: list[str] = ()) -> Path:
     run_dir = runs / f"{arm}_s{seed}"
     if (run_dir / "rollouts").is_dir() and any((run_dir / "rollouts").glob("eval_*.rrd")):
         return run_dir  # finished before
     cmd = [sys.executable, str(REPO / "launch" / "train.py"), f"experiment={ARMS[arm]}", f"seed={seed}",
-           f"total_frames={frames}", "progress=false"]
+           f"total_frames={frames}", "progress=false", *(f"env.{kv}" for kv in env)]
     cmd += [f"resume={run_dir}"] if (run_dir / "checkpoints").is_dir() else [f"run_dir={run_dir}"]
     print(" ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL)
@@ -128,6 +132,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--people", type=int, nargs="+", default=[3, 5, 8])
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     ap.add_argument("--runs", default=str(REPO / "outputs" / "curriculum_study"))
+    ap.add_argument("--env", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="env overrides for both arms, training and test episodes (as env.KEY=VALUE)")
     ap.add_argument("--tag", default="", help="suffix of the output files (social_nav_curriculum_<tag>.*), "
                                               "to keep studies of other budgets beside the default one")
     args = ap.parse_args(argv)
@@ -137,7 +143,7 @@ def main(argv=None) -> dict:
     pooled: dict = {arm: {p: [] for p in args.people} for arm in ARMS}
     for seed in args.seeds:
         for arm in ARMS:
-            run_dir = train(arm, seed, args.frames, runs)
+            run_dir = train(arm, seed, args.frames, runs, args.env)
             curves[arm].append(eval_curve(run_dir))
             entry = {"run_dir": str(run_dir)}
             # more people: only for the curriculum's policies (the "degrades gracefully")
@@ -148,13 +154,16 @@ def main(argv=None) -> dict:
                 entry[f"people_{people}"] = {"success": p, "success_ci95": half,
                                              "collision": float(ep["collision"].mean()),
                                              "intimate_ratio": float(np.mean(ep["intimate_ratio"])),
-                                             "intrusion_ratio": float(np.mean(ep["intrusion_ratio"]))}
+                                             "intrusion_ratio": float(np.mean(ep["intrusion_ratio"])),
+                                             **{k: float(np.mean(ep[k])) for k in EXTRA if k in ep}}
             result["runs"][f"{arm}_s{seed}"] = entry
             print(arm, seed, json.dumps(entry), flush=True)
+    env_note = f", env {' '.join(args.env)}" if args.env else ""
     lines = [f"# social_nav: PPO vs PPO + four-stage curriculum ({len(args.seeds)} seeds x {args.episodes} "
-             f"test episodes, {args.frames:,} frames each)", "",
-             "| arm | people | success (pooled, 95% CI) | per-seed success | collision | intimate-zone steps |",
-             "|---|---:|---:|---|---:|---:|"]
+             f"test episodes, {args.frames:,} frames each{env_note})", "",
+             "| arm | people | success (pooled, 95% CI) | per-seed success | collision | of which people | timeout "
+             "| intimate-zone steps | safety-stop steps |",
+             "|---|---:|---:|---|---:|---:|---:|---:|---:|"]
     for arm in ARMS:
         result["arms"][arm] = {}
         for people in args.people:
@@ -166,10 +175,12 @@ def main(argv=None) -> dict:
             per_seed = [float(e["success"].mean()) for e in eps]
             coll = float(np.concatenate([e["collision"] for e in eps]).mean())
             intimate = float(np.mean(np.concatenate([e["intimate_ratio"] for e in eps])))
+            extra = {k: float(np.mean(np.concatenate([e[k] for e in eps]))) for k in EXTRA if k in eps[0]}
             result["arms"][arm][people] = {"success": p, "success_ci95": half, "per_seed": per_seed,
-                                           "collision": coll, "intimate_ratio": intimate}
+                                           "collision": coll, "intimate_ratio": intimate, **extra}
+            cells = [f"{extra[k]:.3f}" if k in extra else "-" for k in EXTRA]
             lines.append(f"| {arm} | {people} | {p:.3f} +- {half:.3f} | {', '.join(f'{s:.3f}' for s in per_seed)} "
-                         f"| {coll:.3f} | {intimate:.3f} |")
+                         f"| {coll:.3f} | {cells[0]} | {cells[1]} | {intimate:.3f} | {cells[2]} |")
     main_people = args.people[0]
     a = np.concatenate([e["success"] for e in pooled["ppo_cl"][main_people]])
     b = np.concatenate([e["success"] for e in pooled["ppo"][main_people]])

@@ -33,3 +33,22 @@ def tiny_cfg(tmp_path):
         return make_cfg(TINY + [f"run_dir={tmp_path / 'run'}", *extra])
 
     return build
+
+
+def write_layout(tmp_path, text: str) -> str:
+    """A social_nav room file (torchrl_nav/envs/rooms.py) with ``text``; its path."""
+    path = tmp_path / "room.yaml"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.fixture
+def corridor(tmp_path):
+    """A social_nav room: 4 x 4 m, one cylinder 1.5 m ahead of the start, the goal behind the start."""
+    return write_layout(tmp_path, """
+room: [4.0, 4.0]
+obstacles:
+  - {shape: cylinder, radius: 0.25, pos: [1.5, 0.0]}
+start: [0.0, 0.0, 0.0]
+goal: [-1.5, 0.0]
+""")

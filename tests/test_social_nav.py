@@ -14,26 +14,12 @@ from torchrl_nav.envs.registry import make_task
 from torchrl_nav.envs.rooms import load_layout
 from torchrl_nav.errors import ConfigError
 
+from conftest import write_layout
+
 STILL = np.array([[-1.0, 0.0]])  # v = 0 (the action's v spans [0, 0.26] m/s), w = 0
 AHEAD = np.array([[1.0, 0.0]])   # full speed ahead
 
 
-def write_layout(tmp_path, text: str) -> str:
-    path = tmp_path / "room.yaml"
-    path.write_text(text)
-    return str(path)
-
-
-@pytest.fixture
-def corridor(tmp_path):
-    """A 4 x 4 m room, one cylinder 1.5 m ahead of the start, the goal behind the start."""
-    return write_layout(tmp_path, """
-room: [4.0, 4.0]
-obstacles:
-  - {shape: cylinder, radius: 0.25, pos: [1.5, 0.0]}
-start: [0.0, 0.0, 0.0]
-goal: [-1.5, 0.0]
-""")
 
 
 def task_of(num_envs=1, seed=0, **params):

@@ -34,6 +34,10 @@ episode_seconds: 60.0        # time limit (truncation)
 max_linear: 0.26             # m/s, Turtlebot3 Waffle
 max_angular: 1.82            # rad/s, Turtlebot3 Waffle
 reverse: false               # the action's v covers [0, max_linear]; true: [-max_linear, max_linear]
+safety_stop:                 # a LiDAR protective field (torchrl_nav/envs/safety_stop.py): (v, w) is shortened so
+  enabled: false             # no step carries the footprint into what the last scan saw (off: the paper's robot)
+  margin: 0.03               # m added to the footprint's radius
+  response_time: 0.1         # s, the servos' time constant (envs_mjcf/turtlebot3_waffle.xml kv)
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
 goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
 goal_min_distance: 2.0       # m between start and goal

@@ -39,6 +39,7 @@ from torchrl_nav.envs.geometry2d import Shapes, place_points
 from torchrl_nav.envs.pedestrians import CrowdParams, SocialForceCrowd
 from torchrl_nav.envs.rooms import (LIDAR_GROUPS, PARK, RoomLayout, build_room_model, load_layout,
                                     parse_obstacle, room_shapes)
+from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams
 from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.social_nav_rules import observe_rows, step_rules
 from torchrl_nav.envs.planar_base import PlanarBase
@@ -71,6 +72,7 @@ class SocialNavParams:
     people_speed: list = field(default_factory=lambda: [0.3, 0.8])  # preferred speed range, m/s
     crowd: dict = field(default_factory=dict)   # CrowdParams overrides
     lidar: dict = field(default_factory=dict)   # LidarParams overrides
+    safety_stop: dict = field(default_factory=dict)  # SafetyStopParams overrides (off unless enabled)
     ctrl_dt: float = 0.2              # s per action (physics 0.02 s)
     episode_seconds: float = 60.0
     max_linear: float = 0.26          # m/s (Turtlebot3 Waffle)
@@ -96,7 +98,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
     info_keys = {"reward/safety": float, "reward/efficiency": float, "reward/social": float,
                  "success": bool, "collision": bool, "collision_wall": bool, "collision_obstacle": bool,
                  "collision_person": bool, "timeout": bool, "goal_distance": float, "path_length": float,
-                 "min_person_gap": float, "personal_steps": int, "intimate_steps": int}
+                 "min_person_gap": float, "personal_steps": int, "intimate_steps": int, "stopped_steps": int}
 
     def __init__(self, params: SocialNavParams, num_envs: int, seed: int = 0, nthread: int = 0,
                  env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "turtlebot3_waffle.xml",
@@ -122,6 +124,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
         robot = model.body("robot").id
         self._lidar_offset = float(model.site("lidar").pos[0])  # along the heading, from the axle
         self.lidar = Lidar(self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS, robot)
+        self.safety_stop = SafetyStop(self.safety_stop_params, self.lidar.angles, p.collision_radius,
+                                      -self._lidar_offset, p.ctrl_dt) if self.safety_stop_params.enabled else None
         self.shapes = room_shapes(self.layout, p.wall_thickness, n)
         self.num_walls = len(self.shapes.radius) - len(self.layout.obstacles)
         self._room_half = np.asarray(self.layout.size, np.float64) / 2
@@ -135,6 +139,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.min_person_gap = np.full(n, np.nan)
         self.personal_steps = np.zeros(n, np.int64)
         self.intimate_steps = np.zeros(n, np.int64)
+        self.stopped_steps = np.zeros(n, np.int64)  # steps whose forward command the safety stop shortened
         self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
         self._hits = np.zeros((n, 5), bool)
         self._values = np.zeros((n, 4))
@@ -166,6 +171,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
                 raise ConfigError(key, value, "it must be > 0")
         self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
         self.lidar_params = self._sub(LidarParams, p.lidar, "env.lidar")
+        self.safety_stop_params = self._sub(SafetyStopParams, p.safety_stop, "env.safety_stop")
         return p
 
     def _check_stage_params(self) -> None:
@@ -250,6 +256,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.min_person_gap[ids] = np.nan
         self.personal_steps[ids] = 0
         self.intimate_steps[ids] = 0
+        self.stopped_steps[ids] = 0
         dist, _ = self.lidar.scan(start, heading, ids)
         self.scan[ids] = dist
 
@@ -300,6 +307,15 @@ class SocialNavTask(PlanarBase, MujocoTask):
             self.mocap_pos[ids[:, None], self._person_mocap[None, :], :2] = self.crowd.pos[ids]
 
     # ---- step ------------------------------------------------------------
+    def commands(self, action: np.ndarray) -> np.ndarray:
+        """(v, w) from the action; with the safety stop, v shortened to what the last scan leaves free."""
+        cmd = super().commands(action)
+        if self.safety_stop is None:
+            return cmd
+        capped = self.safety_stop.cap(cmd, self.scan, self.robot_velocity())
+        self.stopped_steps += (capped != cmd).any(axis=1)
+        return capped
+
     def _simulate(self, action: np.ndarray):
         p, rw = self.p, self.rw
         before, _ = self.robot_pose()
@@ -335,7 +351,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
                 "collision_obstacle": hit_obstacle & ~hit_wall, "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
                 "timeout": (self.steps + 1 >= self.max_steps) & ~terminated, "goal_distance": distance.copy(),
                 "path_length": self.path_length.copy(), "min_person_gap": self.min_person_gap.copy(),
-                "personal_steps": self.personal_steps.copy(), "intimate_steps": self.intimate_steps.copy()}
+                "personal_steps": self.personal_steps.copy(), "intimate_steps": self.intimate_steps.copy(),
+                "stopped_steps": self.stopped_steps.copy()}
         return reward, terminated, info
 
     def _observe(self, ids: np.ndarray | None = None) -> np.ndarray:
@@ -368,6 +385,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         out["min_person_gap_m"] = info["min_person_gap"]
         out["intrusion_ratio"] = info["personal_steps"] / length
         out["intimate_ratio"] = info["intimate_steps"] / length
+        out["stopped_ratio"] = info["stopped_steps"] / length  # 0 without env.safety_stop
         return out
 
     # ---- scene -----------------------------------------------------------

@@ -1,0 +1,10 @@
+# @package _global_
+# PPO + the four-stage curriculum on a robot with a LiDAR safety stop (torchrl_nav/envs/safety_stop.py):
+# the policy's (v, w) is shortened whenever it would carry the footprint into what the scan sees.
+# Same PPO settings and frame budget as experiment=social_nav_ppo_cl; the stop is on in training and in
+# every evaluation of the run.   python launch/train.py experiment=social_nav_ppo_cl_stop
+defaults:
+  - social_nav_ppo_cl
+env:
+  safety_stop:
+    enabled: true

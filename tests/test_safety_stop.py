@@ -1,0 +1,99 @@
+"""The LiDAR safety stop: it shortens only commands that would bring the footprint into what the scan
+sees, keeps the robot off walls and obstacles whatever the policy asks, and is off by default."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams, displacement
+from torchrl_nav.errors import ConfigError
+
+from test_social_nav import AHEAD, step, task_of
+
+BEAMS = 360
+ANGLES = np.arange(BEAMS) * 2 * np.pi / BEAMS
+RADIUS, AXLE, DT = 0.21, 0.064, 0.2
+
+
+def stop(margin=0.03):
+    return SafetyStop(SafetyStopParams(enabled=True, margin=margin), ANGLES, RADIUS, AXLE, DT)
+
+
+def scan_with(points: list[tuple[float, float]]) -> np.ndarray:
+    """One scan (1, beams) whose only returns are the given (range, bearing in degrees) points."""
+    scan = np.full((1, BEAMS), np.inf)
+    for r, deg in points:
+        scan[0, int(round(deg)) % BEAMS] = r
+    return scan
+
+
+STILL_V = np.zeros((1, 2))
+
+
+def test_nothing_in_range_leaves_every_command_as_it_is():
+    cmd = np.array([[0.26, 1.82]])
+    assert np.array_equal(stop().cap(cmd, scan_with([]), STILL_V), cmd)
+
+
+def test_a_wall_ahead_slows_the_robot_to_what_stops_it_in_time():
+    s = stop()
+    far = s.cap(np.array([[0.26, 0.0]]), scan_with([(1.0, 0)]), STILL_V)
+    assert far[0, 0] == pytest.approx(0.26)  # 1 m ahead: a full step is safe
+    near = s.cap(np.array([[0.26, 0.0]]), scan_with([(RADIUS + 0.06, 0)]), np.array([[0.26, 0.0]]))
+    # at full speed 6 cm from the wall, braking alone travels 2.6 cm: the command is cut
+    assert near[0, 0] < 0.26
+    end_x, _ = displacement(near[0, 0], 0.0, 0.26, 0.0, DT, 0.1, AXLE)
+    assert (RADIUS + 0.06) - end_x >= RADIUS + 0.03 - 1e-9 or near[0, 0] == 0.0
+
+
+def test_turning_beside_an_obstacle_is_cut_when_it_swings_the_footprint_into_it():
+    # the axle is ahead of the centre: turning left swings the centre to the right
+    scan = scan_with([(RADIUS + 0.035, -90)])  # 3.5 cm to the right of the footprint
+    left = stop().cap(np.array([[0.0, 1.82]]), scan, STILL_V)
+    right = stop().cap(np.array([[0.0, -1.82]]), scan, STILL_V)
+    assert abs(left[0, 1]) < 1.82 and right[0, 1] == -1.82
+
+
+def test_a_robot_already_inside_the_margin_may_still_move_away():
+    scan = scan_with([(RADIUS + 0.01, 180)])  # 1 cm behind
+    out = stop().cap(np.array([[0.26, 0.0]]), scan, STILL_V)
+    assert out[0, 0] == pytest.approx(0.26)  # driving ahead opens the gap
+
+
+@pytest.mark.parametrize("enabled", [False, True])
+def test_with_the_stop_no_policy_drives_into_walls_or_obstacles(enabled):
+    task = make_task("social_nav", {"num_people": 0, "safety_stop": {"enabled": enabled}}, num_envs=32, seed=0)
+    task.reset()
+    rng = np.random.default_rng(0)
+    static_hits = stopped = 0
+    for i in range(150):
+        action = rng.uniform(-1, 1, (32, 2)) if i % 2 else np.tile([1.0, 0.3 * math.sin(i / 7)], (32, 1))
+        r = task.step(action)
+        static_hits += int((r.info["collision_wall"] | r.info["collision_obstacle"]).sum())
+        stopped += int(task.stopped_steps.sum())
+        if r.terminated.any() or r.truncated.any():
+            task.reset(np.flatnonzero(r.terminated | r.truncated))
+    if enabled:
+        assert static_hits == 0 and stopped > 0
+    else:
+        assert static_hits > 10 and stopped == 0
+
+
+def test_the_stop_lets_the_robot_drive_up_to_the_obstacle_and_no_further(corridor):
+    task = task_of(layout_file=corridor, safety_stop={"enabled": True})
+    task.reset()
+    r = step(task, AHEAD, 60)
+    assert not r.terminated[0]
+    pos, _ = task.robot_pose()
+    gap = 1.5 - 0.25 - pos[0, 0] - RADIUS  # the cylinder's surface ahead, less the footprint
+    assert 0.0 < gap < 0.1  # it drove up to the cylinder and stopped within the margin and braking
+
+
+def test_a_negative_margin_is_one_sentence_naming_the_key():
+    with pytest.raises(ConfigError, match=r"env\.safety_stop\.margin=-0\.1"):
+        task_of(safety_stop={"enabled": True, "margin": -0.1})
+    with pytest.raises(ConfigError, match=r"env\.safety_stop\.brake"):
+        task_of(safety_stop={"brake": 1})
