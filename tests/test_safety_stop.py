@@ -92,8 +92,26 @@ def test_the_stop_lets_the_robot_drive_up_to_the_obstacle_and_no_further(corrido
     assert 0.0 < gap < 0.1  # it drove up to the cylinder and stopped within the margin and braking
 
 
+def test_each_shortened_step_costs_the_penalty_in_the_safety_term(corridor):
+    free, stopped = (task_of(layout_file=corridor, safety_stop={"enabled": True, "penalty": -0.5}) for _ in range(2))
+    for task in (free, stopped):
+        task.reset()
+    rw = free.rw
+    r_free = step(free, np.array([[1.0, 0.0]]))  # 1 m from the cylinder: nothing to shorten
+    assert free.stopped_steps[0] == 0
+    stopped.set_robot_pose(np.array([0]), np.array([[1.5 - 0.25 - RADIUS - 0.02, 0.0]]), np.array([0.0]))
+    stopped.scan[:], _ = stopped.lidar.scan(*stopped.robot_pose())  # the scan the stop reads
+    r = step(stopped, AHEAD)
+    assert stopped.stopped_steps[0] == 1 and not r.terminated[0]
+    # 2 cm from the surface, inside the safety margin: the proximity penalty (at most rw["proximity"]) plus the stop's
+    assert rw["proximity"] - 0.5 <= r.info["reward/safety"][0] < -0.5
+    assert r_free.info["reward/safety"][0] == pytest.approx(0.0)
+
+
 def test_a_negative_margin_is_one_sentence_naming_the_key():
     with pytest.raises(ConfigError, match=r"env\.safety_stop\.margin=-0\.1"):
         task_of(safety_stop={"enabled": True, "margin": -0.1})
+    with pytest.raises(ConfigError, match=r"env\.safety_stop\.penalty=1"):
+        task_of(safety_stop={"enabled": True, "penalty": 1})
     with pytest.raises(ConfigError, match=r"env\.safety_stop\.brake"):
         task_of(safety_stop={"brake": 1})

@@ -38,6 +38,7 @@ safety_stop:                 # a LiDAR protective field (torchrl_nav/envs/safety
   enabled: false             # no step carries the footprint into what the last scan saw (off: the paper's robot)
   margin: 0.03               # m added to the footprint's radius
   response_time: 0.1         # s, the servos' time constant (envs_mjcf/turtlebot3_waffle.xml kv)
+  penalty: 0.0               # safety reward per step whose command the stop shortened (<= 0)
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
 goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
 goal_min_distance: 2.0       # m between start and goal

@@ -8,3 +8,5 @@ defaults:
 env:
   safety_stop:
     enabled: true
+    penalty: -0.5            # per shortened step: without it, 2M frames of plain PPO learnt to lean on the
+                             # stop (0 collisions, but 14-20% of test episodes timed out stuck at an obstacle)

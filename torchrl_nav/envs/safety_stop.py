@@ -4,7 +4,8 @@ scan saw.
 
 Real mobile bases ship this as a protective field around the robot; with it in the loop the policy
 still chooses every command, and a command the stop shortens shows up as less progress, which the
-policy learns from.
+policy learns from; ``penalty`` adds a cost per shortened step, as shielded RL penalises the actions its
+shield replaces (Alshiekh et al. 2018), so the policy also learns not to lean on the stop.
 
 Motion model, in the robot's frame at the footprint centre (where the LiDAR sits): the servos are
 first order with time constant tau (``response_time``; envs_mjcf/turtlebot3_waffle.xml sets kv
@@ -37,6 +38,7 @@ class SafetyStopParams:
     enabled: bool = False
     margin: float = 0.03          # m added to the footprint's radius
     response_time: float = 0.1    # s, the servos' time constant
+    penalty: float = 0.0          # safety reward per step whose command the stop shortened (<= 0)
 
 
 class SafetyStop:
@@ -45,6 +47,9 @@ class SafetyStop:
         for name in ("margin", "response_time"):
             if not getattr(params, name) >= 0:
                 raise ConfigError(f"{key}.{name}", getattr(params, name), "it must be >= 0")
+        if not params.penalty <= 0:
+            raise ConfigError(f"{key}.penalty", params.penalty, "it must be <= 0 (a reward term added per stop)")
+        self.penalty = float(params.penalty)
         self.radius = float(radius) + float(params.margin)
         self.axle = float(axle_offset)
         self.tau = float(params.response_time)

@@ -313,7 +313,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if self.safety_stop is None:
             return cmd
         capped = self.safety_stop.cap(cmd, self.scan, self.robot_velocity())
-        self.stopped_steps += (capped != cmd).any(axis=1)
+        self._stopped = (capped != cmd).any(axis=1)
+        self.stopped_steps += self._stopped
         return capped
 
     def _simulate(self, action: np.ndarray):
@@ -337,6 +338,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
         success = (distance < p.goal_radius) & ~collision
         proximity = np.clip((rw["safety_margin"] - (nearest - p.collision_radius)) / rw["safety_margin"], 0.0, 1.0)
         safety = rw["collision"] * collision + rw["proximity"] * proximity
+        if self.safety_stop is not None:
+            safety = safety + self.safety_stop.penalty * self._stopped
         efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
         self.goal_distance = distance.copy()
         terms = np.stack([safety, efficiency, social], axis=1) * self.term_on
