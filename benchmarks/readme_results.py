@@ -101,7 +101,7 @@ def flags(config: dict, names: tuple[str, ...]) -> str:
     parts = []
     for name in names:
         value = config.get(name)
-        if value is not None and value != "":
+        if value is not None and value != "" and value != []:
             text = " ".join(map(str, value)) if isinstance(value, list) else str(value)
             parts.append(f"--{name.replace('_', '-')} {text}")
     return " ".join(parts)
@@ -239,27 +239,37 @@ SOCIAL_NAV_ARMS = {"ppo": "PPO (`experiment=social_nav_ppo`)",
                    "ppo_cl": "PPO + four_stage (`experiment=social_nav_ppo_cl`)"}
 
 
+# columns a study shows when its JSON has them (studies before the safety stop do not)
+SOCIAL_NAV_EXTRA = (("collision_person", "of which with people"), ("timeout", "timeout"),
+                    ("stopped_ratio", "steps the safety stop shortened"))
+
+
 def social_nav_curriculum(d: dict) -> Part:
     cfg = d["config"]
     main_people = cfg["people"][0]  # the final scene's crowd; the others test how the policy degrades
+    env = "".join(f" `env.{kv}`" for kv in cfg.get("env") or [])  # both arms' env overrides
+    first = next(iter(next(iter(d["arms"].values())).values()))
+    extra = [(key, name) for key, name in SOCIAL_NAV_EXTRA if key in first]
     rows = []
     for arm, by_people in d["arms"].items():
         for i, (people, r) in enumerate(sorted(by_people.items(), key=lambda kv: int(kv[0]))):
-            label = SOCIAL_NAV_ARMS.get(arm, arm) if i == 0 else f"the same, with {people} people"
+            label = SOCIAL_NAV_ARMS.get(arm, arm) + env if i == 0 else f"the same, with {people} people"
             paper = SOCIAL_NAV_PAPER.get(arm, "-") if int(people) == main_people else "-"
             rows.append([label, ci(r["success"], r["success_ci95"]), joined(r["per_seed"], ".3f"),
-                         f"{r['collision']:.3f}", f"{r['intimate_ratio']:.3f}", paper])
-    header = ["policy", "success (pooled, 95% CI)", "per seed", "collision", "intimate-zone steps", "paper"]
+                         f"{r['collision']:.3f}", *(f"{r[key]:.3f}" for key, _ in extra),
+                         f"{r['intimate_ratio']:.3f}", paper])
+    header = ["policy", "success (pooled, 95% CI)", "per seed", "collision", *(name for _, name in extra),
+              "intimate-zone steps", "paper"]
     t = d["tests"]
     welch = "n/a" if t["welch_p_over_seeds"] is None else f"{t['welch_p_over_seeds']:.3g}"
     tests = (f"With {main_people} people, PPO + curriculum - PPO = {t['difference']:+.3f}: two-proportion z-test "
              f"on the pooled episodes p = {t['two_proportion_p']:.3g}, Welch's t-test over seeds p = {welch}.")
     how = (f"{len(cfg['seeds'])} seeds x {cfg['frames']:,} frames of training per arm, then {cfg['episodes']} test "
            "episodes per policy on the final scene (evaluation seed 1000: the same rooms, starts, goals and "
-           "people for every policy)")
+           "people for every policy)" + (f"; both arms' env in training and test:{env}" if env else ""))
     command = "python benchmarks/social_nav_curriculum.py " + flags(cfg, ("seeds", "frames", "episodes", "people",
-                                                                          "tag"))
-    return Part(md_table(header, rows, "lrlrrr") + ["", tests], how, command)
+                                                                          "env", "tag"))
+    return Part(md_table(header, rows, "lrlr" + "r" * len(extra) + "rr") + ["", tests], how, command)
 
 
 def social_nav_throughput(d: dict) -> Part:
@@ -554,6 +564,8 @@ BLOCKS: dict[str, Block] = {
         ("social_nav_curriculum.png", "social_nav: periodic evaluation success against frames, both arms"),)),
     "social_nav_curriculum_250k": Block("social_nav_curriculum_250k", social_nav_curriculum, (
         ("social_nav_curriculum_250k.png", "social_nav: the same study at a 250k-frame budget"),)),
+    "social_nav_curriculum_stop": Block("social_nav_curriculum_stop", social_nav_curriculum, (
+        ("social_nav_curriculum_stop.png", "social_nav: the same study with the LiDAR safety stop on"),)),
     "target_follow_transfer": Block("target_follow_transfer_pretrain100k", target_follow_transfer),
     "target_follow_decision_time": Block("target_follow_decision_time", target_follow_decision_time),
     "target_follow_transfer_pretrain40k": Block("target_follow_transfer_pretrain40k",
