@@ -8,5 +8,5 @@ defaults:
 env:
   safety_stop:
     enabled: true
-    penalty: -0.5            # per shortened step: without it, 2M frames of plain PPO learnt to lean on the
-                             # stop (0 collisions, but 14-20% of test episodes timed out stuck at an obstacle)
+    penalty: -0.5            # per shortened step: without it, 2M frames of plain PPO (seed 0) learnt to lean
+                             # on the stop (0 collisions, but 13-21% timeouts in its last 6 evaluations)

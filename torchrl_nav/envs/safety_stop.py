@@ -30,7 +30,7 @@ import numpy as np
 from torchrl_nav.errors import ConfigError
 
 # (v fraction, w fraction), tried in order: first slow down, then turn less
-_FALLBACKS = ((1.0, 1.0), (0.5, 1.0), (0.25, 1.0), (0.0, 1.0), (0.0, 0.5), (0.0, 0.25), (0.0, 0.0))
+_FALLBACKS = np.array([(1.0, 1.0), (0.5, 1.0), (0.25, 1.0), (0.0, 1.0), (0.0, 0.5), (0.0, 0.25), (0.0, 0.0)])
 
 
 @dataclass
@@ -61,11 +61,9 @@ class SafetyStop:
         out = np.empty_like(commands, dtype=np.float64)
         _cap(np.ascontiguousarray(commands, np.float64), np.ascontiguousarray(scan, np.float64),
              np.ascontiguousarray(velocity, np.float64), self._cos, self._sin, self.radius, self.axle, self.tau,
-             self.ctrl_dt, _FALLBACK_ARRAY, out)
+             self.ctrl_dt, _FALLBACKS, out)
         return out
 
-
-_FALLBACK_ARRAY = np.array(_FALLBACKS)
 
 
 @numba.njit(cache=True)

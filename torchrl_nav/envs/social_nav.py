@@ -139,7 +139,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.min_person_gap = np.full(n, np.nan)
         self.personal_steps = np.zeros(n, np.int64)
         self.intimate_steps = np.zeros(n, np.int64)
-        self.stopped_steps = np.zeros(n, np.int64)  # steps whose forward command the safety stop shortened
+        self.stopped_steps = np.zeros(n, np.int64)  # steps whose (v, w) the safety stop shortened
+        self._stopped = np.zeros(n, bool)  # this step's, set with the command
         self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
         self._hits = np.zeros((n, 5), bool)
         self._values = np.zeros((n, 4))
@@ -308,7 +309,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     # ---- step ------------------------------------------------------------
     def commands(self, action: np.ndarray) -> np.ndarray:
-        """(v, w) from the action; with the safety stop, v shortened to what the last scan leaves free."""
+        """(v, w) from the action; with the safety stop, shortened to what the last scan leaves free."""
         cmd = super().commands(action)
         if self.safety_stop is None:
             return cmd
