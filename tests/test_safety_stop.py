@@ -8,17 +8,18 @@ import numpy as np
 import pytest
 
 from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams, displacement
+from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams, axle_after
 from torchrl_nav.errors import ConfigError
 
 from test_social_nav import AHEAD, step, task_of
 
 BEAMS = 360
 ANGLES = np.arange(BEAMS) * 2 * np.pi / BEAMS
-RADIUS, AXLE, DT = 0.21, 0.064, 0.2
+RADIUS, AXLE, DT, MARGIN = 0.21, 0.064, 0.2, 0.02
+FIELD = RADIUS + AXLE + MARGIN  # the protective disc about the axle
 
 
-def stop(margin=0.03):
+def stop(margin=MARGIN):
     return SafetyStop(SafetyStopParams(enabled=True, margin=margin), ANGLES, RADIUS, AXLE, DT)
 
 
@@ -42,19 +43,25 @@ def test_a_wall_ahead_slows_the_robot_to_what_stops_it_in_time():
     s = stop()
     far = s.cap(np.array([[0.26, 0.0]]), scan_with([(1.0, 0)]), STILL_V)
     assert far[0, 0] == pytest.approx(0.26)  # 1 m ahead: a full step is safe
-    near = s.cap(np.array([[0.26, 0.0]]), scan_with([(RADIUS + 0.06, 0)]), np.array([[0.26, 0.0]]))
+    wall = AXLE + FIELD + 0.06  # from the centre: 6 cm beyond the field's front
+    near = s.cap(np.array([[0.26, 0.0]]), scan_with([(wall, 0)]), np.array([[0.26, 0.0]]))
     # at full speed 6 cm from the wall, braking alone travels 2.6 cm: the command is cut
     assert near[0, 0] < 0.26
-    end_x, _ = displacement(near[0, 0], 0.0, 0.26, 0.0, DT, 0.1, AXLE)
-    assert (RADIUS + 0.06) - end_x >= RADIUS + 0.03 - 1e-9 or near[0, 0] == 0.0
+    end_x, _ = axle_after(near[0, 0], 0.0, 0.26, 0.0, DT, 0.1, AXLE)
+    assert wall - end_x >= FIELD - 1e-9 or near[0, 0] == 0.0
 
 
-def test_turning_beside_an_obstacle_is_cut_when_it_swings_the_footprint_into_it():
-    # the axle is ahead of the centre: turning left swings the centre to the right
-    scan = scan_with([(RADIUS + 0.035, -90)])  # 3.5 cm to the right of the footprint
-    left = stop().cap(np.array([[0.0, 1.82]]), scan, STILL_V)
-    right = stop().cap(np.array([[0.0, -1.82]]), scan, STILL_V)
-    assert abs(left[0, 1]) < 1.82 and right[0, 1] == -1.82
+@pytest.mark.parametrize("turn", [1.82, -1.82])
+@pytest.mark.parametrize("return_at", ["field_edge", "trap"])
+def test_a_halted_robot_may_always_turn_in_place_either_way(turn, return_at):
+    if return_at == "field_edge":  # the return where the field's edge meets the 60-degree beam, 1 mm out
+        ax = math.cos(math.radians(60))
+        point = (AXLE * ax + math.sqrt((AXLE * ax) ** 2 - AXLE ** 2 + FIELD ** 2) + 0.001, 60)
+    else:  # measured in an evaluation: a field about the footprint's centre halted the robot 24.1 cm from
+        # an obstacle at the front-left, and turning right swung the centre towards it, so it stayed to the end
+        point = (0.241, 57)
+    out = stop().cap(np.array([[0.26, turn]]), scan_with([point]), STILL_V)
+    assert out[0, 0] == 0.0 and out[0, 1] == turn  # no closer ahead, but it turns as the policy asked
 
 
 def test_a_robot_already_inside_the_margin_may_still_move_away():
@@ -89,7 +96,8 @@ def test_the_stop_lets_the_robot_drive_up_to_the_obstacle_and_no_further(corrido
     assert not r.terminated[0]
     pos, _ = task.robot_pose()
     gap = 1.5 - 0.25 - pos[0, 0] - RADIUS  # the cylinder's surface ahead, less the footprint
-    assert 0.0 < gap < 0.1  # it drove up to the cylinder and stopped within the margin and braking
+    # the field reaches 2 axle offsets + margin beyond the footprint's front; braking stops it within 10 cm more
+    assert 2 * AXLE + MARGIN <= gap < 2 * AXLE + MARGIN + 0.1
 
 
 def test_each_shortened_step_costs_the_penalty_in_the_safety_term(corridor):

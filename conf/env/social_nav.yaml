@@ -35,8 +35,9 @@ max_linear: 0.26             # m/s, Turtlebot3 Waffle
 max_angular: 1.82            # rad/s, Turtlebot3 Waffle
 reverse: false               # the action's v covers [0, max_linear]; true: [-max_linear, max_linear]
 safety_stop:                 # a LiDAR protective field (torchrl_nav/envs/safety_stop.py): (v, w) is shortened so
-  enabled: false             # no step carries the footprint into what the last scan saw (off: the paper's robot)
-  margin: 0.03               # m added to the footprint's radius
+  enabled: false             # no step carries the field into what the last scan saw (off: the paper's robot)
+  margin: 0.02               # m; the field is a disc about the axle, radius collision_radius + 64 mm axle offset
+                             # + margin: what turning in place sweeps, so a halted robot can always turn away
   response_time: 0.1         # s, the servos' time constant (envs_mjcf/turtlebot3_waffle.xml kv)
   penalty: 0.0               # safety reward per step whose command the stop shortened (<= 0)
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
