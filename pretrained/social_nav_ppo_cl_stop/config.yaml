@@ -54,7 +54,7 @@ env:
   reverse: false
   safety_stop:
     enabled: true
-    margin: 0.03
+    margin: 0.02
     response_time: 0.1
     penalty: -0.5
   collision_radius: 0.21
@@ -146,7 +146,7 @@ seed: 2
 total_frames: 2000000
 torch_threads: 1
 progress: false
-run_dir: outputs/curriculum_study_stop_penalty/ppo_cl_s2
+run_dir: outputs/curriculum_study_field/ppo_cl_s2
 resume: null
 init_from: null
 checkpoint:
