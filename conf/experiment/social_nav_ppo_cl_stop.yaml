@@ -1,6 +1,6 @@
 # @package _global_
 # PPO + the four-stage curriculum on a robot with a LiDAR safety stop (torchrl_nav/envs/safety_stop.py):
-# the policy's (v, w) is shortened whenever it would carry the footprint into what the scan sees.
+# the policy's (v, w) is shortened whenever it would carry the protective field into what the scan sees.
 # Same PPO settings and frame budget as experiment=social_nav_ppo_cl; the stop is on in training and in
 # every evaluation of the run.   python launch/train.py experiment=social_nav_ppo_cl_stop
 defaults:
@@ -8,5 +8,6 @@ defaults:
 env:
   safety_stop:
     enabled: true
-    penalty: -0.5            # per shortened step: without it, 2M frames of plain PPO (seed 0) learnt to lean
-                             # on the stop (0 collisions, but 13-21% timeouts in its last 6 evaluations)
+    penalty: -0.5            # per shortened step: without it, 2M frames of plain PPO (seed 0, the earlier
+                             # footprint-centred field) learnt to lean on the stop (0 collisions, but 13-21%
+                             # timeouts in its last 6 evaluations)
