@@ -566,6 +566,8 @@ BLOCKS: dict[str, Block] = {
         ("social_nav_curriculum_250k.png", "social_nav: the same study at a 250k-frame budget"),)),
     "social_nav_curriculum_stop": Block("social_nav_curriculum_stop", social_nav_curriculum, (
         ("social_nav_curriculum_stop.png", "social_nav: the same study with the LiDAR safety stop on"),)),
+    "social_nav_curriculum_stop_500k": Block("social_nav_curriculum_stop_500k", social_nav_curriculum, (
+        ("social_nav_curriculum_stop_500k.png", "social_nav: the stop study at a 500k-frame budget, fresh seeds"),)),
     "target_follow_transfer": Block("target_follow_transfer_pretrain100k", target_follow_transfer),
     "target_follow_decision_time": Block("target_follow_decision_time", target_follow_decision_time),
     "target_follow_transfer_pretrain40k": Block("target_follow_transfer_pretrain40k",
