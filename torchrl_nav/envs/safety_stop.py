@@ -81,23 +81,25 @@ def axle_after(v, w, v0, w0, dt, tau, axle):
 
 
 @numba.njit(cache=True)
+def _gap(scan, cos, sin, x, y, field):
+    """From the field centred at (x, y) to the nearest return of one scan (inf: no return)."""
+    gap = np.inf
+    for b in range(scan.shape[0]):
+        r = scan[b]
+        if r < 1e6:  # a return (inf: none)
+            gap = min(gap, math.hypot(r * cos[b] - x, r * sin[b] - y) - field)
+    return gap
+
+
+@numba.njit(cache=True)
 def _cap(commands, scan, velocity, cos, sin, field, axle, tau, dt, fallbacks, out):
-    n, beams = scan.shape
-    for i in range(n):
-        gap_now = np.inf
-        for b in range(beams):
-            r = scan[i, b]
-            if r < 1e6:  # a return (inf: none)
-                gap_now = min(gap_now, math.hypot(r * cos[b] - axle, r * sin[b]) - field)
+    for i in range(scan.shape[0]):
+        gap_now = _gap(scan[i], cos, sin, axle, 0.0, field)
         out[i, 0] = out[i, 1] = 0.0
         for k in range(fallbacks.shape[0]):
             v, w = commands[i, 0] * fallbacks[k, 0], commands[i, 1] * fallbacks[k, 1]
             px, py = axle_after(v, w, velocity[i, 0], velocity[i, 1], dt, tau, axle)
-            gap = np.inf
-            for b in range(beams):
-                r = scan[i, b]
-                if r < 1e6:
-                    gap = min(gap, math.hypot(r * cos[b] - px, r * sin[b] - py) - field)
+            gap = _gap(scan[i], cos, sin, px, py, field)
             if gap >= 0 or gap >= gap_now:
                 out[i, 0], out[i, 1] = v, w
                 break
