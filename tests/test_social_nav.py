@@ -20,8 +20,6 @@ STILL = np.array([[-1.0, 0.0]])  # v = 0 (the action's v spans [0, 0.26] m/s), w
 AHEAD = np.array([[1.0, 0.0]])   # full speed ahead
 
 
-
-
 def task_of(num_envs=1, seed=0, **params):
     params.setdefault("num_people", 0)
     return make_task("social_nav", params, num_envs=num_envs, seed=seed)
