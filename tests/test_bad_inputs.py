@@ -52,7 +52,7 @@ CONFIG_CASES = [
     (["+env.wind=3"], "env.wind"),
     (["collector.name=ray"], "collector.name='ray'"),
     (["collector.num_workers=0"], "collector.num_workers=0"),
-    (["logger.backends=[tensorboard]"], "logger.backends='tensorboard'"),
+    (["logger.backends=[tensorboard]"], "logger.backends=['tensorboard']"),
     (["resume={no_ckpt}"], "resume="),
     (["init_from=/nonexistent/run"], "init_from="),
     ([*SN, "algo=dqn"], "no discrete action set"),

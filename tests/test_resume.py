@@ -78,7 +78,9 @@ def test_resume_without_checkpoints_is_refused(tiny_cfg, tmp_path):
 
 
 @pytest.mark.parametrize("signum", ["SIGTERM", "SIGINT"])
-def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path, signum):
+def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path, signum):
+    """A preempted run saves and exits 143 (SIGTERM) or 130 (SIGINT), without the final evaluation, so a
+    scheduler can tell it from a finished one."""
     import signal
     import subprocess
     import sys
@@ -99,11 +101,14 @@ def test_sigterm_saves_a_checkpoint_and_exits_cleanly(tmp_path, signum):
                 break
             time.sleep(0.5)
         proc.send_signal(getattr(signal, signum))
-        assert proc.wait(timeout=120) == 0, proc.stderr.read()[-2000:]
+        assert proc.wait(timeout=120) == 128 + getattr(signal, signum), proc.stderr.read()[-2000:]
     finally:
         proc.kill()
+    assert f"{signum} stopped the run" in proc.stderr.read()
     with open(run / "metrics.csv") as f:
-        last = int(list(csv.DictReader(f))[-1]["iteration"])
+        rows = list(csv.DictReader(f))
+    last = int(rows[-1]["iteration"])
+    assert not rows[-1].get("eval/return")  # no final evaluation
     ckpt = resolve_checkpoint_path(run / "checkpoints")
     assert ckpt.name.endswith(f"{last:012d}")  # the final checkpoint is the last finished iteration
 
@@ -177,11 +182,11 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
     _corrupt(newest)
     before = {p: p.read_bytes() for p in (plan.run_dir / "checkpoints").rglob("*") if p.is_file()}
 
-    resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"), overrides=["total_frames=1536"])
     with pytest.raises(ConfigError) as err:
-        run_training(plan_run(resumed))
+        resolve_resume(tiny_cfg(f"resume={plan.run_dir}"), overrides=["total_frames=1536"])
     message = str(err.value)
-    assert "checkpoint-000000000004 cannot be read" in message and "checkpoint.fallback=true" in message
+    assert "checkpoint checkpoint-000000000004 has" in message
+    assert "checkpoint.fallback=true continues from checkpoint-000000000003" in message
     assert "\n" not in message
     after = {p: p.read_bytes() for p in (plan.run_dir / "checkpoints").rglob("*") if p.is_file()}
     assert after == before  # nothing saved was touched
@@ -189,6 +194,7 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
     resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"),
                              overrides=["total_frames=1536", "checkpoint.fallback=true"])
     run_training(plan_run(resumed))
+    assert (plan.run_dir / "checkpoints" / "damaged" / newest.name).is_dir()  # set aside, not deleted
     progress, _, _, _ = saved_state(cfg, plan.run_dir)
     assert (progress.iteration, progress.frames) == (6, 1536)  # continued from iteration 3 to 6
     iterations = [int(r["iteration"]) for r in csv.DictReader(open(plan.run_dir / "metrics.csv"))]

@@ -34,26 +34,48 @@ def check_group_overrides(argv: list[str]) -> None:
                 fail(str(ConfigError(key, choice, f"choose one of {', '.join(options)}")))
 
 
-def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
-    """``resume=<run dir>``: the saved config of that run, with this command's other overrides on top."""
-    from torchrl.checkpoint import resolve_checkpoint_path, resume_config
+# what a continued run may change: how long it runs, what it logs, how it is evaluated and saved;
+# anything else would change what is trained (env, algo, networks, seed, curriculum, collector layout)
+RESUME_MAY_CHANGE = ("total_frames", "progress", "torch_threads")
+RESUME_MAY_CHANGE_UNDER = ("logger.", "eval.", "checkpoint.", "early_stop.")
 
-    run_dir = Path(cfg.resume)
-    ckpts = run_dir / "checkpoints"
-    if not ckpts.is_dir():
-        raise ConfigError("resume", cfg.resume, "it must be a run folder holding checkpoints/")
-    try:
-        ckpt = resolve_checkpoint_path(ckpts)
-    except FileNotFoundError:
-        raise ConfigError("resume", cfg.resume, "its checkpoints/ folder holds no checkpoint yet") from None
+
+def check_resume_overrides(overrides: list[str], run_dir: str) -> list[str]:
+    """The key=value overrides a resume applies; anything else is refused in one sentence."""
+    kept = []
+    for override in overrides:
+        key, _, value = override.partition("=")
+        name = key.lstrip("+~")
+        if name == "resume":
+            continue
+        if name == "run_dir" and Path(value).absolute() == Path(run_dir).absolute():
+            continue
+        if not (name in RESUME_MAY_CHANGE or name.startswith(RESUME_MAY_CHANGE_UNDER)) or key.startswith("~"):
+            raise ConfigError(key, value, "a resumed run continues as it was trained; resume= may change "
+                              "total_frames, progress, torch_threads and logger.*, eval.*, checkpoint.*, early_stop.* "
+                              "keys; start a new run (init_from=<run dir> starts from its weights)")
+        kept.append(override)
+    return kept
+
+
+def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
+    """``resume=<run dir>``: the config saved in its newest verified checkpoint, with this command's
+    allowed overrides on top."""
+    from torchrl.checkpoint import resume_config
+
+    from torchrl_nav.checkpoints import resume_checkpoint
+
     if overrides is None:
         from hydra.core.hydra_config import HydraConfig
 
         overrides = list(HydraConfig.get().overrides.task)
-    # the saved run fixes the groups and the folder; plain key=value overrides (a larger
-    # total_frames, say) apply on top
-    overrides = [o for o in overrides
-                 if not o.startswith(("resume=", "run_dir=")) and o.split("=")[0] not in GROUPS]
+    run_dir = Path(cfg.resume)
+    overrides = check_resume_overrides(overrides, str(run_dir))
+    given = OmegaConf.from_dotlist([o.lstrip("+") for o in overrides])
+    fallback = OmegaConf.select(given, "checkpoint.fallback", default=cfg.checkpoint.get("fallback", False))
+    if not isinstance(fallback, bool):
+        raise ConfigError("checkpoint.fallback", fallback, "it must be true or false")
+    ckpt, _ = resume_checkpoint(run_dir, fallback)
     resumed = resume_config(cfg, ckpt, overrides=overrides)
     resumed.run_dir = str(run_dir)
     resumed.resume = str(run_dir)
@@ -92,11 +114,15 @@ def train_main(cfg: DictConfig) -> float | None:
     print(f"run folder: {plan.run_dir}")
     from torchrl_nav.collectors import WorkerDied
     from torchrl_nav.numerics import NumericalFault
+    from torchrl_nav.train import Interrupted
 
     try:
         final = run_training(plan)
     except (NumericalFault, ConfigError, WorkerDied) as fault:  # a NaN, a dead worker, an unreadable checkpoint
         fail(str(fault))
+    except Interrupted as stopped:  # saved, not finished: 143 (SIGTERM) or 130 (SIGINT), as a shell reports them
+        print(f"stopped: {stopped}", file=sys.stderr)
+        sys.exit(stopped.exit_code)
     headline = [k for k in final if not k.endswith("_ci95")]
     for k in sorted(headline):
         print(f"{k} = {final[k]:.3f} +- {final.get(k + '_ci95', float('nan')):.3f} (95% CI)")

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 from pathlib import Path
 
-from torchrl.checkpoint import Checkpoint
+from torchrl_nav.checkpoints import VerifiedCheckpoint
 
 
 BEST, BEST_INFO = "best", "best.json"  # in a run's checkpoints/ folder
@@ -39,16 +38,8 @@ class BestPolicy:
         value = scalars.get(self.key)
         if value is None or not value > self.score:
             return False
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        # written beside, then swapped in: a crash mid-save leaves the previous best readable
-        fresh, old = self.path.with_name("best.new"), self.path.with_name("best.old")
-        for stale in (fresh, old):
-            shutil.rmtree(stale, ignore_errors=True)
-        Checkpoint(loss=loss).save(fresh)
-        if self.path.exists():
-            self.path.rename(old)
-        fresh.rename(self.path)
-        shutil.rmtree(old, ignore_errors=True)
+        # TorchRL stages the folder and swaps it in: a crash mid-save leaves the previous best readable
+        VerifiedCheckpoint(loss=loss).save(self.path)
         self.score = float(value)
         self.info_path.write_text(json.dumps({"metric": self.key, "score": self.score, "iteration": iteration,
                                               "frames": frames}))

@@ -14,17 +14,44 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
-from torchrl_nav.algos.dqn import LOSS_FUNCTIONS
-from torchrl_nav.algos.ppo import DISTRIBUTIONS
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
-from torchrl_nav.early_stop import EarlyStop
+from torchrl_nav.early_stop import EARLY_STOP_KEYS, EarlyStop
 from torchrl_nav.envs.registry import TASKS, make_task, task_params
 from torchrl_nav.envs.task import load_mjcf
+from torchrl_nav.checkpoints import resolve_verified
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.run_lock import RunLock
+from torchrl_nav.schema import Bool, Choice, Dict, Float, Int, List, Str, check_section
 
 ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
 COLLECTORS = ("sync", "multisync", "multiasync", "ray")  # built in torchrl_nav/collectors.py
 LOGGER_BACKENDS = ("csv", "rerun")
+SEED = Int(ge=0, le=2**32 - 1)  # NumPy's seed range
+# the run's own keys (train.py reads them); each group's keys are declared by the code that reads them
+RUN_KEYS = {
+    "seed": SEED, "total_frames": Int(ge=1), "torch_threads": Int(ge=1), "progress": Bool(), "run_dir": Str(),
+    "resume": Str(nullable=True, doc="a new run"), "init_from": Str(nullable=True, doc="fresh networks"),
+    **{group: Dict() for group in ("env", "algo", "curriculum", "collector", "logger", "checkpoint", "early_stop",
+                                   "eval")},
+}
+CHECKPOINT_KEYS = {"interval": Int(ge=1), "keep_last": Int(ge=1), "keep_best": Bool(), "fallback": Bool()}
+EVAL_KEYS = {"interval": Int(ge=1), "episodes": Int(ge=1), "seed": SEED, "record_envs": Int(ge=0), "env": Dict()}
+LOGGER_KEYS = {"backends": List(Choice(*LOGGER_BACKENDS))}
+COLLECTOR_KEYS = {"name": Choice(*COLLECTORS), "num_workers": Int(ge=1), "sync": Bool(), "ray": Dict()}
+RAY_KEYS = {"address": Str(nullable=True, doc="a local Ray on 127.0.0.1"), "num_cpus": Float(gt=0),
+            "memory_mb": Int(ge=1), "object_store_mb": Int(ge=100)}
+ENV_CORE = {"name": Choice(*TASKS), "num_envs": Int(ge=1), "nthread": Int(ge=0),
+            "action_mode": Choice("auto", "continuous", "discrete"), "mjcf": Str(nullable=True, doc="the task's own")}
+
+
+def check_run_keys(cfg: DictConfig) -> None:
+    """Every key outside the env's task parameters and the curriculum: declared, typed, in range."""
+    check_section("", cfg, RUN_KEYS, owner="the training config")
+    for prefix, keys in (("checkpoint.", CHECKPOINT_KEYS), ("eval.", EVAL_KEYS), ("logger.", LOGGER_KEYS),
+                         ("early_stop.", EARLY_STOP_KEYS), ("collector.", COLLECTOR_KEYS)):
+        check_section(prefix, cfg[prefix[:-1]], keys)
+    if isinstance(cfg.collector.get("ray"), DictConfig):
+        check_section("collector.ray.", cfg.collector.ray, RAY_KEYS)
 
 
 def task_overrides(env_cfg: DictConfig) -> dict:
@@ -50,19 +77,10 @@ def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     return mode
 
 
-def _positive_int(key: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ConfigError(key, value, "it must be an integer >= 1")
-    return value
-
-
-def check_env(env_cfg: DictConfig) -> None:
+def check_env(env_cfg: DictConfig, prefix: str = "env.") -> None:
     if env_cfg.get("name") not in TASKS:
-        raise ConfigError("env.name", env_cfg.get("name"), f"choose one of {', '.join(sorted(TASKS))}")
-    _positive_int("env.num_envs", env_cfg.get("num_envs"))
-    nthread = env_cfg.get("nthread", 0)
-    if not isinstance(nthread, int) or nthread < 0:
-        raise ConfigError("env.nthread", nthread, "it must be an integer >= 0 (0 = all CPUs)")
+        raise ConfigError(f"{prefix}name", env_cfg.get("name"), f"choose one of {', '.join(sorted(TASKS))}")
+    check_section(prefix, {k: env_cfg[k] for k in ENV_CORE_KEYS if k in env_cfg}, ENV_CORE)
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
     if env_cfg.get("mjcf"):  # null: the task picks its own file (target_follow: diffdrive_<robot>.xml)
         load_mjcf(env_cfg.mjcf)
@@ -91,17 +109,10 @@ def eval_env_config(cfg: DictConfig) -> DictConfig:
 
 
 def check_algo(algo_cfg: DictConfig) -> None:
-    if algo_cfg.get("name") not in ALGOS:
-        raise ConfigError("algo.name", algo_cfg.get("name"), f"choose one of {', '.join(sorted(ALGOS))}")
-    for key, value in algo_cfg.items():
-        if str(key).endswith("lr") and (not isinstance(value, (int, float)) or value <= 0):
-            raise ConfigError(f"algo.{key}", value, "a learning rate must be a number > 0")
-    _positive_int("algo.frames_per_batch", algo_cfg.get("frames_per_batch"))
-    for key, allowed in (("distribution", DISTRIBUTIONS), ("loss_function", LOSS_FUNCTIONS)):
-        if key in algo_cfg and algo_cfg[key] not in allowed:
-            raise ConfigError(f"algo.{key}", algo_cfg[key], f"choose one of {', '.join(allowed)}")
-    if "n_step" in algo_cfg:
-        _positive_int("algo.n_step", algo_cfg.n_step)
+    name = algo_cfg.get("name")
+    if name not in ALGOS:
+        raise ConfigError("algo.name", name, f"choose one of {', '.join(sorted(ALGOS))}")
+    check_section("algo.", algo_cfg, ALGOS[name].config_keys, owner=f"algo {name}")
 
 
 def check_networks(algo_cfg: DictConfig, task) -> None:
@@ -120,7 +131,7 @@ def check_collector(cfg: DictConfig) -> None:
     c = cfg.collector
     if c.get("name") not in COLLECTORS:
         raise ConfigError("collector.name", c.get("name"), f"choose one of {', '.join(COLLECTORS)}")
-    workers = _positive_int("collector.num_workers", c.get("num_workers", 1))
+    workers = c.get("num_workers", 1)
     if c.name == "ray":
         check_ray(c)
     # a batch is one rollout of every worker, or (async) one worker's whole rollout
@@ -142,17 +153,9 @@ def check_ray(c: DictConfig) -> None:
     if importlib.util.find_spec("ray") is None:
         raise ConfigError("collector", "ray", "Ray is not installed here; pip install -e '.[distributed]' brings it")
     address = c.ray.get("address")
-    if address is not None and (not isinstance(address, str) or not address.strip()):
+    if address is not None and not address.strip():
         raise ConfigError("collector.ray.address", address, "use null (a local Ray on 127.0.0.1), auto (the "
                           "cluster `ray start` made) or host:port")
-    cpus = c.ray.get("num_cpus")
-    if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or cpus <= 0:
-        raise ConfigError("collector.ray.num_cpus", cpus, "it must be a number > 0 (Ray CPUs per worker)")
-    _positive_int("collector.ray.memory_mb", c.ray.get("memory_mb"))
-    store = c.ray.get("object_store_mb")
-    if isinstance(store, bool) or not isinstance(store, int) or store < 100:
-        raise ConfigError("collector.ray.object_store_mb", store, "it must be an integer >= 100 (Ray's minimum "
-                          "is about 75 MB)")
 
 
 def curriculum_of(cfg: DictConfig) -> Curriculum | None:
@@ -193,8 +196,26 @@ class RunPlan:
     resume: bool
 
 
+def check_init_from(cfg: DictConfig) -> None:
+    """init_from= must be a verified checkpoint of a run of the same task and algorithm."""
+    path = Path(cfg.init_from)
+    run = path if (path / "checkpoints").is_dir() else path.parent.parent
+    resolve_verified(path / "checkpoints" if (path / "checkpoints").is_dir() else path, "init_from")
+    saved = run / "config.yaml"
+    if not saved.is_file():
+        raise ConfigError("init_from", cfg.init_from, "it must be a run folder (or one of its checkpoints) with "
+                          "its config.yaml")
+    other = OmegaConf.load(saved)
+    for key in ("env.name", "algo.name"):
+        theirs, ours = OmegaConf.select(other, key), OmegaConf.select(cfg, key)
+        if theirs != ours:
+            raise ConfigError("init_from", cfg.init_from, f"that run trained {key}={theirs} and this one is "
+                              f"{key}={ours}: its weights do not fit")
+
+
 def plan_run(cfg: DictConfig) -> RunPlan:
-    """Check everything a training run needs; return where and how it will run."""
+    """Check everything a training run needs; return where and how it will run. Only reads."""
+    check_run_keys(cfg)
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
@@ -203,21 +224,23 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     if eval_env is not cfg.env:  # evaluations change some keys: that env must build too
         probe_task(eval_env, action_mode)
     check_collector(cfg)
-    _positive_int("total_frames", cfg.total_frames)
-    for backend in cfg.logger.backends:
-        if backend not in LOGGER_BACKENDS:
-            raise ConfigError("logger.backends", backend, f"choose from {', '.join(LOGGER_BACKENDS)}")
     curriculum_of(cfg)  # a malformed curriculum stops here
     EarlyStop.from_config(cfg)
     run_dir = Path(cfg.run_dir)
     resume = cfg.get("resume") is not None
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError("run_dir", str(run_dir), "that is a file; choose a folder path")
     if resume:
         if not (run_dir / "checkpoints").is_dir():
             raise ConfigError("resume", cfg.resume, "it must be a run folder holding checkpoints/")
+        if RunLock.holder(run_dir) is not None:
+            raise ConfigError("resume", cfg.resume, RunLock.busy_message(run_dir))
     elif run_dir.exists() and any(run_dir.iterdir()):
         raise ConfigError("run_dir", str(run_dir), "that folder already holds a run; choose a new run_dir "
                           "or continue it with resume=<run dir>")
     check_writable_dir("run_dir", run_dir)
-    if cfg.get("init_from") and not Path(cfg.init_from).exists():
-        raise ConfigError("init_from", cfg.init_from, "it must be an existing checkpoint or run folder")
+    if cfg.get("init_from"):
+        if not Path(cfg.init_from).exists():
+            raise ConfigError("init_from", cfg.init_from, "it must be an existing checkpoint or run folder")
+        check_init_from(cfg)
     return RunPlan(cfg, run_dir, action_mode, resume)

@@ -5,8 +5,10 @@ from __future__ import annotations
 from collections import deque
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Bool, Choice, Float, Int
 
 METRICS = {"success": "success", "return": "episode_return"}  # name -> the env's info key
+EARLY_STOP_KEYS = {"enabled": Bool(), "metric": Choice(*METRICS), "threshold": Float(), "episodes": Int(ge=1)}
 
 
 class EarlyStop:

@@ -9,6 +9,8 @@ from pathlib import Path
 
 from torchrl.checkpoint import Checkpoint
 
+from torchrl_nav.checkpoints import VerifiedCheckpoint
+
 from torchrl_nav.best_policy import BEST, best_info
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import evaluate, make_eval_env
@@ -47,7 +49,7 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
         progress = {**progress, "best": best}
         # named like a rotated checkpoint of that iteration, so the folder resolves as any run's does
         saved_as = f"checkpoint-{progress['best']['iteration']:012d}"
-    Checkpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)
+    VerifiedCheckpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)
     summary = {k: {"mean": m, "ci95": h} for k, (m, h) in result.summary().items()}
     manifest = {"name": name, "env": cfg.env.name, "algo": cfg.algo.name,
                 "produced_by": json.loads((run / "run.json").read_text()),

@@ -6,10 +6,10 @@ import time
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
-from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
 from torchrl.envs.utils import RandomPolicy
 
 from torchrl_nav.algos import make_agent
+from torchrl_nav.checkpoints import VerifiedCheckpoint, resolve_verified
 from torchrl_nav.config import check_env, resolve_action_mode
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import EvalResult, evaluate, make_eval_env
@@ -24,15 +24,11 @@ def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
     if not (run / "config.yaml").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
     cfg = OmegaConf.load(run / "config.yaml")
-    try:
-        path = resolve_checkpoint_path(checkpoint or run / "checkpoints")
-    except FileNotFoundError:
-        raise ConfigError("checkpoint", str(checkpoint or run / "checkpoints"),
-                          "it must be a checkpoint folder (or a run with checkpoints/)") from None
+    path = resolve_verified(checkpoint or run / "checkpoints", "checkpoint" if checkpoint else "run")
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
     probe = make_eval_env(cfg.env, 1, 0, action_mode)
     agent = make_agent(cfg.algo, probe)
-    Checkpoint(loss=agent.loss).load(path, components={"loss"})
+    VerifiedCheckpoint(loss=agent.loss).load(path, components={"loss"})
     return cfg, action_mode, agent, path
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import contextlib
 import json
 import random
+import shutil
+import signal
 import time
 from pathlib import Path
 
@@ -16,16 +18,17 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 from tensordict.nn import TensorDictSequential
-from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, StopOnSignal
+from torchrl.checkpoint import GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl._utils import logger as torchrl_logger
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
 from torchrl_nav.best_policy import BestPolicy
+from torchrl_nav.checkpoints import (VerifiedCheckpoint, clean_staging, quarantine, resolve_verified,
+                                    resume_checkpoint)
 from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config, task_overrides
 from torchrl_nav.early_stop import EarlyStop
-from torchrl_nav.errors import ConfigError
 from torchrl_nav.curriculum import StageBroadcast
 from torchrl_nav.envs.registry import env_factory
 from torchrl_nav.evaluate import evaluate, make_eval_env
@@ -35,6 +38,7 @@ from torchrl_nav.logging.metrics import MetricsTable
 from torchrl_nav.logging.rerun import SceneRecorder
 from torchrl_nav.numerics import NumericalFault, require_finite
 from torchrl_nav.provenance import write_run_info
+from torchrl_nav.run_lock import RunLock
 
 
 class RunProgress:
@@ -100,43 +104,46 @@ def log_row(loggers, row: dict[str, float]) -> None:
                 logger.log_scalar(k, v, step=row["frames"])
 
 
+class Interrupted(Exception):
+    """SIGTERM or SIGINT stopped the run after saving a checkpoint; the exit code says which."""
+
+    def __init__(self, signal_name: str, iteration: int, run_dir: Path):
+        self.exit_code = 128 + int(getattr(signal, signal_name))
+        super().__init__(f"{signal_name} stopped the run at iteration {iteration}, its checkpoint saved; "
+                         f"resume={run_dir} continues it")
+
+
 def run_training(plan: RunPlan) -> dict[str, float]:
-    """Train; return the final evaluation's scalars."""
+    """Train; return the final evaluation's scalars. The run folder's lock is held throughout; a fresh
+    run that fails before its first iteration leaves no folder behind."""
+    fresh = not plan.resume and not plan.run_dir.exists()
+    lock = RunLock(plan.run_dir, "resume" if plan.resume else "run_dir").acquire()
+    try:
+        with StopOnSignal() as stop:
+            return _train(plan, stop, fresh)
+    finally:
+        lock.release()
+
+
+def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
     cfg = plan.cfg
     run_dir = plan.run_dir
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "rollouts").mkdir(exist_ok=True)
-    if not plan.resume:
-        OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
-    write_run_info(run_dir, cfg.seed, plan.resume)
-    torch.set_num_threads(cfg.torch_threads)
-    seed_everything(cfg.seed)
-
-    curriculum = curriculum_of(cfg)
-    main_env = env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed,
-                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf,
-                           (curriculum.stages, 0) if curriculum else None)()
-    main_env.set_seed(cfg.seed)
-    agent = make_agent(cfg.algo, main_env)
-    if cfg.get("init_from"):
-        load_agent_weights(agent, cfg.init_from)
-    progress = RunProgress()
-    components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
-                  "rng": GlobalRNGState(), **agent.components()}
-    if cfg.collector.name == "sync":
-        components["env"] = base_env(main_env).task  # the env's random streams (workers own theirs otherwise)
-    if curriculum is not None:
-        components["curriculum"] = curriculum
-    checkpointer = RunCheckpointer(Checkpoint(**components), directory=run_dir / "checkpoints",
-                                   interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
-                                   resume_path=run_dir / "checkpoints" if plan.resume else None)
-    metrics = MetricsTable(run_dir / "metrics.csv")
+    ckpt_dir = run_dir / "checkpoints"
+    for name in clean_staging(ckpt_dir):
+        torchrl_logger.warning("removed %s, left by a save that was killed", name)
+    resume_from = None
     if plan.resume:
-        restore_newest_readable(checkpointer, run_dir, bool(cfg.checkpoint.get("fallback", False)))
-        metrics.truncate(progress.iteration)
-
+        resume_from, damaged = resume_checkpoint(run_dir, bool(cfg.checkpoint.fallback))
+        for path in damaged:
+            torchrl_logger.warning("checkpoint %s is damaged; moved to %s", path.name, quarantine(path))
+    try:
+        parts = _build(plan, resume_from)
+    except BaseException:
+        if fresh:  # nothing was trained: leave no folder behind
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
+    agent, main_env, eval_env, progress, checkpointer, metrics, curriculum = parts
     loggers = make_loggers(cfg, run_dir)
-    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
     frames_left = cfg.total_frames - progress.frames
     bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
                disable=not cfg.progress, desc=f"{cfg.env.name}/{cfg.algo.name}")
@@ -148,13 +155,12 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         policy = TensorDictSequential(agent.policy, broadcast)
         main_env.transform.apply(curriculum.stage)  # a resumed run draws its first episodes in its stage
     early_stop = EarlyStop.from_config(cfg)
-    best = BestPolicy(run_dir / "checkpoints", eval_env.task.headline_metric) \
-        if cfg.checkpoint.get("keep_best", True) else None
-    if frames_left > 0:
+    best = BestPolicy(ckpt_dir, eval_env.task.headline_metric) if cfg.checkpoint.keep_best else None
+    if frames_left > 0 and not stop.requested:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
-        with StopOnSignal() as stop, stop_on_numerical_fault(collector, progress, run_dir), \
+        with stop_on_numerical_fault(collector, progress, run_dir), \
                 stop_on_worker_death(cfg, collector, progress, run_dir):
             for batch in collector:
                 row = learn_from(batch, agent, progress)
@@ -189,12 +195,50 @@ def run_training(plan: RunPlan) -> dict[str, float]:
         close_collector(cfg, collector)
     bar.close()
     checkpointer.save(progress.iteration, force=True)
+    if stop.requested:  # a scheduler's preemption: saved, not finished (no final evaluation)
+        raise Interrupted(stop.signal_name, progress.iteration, run_dir)
 
     final = final_evaluation(cfg, agent, eval_env, run_dir, progress)
     metrics.update_last(final)
     plot_learning_curve(metrics, run_dir / "learning_curve.png", eval_env.task.headline_metric,
                         title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}")
     return final
+
+
+def _build(plan: RunPlan, resume_from: Path | None):
+    """Everything the loop needs, restored from ``resume_from`` when resuming."""
+    cfg, run_dir = plan.cfg, plan.run_dir
+    (run_dir / "rollouts").mkdir(exist_ok=True)
+    if not plan.resume:
+        OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    write_run_info(run_dir, cfg.seed, plan.resume)
+    torch.set_num_threads(cfg.torch_threads)
+    seed_everything(cfg.seed)
+
+    curriculum = curriculum_of(cfg)
+    main_env = env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed,
+                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf,
+                           (curriculum.stages, 0) if curriculum else None)()
+    main_env.set_seed(cfg.seed)
+    agent = make_agent(cfg.algo, main_env)
+    if cfg.get("init_from"):
+        load_agent_weights(agent, cfg.init_from)
+    progress = RunProgress()
+    components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
+                  "rng": GlobalRNGState(), **agent.components()}
+    if cfg.collector.name == "sync":
+        components["env"] = base_env(main_env).task  # the env's random streams (workers own theirs otherwise)
+    if curriculum is not None:
+        components["curriculum"] = curriculum
+    checkpointer = RunCheckpointer(VerifiedCheckpoint(**components), directory=run_dir / "checkpoints",
+                                   interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
+                                   resume_path=resume_from)
+    metrics = MetricsTable(run_dir / "metrics.csv")
+    if resume_from is not None:
+        checkpointer.restore()
+        metrics.truncate(progress.iteration)
+    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum
 
 
 @contextlib.contextmanager
@@ -208,26 +252,6 @@ def stop_on_numerical_fault(collector, progress: RunProgress, run_dir: Path):
         raise NumericalFault(f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, its last "
                              f"good checkpoint is in {run_dir / 'checkpoints'} (resume={run_dir} continues "
                              "from it)") from None
-
-
-def restore_newest_readable(checkpointer: RunCheckpointer, run_dir: Path, fallback: bool) -> None:
-    """Restore the newest checkpoint; one that cannot be read (truncated, corrupted) stops the run with
-    one sentence, or, with ``fallback``, the next older readable one is used."""
-    candidates = sorted((run_dir / "checkpoints").glob("checkpoint-*"), reverse=True)
-    for i, path in enumerate(candidates):
-        checkpointer.resume_path = path
-        try:
-            checkpointer.restore()
-            return
-        except Exception as err:  # noqa: BLE001  (whatever the damage, the answer is the same sentence)
-            reason = str(err).strip().splitlines()[0][:160] if str(err).strip() else type(err).__name__
-            if not fallback:
-                older = f"; checkpoint.fallback=true continues from {candidates[i + 1].name}" \
-                    if i + 1 < len(candidates) else ""
-                raise ConfigError("resume", str(run_dir), f"its checkpoint {path.name} cannot be read "
-                                  f"({type(err).__name__}: {reason}){older}") from None
-            torchrl_logger.warning("checkpoint %s cannot be read (%s); trying the previous one", path.name, reason)
-    raise ConfigError("resume", str(run_dir), "none of its checkpoints can be read")
 
 
 def base_env(env):
@@ -270,9 +294,7 @@ def final_evaluation(cfg, agent, eval_env, run_dir: Path, progress: RunProgress)
 
 def load_agent_weights(agent, path: str | Path) -> None:
     """Initialise an agent's networks from another run's checkpoint (fine-tuning)."""
-    from torchrl.checkpoint import resolve_checkpoint_path
-
     path = Path(path)
     if (path / "checkpoints").is_dir():
         path = path / "checkpoints"
-    Checkpoint(loss=agent.loss).load(resolve_checkpoint_path(path), components={"loss"})
+    VerifiedCheckpoint(loss=agent.loss).load(resolve_verified(path, "init_from"), components={"loss"})

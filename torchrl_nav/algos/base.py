@@ -15,6 +15,8 @@ from torchrl.objectives import LossModule, SoftUpdate
 
 from torchrl_nav.algos.multistep import NStep
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.models.mlp import ACTIVATIONS
+from torchrl_nav.schema import Choice, Float, Int, Key, List, Str
 from torchrl_nav.numerics import backward_and_step
 
 
@@ -46,12 +48,29 @@ def adam(groups: list[tuple[Any, float]]) -> torch.optim.Adam:
     return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups])
 
 
+# the algo.* keys every algorithm reads; each agent class adds its own in ``config_keys``
+COMMON_KEYS: dict[str, Key] = {
+    "name": Str(), "total_frames": Int(ge=1), "frames_per_batch": Int(ge=1),
+    "grad_clip": Float(gt=0, nullable=True, doc="no clipping"), "hidden": List(Int(ge=1)),
+    "activation": Choice(*ACTIVATIONS),
+}
+RETURN_KEYS: dict[str, Key] = {"gamma": Float(ge=0, le=1), "reward_scale": Float(gt=0)}
+REPLAY_KEYS: dict[str, Key] = {  # the replay buffer and update schedule (OffPolicyAgent, imitation)
+    "buffer_size": Int(ge=1), "batch_size": Int(ge=1), "utd_ratio": Float(gt=0),
+}
+OFF_POLICY_KEYS: dict[str, Key] = {
+    **COMMON_KEYS, **RETURN_KEYS, **REPLAY_KEYS, "warmup_frames": Int(ge=0), "n_step": Int(ge=1),
+    "tau": Float(gt=0, le=1),
+}
+
+
 class Agent:
     """Base of the algorithms: ``policy`` explores (collectors run it), ``eval_policy`` is
     deterministic, ``update(batch)`` learns from one collected batch and returns scalar losses."""
 
     name = "agent"
     on_policy = True
+    config_keys: dict[str, Key] = COMMON_KEYS  # every algo.* key it reads, with its type and range
     policy: TensorDictModuleBase
     eval_policy: TensorDictModuleBase
 

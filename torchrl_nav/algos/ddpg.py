@@ -6,11 +6,12 @@ from torch import nn
 from torchrl.modules import Actor, OrnsteinUhlenbeckProcessModule, ValueOperator
 from torchrl.objectives import DDPGLoss
 
-from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
 from torchrl_nav.algos.sac import make_q_network
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.models.mlp import mlp
 from torchrl_nav.models.target_follow_paper import PaperActor, PaperCritic
+from torchrl_nav.schema import Choice, Float, Int
 
 
 MODELS = ("default", "paper")
@@ -31,6 +32,9 @@ def make_networks(cfg, env):
 
 class DDPGAgent(OffPolicyAgent):
     name = "ddpg"
+    config_keys = {**OFF_POLICY_KEYS, "actor_lr": Float(gt=0), "critic_lr": Float(gt=0), "ou_sigma": Float(ge=0),
+                   "ou_theta": Float(ge=0), "noise_annealing_frames": Int(ge=1), "noise_end": Float(ge=0),
+                   "model": Choice(*MODELS)}
 
     def __init__(self, cfg, env):
         net, qvalue = make_networks(cfg, env)

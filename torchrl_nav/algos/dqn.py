@@ -7,9 +7,10 @@ from torchrl.modules import EGreedyModule, QValueActor
 from torchrl.modules.models.models import DuelingMlpDQNet
 from torchrl.objectives import DQNLoss
 
-from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
 from torchrl_nav.models.mlp import ACTIVATIONS
-from torchrl_nav.models.vision import observation_net
+from torchrl_nav.models.vision import VISION_KEYS, observation_net
+from torchrl_nav.schema import Bool, Choice, Float, Int
 
 LOSS_FUNCTIONS = ("l2", "smooth_l1")  # of the TD error
 
@@ -30,6 +31,9 @@ def q_network(cfg, env, n_actions: int) -> nn.Module:
 
 class DQNAgent(OffPolicyAgent):
     name = "dqn"
+    config_keys = {**OFF_POLICY_KEYS, **VISION_KEYS, "lr": Float(gt=0), "eps_start": Float(ge=0, le=1),
+                   "eps_end": Float(ge=0, le=1), "eps_annealing_frames": Int(ge=1),
+                   "loss_function": Choice(*LOSS_FUNCTIONS), "dueling": Bool()}
 
     def __init__(self, cfg, env):
         self.qnet = QValueActor(q_network(cfg, env, env.action_spec.shape[-1]), in_keys=["observation"],

@@ -16,10 +16,11 @@ from torch import nn
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.objectives import BCLoss
 
-from torchrl_nav.algos.base import Agent, ReplayBufferState, adam, obs_dim
+from torchrl_nav.algos.base import COMMON_KEYS, REPLAY_KEYS, Agent, ReplayBufferState, adam, obs_dim
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.models.mlp import mlp
 from torchrl_nav.numerics import backward_and_step
+from torchrl_nav.schema import Choice, Float
 
 
 class ExpertMixer(TensorDictModuleBase):
@@ -71,6 +72,9 @@ class BetaSchedule:
 class ImitationAgent(Agent):
     name = "imitation"
     on_policy = False
+    config_keys = {**COMMON_KEYS, **REPLAY_KEYS, "lr": Float(gt=0), "loss_function": Choice("l2", "l1", "smooth_l1"),
+                   "beta_start": Float(ge=0, le=1), "beta_decay": Float(ge=0, le=1), "beta_min": Float(ge=0, le=1),
+                   "noise_std": Float(ge=0)}
 
     def __init__(self, cfg, env):
         if "expert_action" not in env.observation_spec.keys():

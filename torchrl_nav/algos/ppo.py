@@ -9,10 +9,11 @@ from torchrl.modules import (ActorValueOperator, IndependentNormal, OneHotCatego
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
-from torchrl_nav.algos.base import Agent, adam, is_discrete, scaled_reward
+from torchrl_nav.algos.base import COMMON_KEYS, RETURN_KEYS, Agent, adam, is_discrete, scaled_reward
 from torchrl_nav.models.mlp import mlp
-from torchrl_nav.models.vision import image_shape, make_trunk, observation_net
+from torchrl_nav.models.vision import VISION_KEYS, image_shape, make_trunk, observation_net
 from torchrl_nav.numerics import backward_and_step
+from torchrl_nav.schema import Bool, Choice, Float, Int
 
 
 DISTRIBUTIONS = ("tanh_normal", "normal")
@@ -75,6 +76,10 @@ def make_actor_critic(cfg, env):
 class PPOAgent(Agent):
     name = "ppo"
     on_policy = True
+    config_keys = {**COMMON_KEYS, **RETURN_KEYS, **VISION_KEYS, "lr": Float(gt=0), "gae_lambda": Float(ge=0, le=1),
+                   "clip_epsilon": Float(gt=0), "entropy_coeff": Float(ge=0), "critic_coeff": Float(gt=0),
+                   "epochs": Int(ge=1), "minibatch_size": Int(ge=1), "distribution": Choice(*DISTRIBUTIONS),
+                   "shared_trunk": Bool()}
 
     def __init__(self, cfg, env):
         self.cfg = cfg

@@ -7,9 +7,10 @@ from torch import nn
 from torchrl.modules import ValueOperator
 from torchrl.objectives import SACLoss
 
-from torchrl_nav.algos.base import OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
 from torchrl_nav.algos.ppo import make_stochastic_actor
 from torchrl_nav.models.mlp import mlp
+from torchrl_nav.schema import Float
 
 
 class _Concat(nn.Module):
@@ -31,6 +32,8 @@ def make_q_network(cfg, env, out_features: int = 1, out_key: str = "state_action
 
 class SACAgent(OffPolicyAgent):
     name = "sac"
+    config_keys = {**OFF_POLICY_KEYS, "actor_lr": Float(gt=0), "critic_lr": Float(gt=0), "alpha_lr": Float(gt=0),
+                   "alpha_init": Float(gt=0)}
 
     def __init__(self, cfg, env):
         self.actor = make_stochastic_actor(cfg, env)

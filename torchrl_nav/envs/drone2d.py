@@ -20,12 +20,14 @@ sin and cos of the pitch angle, pitch rate (/ 5 rad/s).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
 from torchrl_nav.envs.drone2d_rules import balloon_distance, frame_totals, observe
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Choice, Float, Int, Key, non_negative, positive
 
 PAPER_HOVER = 0.04  # the paper's hover thrust per rotor, px/frame^2
 _GRID = np.linspace(-1.0, 1.0, 5)
@@ -60,6 +62,14 @@ class Drone2DParams:
         "balloon": 100.0,               # per balloon
         "crash": -1000.0,               # on a crash (ends a training episode)
     })
+    # ranges beyond the field types (registry.task_params checks both before the task is built)
+    limits: ClassVar[dict[str, Key]] = {
+        **positive("episode_seconds", "game_seconds", "gravity", "px_per_m", "hit_radius", "crash_distance"),
+        **non_negative("respawn_seconds", "balloon_half_extent"), "frame_skip": Int(ge=1),
+        # d beyond hover (0.04) would ask one rotor for negative thrust
+        "differential": Float(gt=0, le=0.04), "discrete_differential": Float(gt=0, le=0.04),
+        "mode": Choice("train", "game"), "discrete_set": Choice("paper", "grid5"),
+    }
 
 
 class Drone2DTask(MujocoTask):

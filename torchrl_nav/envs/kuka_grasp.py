@@ -30,6 +30,7 @@ perturbation (``camera_jitter``) is off by default.
 """
 from __future__ import annotations
 
+from typing import ClassVar
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -43,6 +44,7 @@ from torchrl_nav.envs.kuka_scene import (GEOM_FIELDS, SLOTS, ShapeLibrary, build
                                          slot_geoms, write_shapes)
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Choice, Int, Key, non_negative, positive
 
 FINGER_OPEN, FINGER_CLOSED = 0.0, 0.04  # finger servo targets (m): jaw 0.09 m open, 0.01 m closed
 START_POSTURE = np.array([0.0, 0.45, 0.0, 1.4, 0.0, 1.28, 0.0])  # elbow up, gripper down: the IK's seed
@@ -90,6 +92,13 @@ class KukaGraspParams:
     grayscale: bool = False           # one luma channel (the paper's DQN)
     camera_jitter: float = 0.0        # m, per-episode random offset of the camera's look-at point (0: fixed)
     camera_jitter_deg: float = 0.0    # deg, per-episode random change of azimuth and elevation
+    limits: ClassVar[dict[str, Key]] = {
+        "num_shapes": Int(ge=2), "test_shapes": Int(ge=1), "shape_seed": Int(ge=0), "max_steps": Int(ge=1),
+        "image_size": Int(ge=8), "object_split": Choice("train", "test"),
+        **positive("ctrl_dt", "move_step", "rotate_step", "descent", "start_height", "grasp_height", "lift_height",
+                   "lift_to", "close_seconds", "lift_seconds", "workspace_half", "max_yaw", "settle_seconds"),
+        **non_negative("drop_half", "drop_spacing", "camera_jitter", "camera_jitter_deg"),
+    }
 
 
 def _library(p: KukaGraspParams) -> ShapeLibrary:

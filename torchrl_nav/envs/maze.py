@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -66,6 +67,7 @@ from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
 from torchrl_nav.experts.right_hand import PathLeader, RightHandExpert, max_path_blocks
 
 MODES = ("follow_expert", "solo")
@@ -108,6 +110,14 @@ class MazeParams:
     impasse_steps: int = 5            # the impasse term's window (steps)
     turn_speed: float = 0.05          # rad/s: a sum of |w| above this is "turning"
     reward: dict = field(default_factory=dict)  # overrides of DEFAULT_REWARD
+    limits: ClassVar[dict[str, Key]] = {
+        "cells": List(Int(ge=2), length=2), "max_cells": List(Int(ge=2), length=2, nullable=True),
+        "cell_size": Float(gt=0, nullable=True, doc="corridor + wall_thickness"), "loops": Float(ge=0, le=1),
+        **positive("corridor", "wall_thickness", "wall_height", "ctrl_dt", "episode_seconds", "max_linear",
+                   "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed"),
+        **non_negative("start_distance", "expert_stop_distance", "stop_speed", "turn_speed"),
+        "stall_steps": Int(ge=1), "stall_stride": Int(ge=1), "impasse_steps": Int(ge=1),
+    }
 
 
 def _number(value) -> bool:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import typing
 from typing import Any, Callable
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ from torchrl_nav.envs.social_nav import SocialNavParams, SocialNavTask
 from torchrl_nav.envs.target_follow import TargetFollowParams, TargetFollowTask
 from torchrl_nav.envs.task import MujocoTask
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import check_section, key_of_type
 
 TASKS: dict[str, tuple[type[MujocoTask], type]] = {
     "drone2d": (Drone2DTask, Drone2DParams),
@@ -33,12 +35,18 @@ def task_params(name: str, params: dict[str, Any]):
     """The task's parameter dataclass from a config mapping, rejecting unknown keys."""
     if name not in TASKS:
         raise ConfigError("env.name", name, f"choose one of {', '.join(sorted(TASKS))}")
+    check_section("env.", params, param_keys(name), owner=f"env {name}")
+    return TASKS[name][1](**params)
+
+
+def param_keys(name: str) -> dict:
+    """The declaration of every parameter of a task: its dataclass field's type, narrowed by the
+    class's ``limits`` (ranges, choices)."""
     cls = TASKS[name][1]
-    fields = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(params) - fields)
-    if unknown:
-        raise ConfigError(f"env.{unknown[0]}", params[unknown[0]], f"{name} takes {', '.join(sorted(fields))}")
-    return cls(**params)
+    hints = typing.get_type_hints(cls)
+    keys = {f.name: key_of_type(hints[f.name]) for f in dataclasses.fields(cls)}
+    keys.update(getattr(cls, "limits", {}))
+    return keys
 
 
 def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, nthread: int = 0,

@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -45,6 +46,7 @@ from torchrl_nav.envs.social_nav_rules import observe_rows, step_rules
 from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
 
 TERMS = ("safety", "efficiency", "social")
 REWARD_KEYS = ("collision", "proximity", "safety_margin", "progress", "goal", "time", "personal", "intimate",
@@ -88,6 +90,13 @@ class SocialNavParams:
         "progress": 10.0, "goal": 20.0, "time": -0.01,
         "personal": -0.1, "intimate": -1.0, "front_cut": -0.05,
         "personal_zone": 1.2, "intimate_zone": 0.45, "front_angle": 0.5236})
+    limits: ClassVar[dict[str, Key]] = {
+        "room": List(Float(gt=0), length=2), "people_speed": List(Float(gt=0), length=2),
+        **positive("wall_thickness", "obstacle_height", "ctrl_dt", "episode_seconds", "max_linear", "max_angular",
+                   "collision_radius", "goal_radius"),
+        **non_negative("min_gap", "goal_min_distance", "spawn_clearance"),
+        "num_people": Int(ge=0), "max_people": Int(ge=0), "observed_people": Int(ge=0),
+    }
 
 
 class SocialNavTask(PlanarBase, MujocoTask):

@@ -42,6 +42,7 @@ r = distance + heading (+ reach). Episodes also end at episode_seconds (truncate
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 from dataclasses import dataclass, field
 
 import mujoco
@@ -52,6 +53,7 @@ from torchrl_nav.envs.target_paths import (MIXED, PATTERN_IDS, PATTERNS, Waypoin
 from torchrl_nav.envs.planar_base import UnicycleCommands
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Float, Key, List, non_negative, positive
 
 ROBOTS = ("kinematic", "wheeled")
 OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
@@ -92,6 +94,12 @@ class TargetFollowParams:
     success_radius: float = 0.5       # m: reaching the target region
     observation: str = "egocentric"   # paper: its 15 world-frame values; egocentric: 9 values in the robot's frame
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
+    limits: ClassVar[dict[str, Key]] = {
+        "center_range": List(Float(ge=0), length=2), "segment_range": List(Float(gt=0), length=2),
+        **positive("circle_radius", "target_speed", "ctrl_dt", "episode_seconds", "max_linear", "max_angular",
+                   "success_radius"),
+        **non_negative("noise", "angle_step"),
+    }
 
 
 class TargetFollowTask(UnicycleCommands, MujocoTask):

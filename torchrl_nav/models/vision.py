@@ -15,6 +15,7 @@ import torch
 from torch import nn
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Bool, Choice, Int, List
 from torchrl_nav.models.mlp import ACTIVATIONS, mlp
 
 DEFAULT_CONV = [[32, 5, 2], [32, 3, 2], [32, 3, 1]]  # (channels, kernel, stride) per layer
@@ -92,6 +93,13 @@ class ConvTrunk(nn.Module):
         lead = image.shape[:-3]
         x = image.reshape(-1, *image.shape[-3:]).float() / 255.0
         return self.body(x).reshape(*lead, -1)
+
+
+# the algo.* keys of the conv trunk (PPO and DQN on images)
+VISION_KEYS = {
+    "conv": List(List(Int(ge=1), length=3), nullable=True, doc="the default trunk"),
+    "batch_norm": Bool(), "attention": Bool(), "spatial_softmax": Bool(), "init": Choice("default", "xavier"),
+}
 
 
 def make_trunk(cfg, shape) -> ConvTrunk:
