@@ -4,8 +4,9 @@
     python launch/view.py RUN_DIR --web [--port 9090]    # web viewer on http://127.0.0.1:PORT
 
 A run directory opens the newest .rrd under RUN_DIR/rollouts/ (or, without a rollouts/
-folder, the newest .rrd under RUN_DIR). The web viewer is served on 127.0.0.1 only; the
-recording streams to it over gRPC on --grpc-port (default 9876). Stop it with Ctrl-C.
+folder, the newest .rrd under RUN_DIR). The file is checked with `rerun rrd verify` first.
+Both viewers listen on 127.0.0.1 only unless --bind says otherwise; the web viewer's
+recording streams over gRPC on --grpc-port (default 9876). Stop it with Ctrl-C.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import signal
 import subprocess
 import sys
 
-from torchrl_nav.logging.rerun import RrdNotFoundError, find_newest_rrd, viewer_command, web_viewer_url
+from torchrl_nav.logging.rerun import RrdNotFoundError, find_newest_rrd, verify_rrd, viewer_command, web_viewer_url
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,13 +24,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("target", help="a run directory (its rollouts/ is searched) or an .rrd file")
     parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1 instead")
     parser.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")
-    parser.add_argument("--grpc-port", type=int, default=9876, help="gRPC port of the served recording (with --web)")
+    parser.add_argument("--grpc-port", type=int, default=9876, help="the viewer's gRPC port")
+    parser.add_argument("--bind", default="127.0.0.1", help="the address the viewer listens on (default: this "
+                        "machine only; 0.0.0.0 serves every interface)")
     args = parser.parse_args(argv)
     try:
         rrd = find_newest_rrd(args.target)
-        cmd = viewer_command(rrd, web=args.web, port=args.port, grpc_port=args.grpc_port)
+        cmd = viewer_command(rrd, web=args.web, port=args.port, grpc_port=args.grpc_port, bind=args.bind)
     except RrdNotFoundError as err:
-        print(err, file=sys.stderr)
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    problem = verify_rrd(rrd)
+    if problem is not None:  # never serve a damaged recording as if it were whole
+        print(f"error: {rrd} is not a readable Rerun recording ({problem}); nothing was opened", file=sys.stderr)
         return 2
     print(f"opening {rrd}", flush=True)
     if args.web:

@@ -314,7 +314,7 @@ def test_oracle_lifts_an_object_in_most_episodes():
 
 # ---- config errors ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("key,value,match", [
-    ("object_split", "val", "env.object_split='val'.*train or test"),
+    ("object_split", "val", "env.object_split='val'.*choose one of train, test"),
     ("image_size", 10, "env.image_size=10.*16, 256"),
     ("grasp_height", 0.7, "env.start_height=0.58.*grasp_height"),
     ("workspace_half", 0.3, "env.workspace_half=0.3.*inside the tray"),
@@ -327,7 +327,7 @@ def test_bad_params_fail_with_one_sentence(key, value, match):
 
 
 def test_unknown_key_names_the_known_ones():
-    with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp takes .*image_size"):
+    with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp has no key tray_size; its keys are .*image_size"):
         task_params("kuka_grasp", {"tray_size": 0.3})
 
 

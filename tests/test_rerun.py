@@ -121,15 +121,21 @@ def test_view_script_errors_and_commands(tmp_path, capsys):
     spec.loader.exec_module(view)
     assert view.main([str(tmp_path / "missing")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("No run directory") and "\n" not in err
+    assert err.startswith("error: No run directory") and "\n" not in err
     assert view.main([str(tmp_path)]) == 2
-    assert capsys.readouterr().err.startswith("No .rrd recording")
+    assert capsys.readouterr().err.startswith("error: No .rrd recording")
+    damaged = tmp_path / "damaged.rrd"
+    damaged.write_bytes(b"RRF2" + bytes(range(256)) * 4)  # not a recording: refused before any viewer starts
+    assert view.main([str(damaged)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "is not a readable Rerun recording" in err and "\n" not in err
 
     cmd = viewer_command(tmp_path / "x.rrd", web=True, port=9191, grpc_port=9877)
     assert cmd[0] == rerun_cli() and cmd[-1] == str(tmp_path / "x.rrd")
     assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and "--serve-web" in cmd
     assert cmd[cmd.index("--web-viewer-port") + 1] == "9191" and cmd[cmd.index("--port") + 1] == "9877"
-    assert viewer_command("f.rrd") == [rerun_cli(), "f.rrd"]
+    assert viewer_command("f.rrd") == [rerun_cli(), "--bind", "127.0.0.1", "f.rrd"]  # the native viewer too
+    assert viewer_command("f.rrd", bind="0.0.0.0")[2] == "0.0.0.0"
     assert web_viewer_url(9191, 9877).startswith("http://127.0.0.1:9191/?url=")
 
 

@@ -58,6 +58,63 @@ def check_resume_overrides(overrides: list[str], run_dir: str) -> list[str]:
     return kept
 
 
+def check_composes(config_name: str, argv: list[str]) -> None:
+    """Compose the config as Hydra will, so a key the config lacks (or a + on one it has) is refused in
+    one sentence naming it, not in Hydra's multi-line message with exit code 1."""
+    import re
+
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+
+    overrides = [a for a in argv if not a.startswith("-") and not a.startswith(("hydra.", "hydra/"))]
+    try:
+        with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
+            compose(config_name=config_name, overrides=overrides)
+    except HydraException as err:
+        text = str(err)
+        quoted = re.search(r"'([^']+)'", text)
+        key = quoted.group(1) if quoted else ""
+        typed = next((o for o in overrides if o.lstrip("+~").split("=")[0] == key), None)
+        if typed is None:
+            fail(text.strip().splitlines()[0])
+        name, _, value = typed.partition("=")
+        if "already" in text:
+            fail(str(ConfigError(name, value, f"{key} is already in the config; set it with {key}={value}")))
+        if "not in struct" in text or "Could not override" in text:
+            fail(str(ConfigError(key, value, f"the config has no key {key}; +{key}={value} adds one (the key "
+                                 "must then be one the code declares)")))
+        fail(str(ConfigError(name, value, text.strip().splitlines()[0])))
+
+
+def check_sweep_jobs(argv: list[str]) -> None:
+    """``-m``: compose and check every job of a grid sweep before the first one starts, so a bad
+    value in job N does not wait for jobs 0..N-1 to train. Ranges an optimiser samples (Optuna's
+    interval(...)) are checked by each trial as it starts."""
+    import tempfile
+
+    from hydra import compose, initialize_config_dir
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from torchrl_nav.config import plan_run
+
+    args = [a for a in argv if not a.startswith("-") and not a.startswith(("hydra.", "hydra/"))]
+    parsed = OverridesParser.create().parse_overrides(args)
+    if any(o.is_sweep_override() and not o.is_discrete_sweep() for o in parsed):
+        return
+    jobs = BasicSweeper.split_arguments(parsed, None)[0]
+    with tempfile.TemporaryDirectory() as scratch, initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
+        for number, job in enumerate(jobs):
+            cfg = compose(config_name="config", overrides=[*job, f"run_dir={scratch}/job{number}"])
+            try:
+                cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+                if cfg.get("resume"):
+                    continue  # a resumed job is checked against its own saved run when it starts
+                plan_run(cfg)
+            except ConfigError as err:
+                fail(f"{err} (sweep job {number}: {' '.join(job)}; no job was started)")
+
+
 def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
     """``resume=<run dir>``: the config saved in its newest verified checkpoint, with this command's
     allowed overrides on top."""
@@ -132,12 +189,15 @@ def train_main(cfg: DictConfig) -> float | None:
 def evaluate_main(cfg: DictConfig) -> None:
     from torchrl_nav.scoring import format_table, score, tournament
 
+    from hydra.core.hydra_config import HydraConfig
+
+    overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
     try:
         if cfg.get("tournament"):
             text, rrd = tournament(cfg)
         else:
-            result, rrd, label = score(cfg)
-            text = format_table(result, label)
+            result, rrd, label, notes = score(cfg, overrides)
+            text = format_table(result, label, notes)
     except ConfigError as err:
         fail(str(err))
     print(text)

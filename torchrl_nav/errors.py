@@ -6,4 +6,5 @@ class ConfigError(ValueError):
 
     def __init__(self, key: str, value, allowed: str):
         self.key, self.value, self.allowed = key, value, allowed
-        super().__init__(f"{key}={value!r} is not allowed: {allowed}.")
+        end = "" if allowed.endswith(("?", ".")) else "."
+        super().__init__(f"{key}={value!r} is not allowed: {allowed}{end}")

@@ -7,6 +7,7 @@ each episode's last step; nothing is recomputed here.
 """
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,14 +38,33 @@ class EvalResult:
 
 
 def make_eval_env(env_cfg: DictConfig, episodes: int, seed: int, action_mode: str,
-                  copies: int = 1) -> BatchedMujocoEnv:
+                  copies: int = 1, explicit: Collection[str] = ()) -> BatchedMujocoEnv:
     """``episodes`` evaluation cases; with ``copies`` > 1, that many rows play each case
-    (row ``k * episodes + i`` plays case i), for tournaments."""
-    params = {**task_overrides(env_cfg), **TASKS[env_cfg.name][0].eval_params}
+    (row ``k * episodes + i`` plays case i), for tournaments. The task's evaluation settings
+    (``eval_params``: maze's test mazes, kuka's held-out shapes) apply except to the keys in
+    ``explicit``, which the user set for this evaluation."""
+    forced = {k: v for k, v in TASKS[env_cfg.name][0].eval_params.items() if k not in explicit}
+    params = {**task_overrides(env_cfg), **forced}
     env_ids = np.tile(np.arange(episodes), copies) if copies > 1 else None
     task = make_task(env_cfg.name, params, num_envs=episodes * copies, seed=seed, nthread=env_cfg.nthread,
                      action_mode=action_mode, mjcf=env_cfg.mjcf, env_ids=env_ids)
     return BatchedMujocoEnv(task)
+
+
+def evaluation_notes(env: BatchedMujocoEnv, explicit: Collection[str] = ()) -> list[str]:
+    """What a reader of the scores must know: the task's evaluation settings in force (or set aside
+    on request), and when every episode is one and the same case."""
+    task, notes = env.task, []
+    for key, value in type(task).eval_params.items():
+        now = getattr(task.p, key, value)
+        if key in explicit and now != value:
+            notes.append(f"env.{key}={now} as asked: not the task's evaluation setting ({key}={value})")
+        elif key not in explicit:
+            notes.append(f"env.{key}={value}: the task's evaluation setting (env_overrides='{{{key}: ...}}' sets another)")
+    if task.fixed_case:
+        notes.append(f"1 distinct case, {task.num_envs} repeats: every episode is the same case "
+                     f"({task.fixed_case}), so the interval says nothing of other cases")
+    return notes
 
 
 @torch.no_grad()

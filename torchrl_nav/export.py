@@ -12,8 +12,10 @@ from torchrl.checkpoint import Checkpoint
 from torchrl_nav.checkpoints import VerifiedCheckpoint
 
 from torchrl_nav.best_policy import BEST, best_info
+from torchrl_nav.config import SEED
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.schema import Int
 from torchrl_nav.scoring import load_trained_agent
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "pretrained"
@@ -26,6 +28,8 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
     seed for an unbiased number."""
     if not name or Path(name).name != name or name in (".", ".."):
         raise ConfigError("name", name, "it must be a plain folder name under pretrained/")
+    Int(ge=1).check("--episodes", episodes)
+    SEED.check("--seed", seed)
     run = Path(run)
     if not (run / "run.json").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")

@@ -142,8 +142,8 @@ def List(item: Key | None = None, length: int | None = None, nullable=False, doc
     return Key("list", item=item, length=length, nullable=nullable, doc=doc)
 
 
-def Dict(nullable=False) -> Key:
-    return Key("dict", nullable=nullable)
+def Dict(nullable=False, doc="") -> Key:
+    return Key("dict", nullable=nullable, doc=doc)
 
 
 def nearest(name: str, known, prefix: str = "") -> str:
@@ -169,6 +169,18 @@ def positive(*names: str) -> dict[str, Key]:
 
 def non_negative(*names: str) -> dict[str, Key]:
     return {n: Float(ge=0) for n in names}
+
+
+def dataclass_keys(cls) -> dict[str, Key]:
+    """The declaration of every field of a parameter dataclass: its annotation's type, narrowed by
+    the class's ``limits`` (ranges, choices)."""
+    import dataclasses
+    import typing
+
+    hints = typing.get_type_hints(cls)
+    keys = {f.name: key_of_type(hints[f.name]) for f in dataclasses.fields(cls)}
+    keys.update(getattr(cls, "limits", {}))
+    return keys
 
 
 def key_of_type(hint) -> Key:

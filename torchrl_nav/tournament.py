@@ -64,13 +64,13 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
         return Entrant("random", None)
     path = Path(spec)
     if not path.exists():
-        raise ConfigError("policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
+        raise ConfigError("tournament.policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
                           "or a run folder")
     run, checkpoint = run_and_checkpoint(path)
     run_cfg, action_mode, agent, _ = load_trained_agent(run, checkpoint)
     run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
-        raise ConfigError("policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
+        raise ConfigError("tournament.policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
     table = discrete_table(run_env, env_cfg) if action_mode == "discrete" else None
     return Entrant(path.name if checkpoint is None else f"{run.name}/{path.name}", policy, table)
 
@@ -93,8 +93,9 @@ def discrete_table(run_env, env_cfg) -> torch.Tensor:
     return torch.as_tensor(task.discrete_as_continuous(trained), dtype=torch.float32)
 
 
-def run_tournament(specs: list[str], env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:
-    entrants = [make_entrant(s, env_cfg) for s in specs]
+def run_tournament(specs: list, env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:
+    """Play every entrant (a spec string, or an Entrant already made) on the same ``games``."""
+    entrants = [s if isinstance(s, Entrant) else make_entrant(s, env_cfg) for s in specs]
     env = make_eval_env(env_cfg, games, seed, "continuous", copies=len(entrants))
     for e in entrants:
         if e.policy is None:

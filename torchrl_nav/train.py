@@ -25,7 +25,7 @@ from tqdm import tqdm
 from torchrl_nav.algos import make_agent
 from torchrl_nav.best_policy import BestPolicy
 from torchrl_nav.checkpoints import (VerifiedCheckpoint, clean_staging, quarantine, resolve_verified,
-                                    resume_checkpoint)
+                                    resume_checkpoint, rotated)
 from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
 from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config, task_overrides
 from torchrl_nav.early_stop import EarlyStop
@@ -249,9 +249,11 @@ def stop_on_numerical_fault(collector, progress: RunProgress, run_dir: Path):
         yield
     except NumericalFault as fault:
         collector.shutdown()
-        raise NumericalFault(f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, its last "
-                             f"good checkpoint is in {run_dir / 'checkpoints'} (resume={run_dir} continues "
-                             "from it)") from None
+        saved = rotated(run_dir / "checkpoints")
+        after = f"its last good checkpoint is {saved[0].name} (resume={run_dir} continues from it)" if saved else \
+            "no checkpoint was saved before it, so there is nothing to resume; check the inputs the numbers came from"
+        raise NumericalFault(f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, "
+                             f"{after}") from None
 
 
 def base_env(env):

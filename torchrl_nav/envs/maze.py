@@ -67,7 +67,7 @@ from torchrl_nav.envs.sensors import Lidar, LidarParams
 from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
+from torchrl_nav.schema import Float, Int, Key, List, check_section, dataclass_keys, positive
 from torchrl_nav.experts.right_hand import PathLeader, RightHandExpert, max_path_blocks
 
 MODES = ("follow_expert", "solo")
@@ -78,6 +78,9 @@ DEFAULT_LIDAR = {"beams": 25, "fov": math.pi, "range_min": 0.12, "range_max": 3.
                  "scale": "linear"}
 EXIT_FAR = 50.0  # m: the exit region reaches this far out of the maze
 CENTRAL_BEAMS = 5
+
+
+TURN_ALLOWANCE = 1.3  # the walk's time over its straight-line time at full speed (turns, slowing at corners)
 
 
 @dataclass
@@ -114,8 +117,9 @@ class MazeParams:
         "cells": List(Int(ge=2), length=2), "max_cells": List(Int(ge=2), length=2, nullable=True),
         "cell_size": Float(gt=0, nullable=True, doc="corridor + wall_thickness"), "loops": Float(ge=0, le=1),
         **positive("corridor", "wall_thickness", "wall_height", "ctrl_dt", "episode_seconds", "max_linear",
-                   "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed"),
-        **non_negative("start_distance", "expert_stop_distance", "stop_speed", "turn_speed"),
+                   "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed",
+                   "expert_stop_distance", "stop_speed", "turn_speed"),
+        "start_distance": Float(ge=0, le=1),
         "stall_steps": Int(ge=1), "stall_stride": Int(ge=1), "impasse_steps": Int(ge=1),
     }
 
@@ -143,8 +147,10 @@ class MazeTask(PlanarBase, MujocoTask):
         robot_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
         self.text_maze = None
         if p.maze_file:
+            self.fixed_case = f"the text maze {p.maze_file}"
             cell = float(p.cell_size if p.cell_size is not None else p.corridor)
             self.text_maze = load_maze_file(p.maze_file, cell)
+            self._check_time_limit(p, self.text_maze)
             centers, halves = self.text_maze.wall_boxes()
             self.corridor_width = cell
             extent = max(self.text_maze.size) / 2 + 2.0
@@ -234,15 +240,24 @@ class MazeTask(PlanarBase, MujocoTask):
         if unknown:
             raise ConfigError(f"env.reward.{unknown[0]}", p.reward[unknown[0]],
                               f"reward constants are {', '.join(DEFAULT_REWARD)}")
-        names = {f.name for f in dataclasses.fields(LidarParams)}
-        if set(p.lidar) - names:
-            bad = sorted(set(p.lidar) - names)[0]
-            raise ConfigError(f"env.lidar.{bad}", p.lidar[bad], f"env.lidar takes {', '.join(sorted(names))}")
+        check_section("env.lidar.", p.lidar, dataclass_keys(LidarParams), owner="env.lidar")
         self.lidar_params = LidarParams(**{**DEFAULT_LIDAR, **p.lidar})
         if self.lidar_params.fov >= 2 * math.pi or self.lidar_params.fov <= 0:
             raise ConfigError("env.lidar.fov", self.lidar_params.fov, "the maze's LiDAR is a forward fan: "
                               "0 < fov < 2 pi rad")
         return p
+
+    @staticmethod
+    def _check_time_limit(p: MazeParams, maze) -> None:
+        """A text maze whose right-hand walk cannot fit in the episode would only ever time out."""
+        points = maze.points(maze.path)
+        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        speed = min(p.expert_speed, p.max_linear) if p.mode == "follow_expert" else p.max_linear
+        needed = math.ceil(TURN_ALLOWANCE * length / speed)
+        if p.episode_seconds < needed:
+            raise ConfigError("env.episode_seconds", p.episode_seconds, f"the right-hand walk of {p.maze_file} is "
+                              f"{length:.0f} m, {length / speed:.0f} s at {speed:g} m/s before turns; set "
+                              f"env.episode_seconds to at least {needed}")
 
     def _check_stage_params(self) -> None:
         self._check(self.p)

@@ -17,6 +17,7 @@ The task owns waypoints and random draws; this module is pure dynamics on arrays
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import math
 
@@ -24,6 +25,7 @@ import numba
 import numpy as np
 
 from torchrl_nav.envs.geometry2d import Shapes, shape_distance
+from torchrl_nav.schema import Float, Int, Key, non_negative, positive
 
 
 @dataclass
@@ -40,6 +42,12 @@ class CrowdParams:
     max_speed_factor: float = 1.3   # a person never goes faster than this times its preferred speed
     waypoint_tolerance: float = 0.3  # m, a waypoint counts as reached within this distance
     substeps: int = 2               # integration steps per env step
+    limits: ClassVar[dict[str, Key]] = {
+        **positive("radius", "relax_time", "person_range", "robot_range", "wall_range", "max_speed_factor",
+                   "waypoint_tolerance"),
+        **non_negative("person_strength", "robot_strength", "wall_strength"), "anisotropy": Float(ge=0, le=1),
+        "substeps": Int(ge=1),
+    }
 
 
 @numba.njit(cache=True)

@@ -1,8 +1,6 @@
 """Task names -> task classes and their parameter dataclasses, used by the config layer."""
 from __future__ import annotations
 
-import dataclasses
-import typing
 from typing import Any, Callable
 
 import gymnasium as gym
@@ -18,7 +16,7 @@ from torchrl_nav.envs.social_nav import SocialNavParams, SocialNavTask
 from torchrl_nav.envs.target_follow import TargetFollowParams, TargetFollowTask
 from torchrl_nav.envs.task import MujocoTask
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import check_section, key_of_type
+from torchrl_nav.schema import check_section, dataclass_keys
 
 TASKS: dict[str, tuple[type[MujocoTask], type]] = {
     "drone2d": (Drone2DTask, Drone2DParams),
@@ -40,13 +38,8 @@ def task_params(name: str, params: dict[str, Any]):
 
 
 def param_keys(name: str) -> dict:
-    """The declaration of every parameter of a task: its dataclass field's type, narrowed by the
-    class's ``limits`` (ranges, choices)."""
-    cls = TASKS[name][1]
-    hints = typing.get_type_hints(cls)
-    keys = {f.name: key_of_type(hints[f.name]) for f in dataclasses.fields(cls)}
-    keys.update(getattr(cls, "limits", {}))
-    return keys
+    """The declaration of every parameter of a task (its dataclass's fields and limits)."""
+    return dataclass_keys(TASKS[name][1])
 
 
 def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, nthread: int = 0,

@@ -107,7 +107,9 @@ def load_layout(path: str | Path) -> RoomLayout:
     if not path.is_file():
         raise ConfigError(key, str(path), "expected an existing YAML layout file")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ConfigError(key, str(path), "the file must be UTF-8 text (a YAML layout); this one is binary") from None
     except yaml.YAMLError as err:
         raise ConfigError(key, str(path), f"the file must be valid YAML ({str(err).splitlines()[0]})") from None
     allowed = {"room", "walls", "obstacles", "start", "goal", "people"}
@@ -133,10 +135,42 @@ def load_layout(path: str | Path) -> RoomLayout:
             raise ConfigError(f"{path}:people[{i}]", person, "a person needs a route of >= 2 points and a speed > 0")
         layout.routes.append((route, speed))
     half = np.asarray(layout.size) / 2
+    inside = f"it must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})"
     for name, p in (("start", layout.start), ("goal", layout.goal)):
         if p is not None and (np.abs(p[:2]) >= half).any():
-            raise ConfigError(f"{path}:{name}", list(p), f"it must lie inside the room (|x| < {half[0]}, |y| < {half[1]})")
+            raise ConfigError(f"{path}:{name}", list(p), inside)
+    for i, o in enumerate(layout.obstacles):
+        if (np.abs(o.pos) + obstacle_reach(o) > half).any():
+            raise ConfigError(key, str(path), f"its obstacles[{i}] at {list(o.pos)} must lie wholly inside the room "
+                              f"(|x| < {half[0]:g}, |y| < {half[1]:g}, its reach {obstacle_reach(o):.2f} m included)")
+    for i, (route, _) in enumerate(layout.routes):
+        outside = np.flatnonzero((np.abs(route) >= half).any(axis=1))
+        if len(outside):
+            raise ConfigError(key, str(path), f"its people[{i}].route[{outside[0]}] at {route[outside[0]].tolist()} "
+                              f"must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})")
     return layout
+
+
+def obstacle_reach(o: Obstacle) -> float:
+    """The radius of an obstacle's bounding circle (m)."""
+    return float(np.hypot(*o.half)) if o.shape == "box" else o.radius
+
+
+def inside_obstacle(layout: RoomLayout, point, clearance: float) -> int | None:
+    """The index of the first fixed obstacle that ``point`` lies in or within ``clearance`` of, or None."""
+    for i, o in enumerate(layout.obstacles):
+        if o.pos is None:
+            continue
+        d = np.asarray(point[:2], float) - np.asarray(o.pos, float)
+        if o.shape == "cylinder":
+            gap = float(np.hypot(*d)) - o.radius
+        else:  # distance to the box in its own frame
+            c, s = np.cos(o.yaw), np.sin(o.yaw)
+            local = np.abs([c * d[0] + s * d[1], -s * d[0] + c * d[1]]) - np.asarray(o.half)
+            gap = float(np.hypot(*np.maximum(local, 0.0))) + min(float(local.max()), 0.0)
+        if gap < clearance:
+            return i
+    return None
 
 
 def wall_boxes(layout: RoomLayout, thickness: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -29,11 +29,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numba
 import numpy as np
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Float, Key
 
 # (v fraction, w fraction), tried in order: first slow down, then turn less
 _FALLBACKS = np.array([(1.0, 1.0), (0.5, 1.0), (0.25, 1.0), (0.0, 1.0), (0.0, 0.5), (0.0, 0.25), (0.0, 0.0)])
@@ -45,6 +47,7 @@ class SafetyStopParams:
     margin: float = 0.02          # m added to the field's radius
     response_time: float = 0.1    # s, the servos' time constant
     penalty: float = 0.0          # safety reward per step whose command the stop shortened (<= 0)
+    limits: ClassVar[dict[str, Key]] = {"margin": Float(ge=0), "response_time": Float(ge=0), "penalty": Float(le=0)}
 
 
 class SafetyStop:

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numba
 import numpy as np
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import Choice, Int, Key, positive
 
 
 @dataclass
@@ -26,6 +28,8 @@ class LidarParams:
     policy_beams: int = 40         # sectors the policy sees (min over each sector's beams)
     scale: str = "log"             # what the policy sees of a range d: log (log(d / range_min) / log(max / min),
                                    # fine near obstacles where it matters) or linear (d / range_max)
+    limits: ClassVar[dict[str, Key]] = {"beams": Int(ge=1), "policy_beams": Int(ge=1), "scale": Choice("log", "linear"),
+                                        **positive("range_min", "range_max", "fov")}
 
 
 @numba.njit(cache=True)

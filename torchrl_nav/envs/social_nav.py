@@ -38,7 +38,7 @@ import numpy as np
 
 from torchrl_nav.envs.geometry2d import Shapes, place_points
 from torchrl_nav.envs.pedestrians import CrowdParams, SocialForceCrowd
-from torchrl_nav.envs.rooms import (LIDAR_GROUPS, PARK, RoomLayout, build_room_model, load_layout,
+from torchrl_nav.envs.rooms import (LIDAR_GROUPS, PARK, RoomLayout, build_room_model, inside_obstacle, load_layout,
                                     parse_obstacle, room_shapes)
 from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams
 from torchrl_nav.envs.sensors import Lidar, LidarParams
@@ -46,7 +46,7 @@ from torchrl_nav.envs.social_nav_rules import observe_rows, step_rules
 from torchrl_nav.envs.planar_base import PlanarBase
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
+from torchrl_nav.schema import Float, Int, Key, List, check_section, dataclass_keys, non_negative, positive
 
 TERMS = ("safety", "efficiency", "social")
 REWARD_KEYS = ("collision", "proximity", "safety_margin", "progress", "goal", "time", "personal", "intimate",
@@ -114,6 +114,10 @@ class SocialNavTask(PlanarBase, MujocoTask):
                  env_ids: np.ndarray | None = None):
         p = self.p = self._check(params)
         self.layout = self._layout(p)
+        lay = self.layout
+        if p.layout_file and lay.start is not None and lay.goal is not None and lay.fixed_obstacles and \
+                (lay.routes or p.num_people == 0):  # nothing left to draw per episode
+            self.fixed_case = f"the layout {p.layout_file}, its start, goal and people fixed"
         load_mjcf(mjcf)  # a clear error for a missing or malformed robot file
         robot_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
         model = build_room_model(robot_path, self.layout, p.max_people, p.wall_thickness, p.obstacle_height,
@@ -189,10 +193,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     @staticmethod
     def _sub(cls, values: dict, key: str):
-        names = {f.name for f in dataclasses.fields(cls)}
-        if set(values) - names:
-            bad = sorted(set(values) - names)[0]
-            raise ConfigError(f"{key}.{bad}", values[bad], f"{key} takes {', '.join(sorted(names))}")
+        check_section(f"{key}.", values, dataclass_keys(cls), owner=key)
         return cls(**values)
 
     def _layout(self, p: SocialNavParams) -> RoomLayout:
@@ -201,6 +202,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
             if len(layout.routes) > p.max_people:
                 raise ConfigError("env.max_people", p.max_people,
                                   f"the layout has {len(layout.routes)} people; raise max_people to at least that")
+            for name, point, clearance in (("start", layout.start, p.collision_radius), ("goal", layout.goal, 0.0)):
+                hit = None if point is None else inside_obstacle(layout, point, clearance)
+                if hit is not None:  # every episode would end at its first step
+                    raise ConfigError("env.layout_file", p.layout_file, f"its {name} {list(point)} lies within "
+                                      f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]")
             return layout
         if not (isinstance(p.room, (list, tuple)) and len(p.room) == 2 and min(p.room) > 0):
             raise ConfigError("env.room", p.room, "expected [width, depth] in m, both > 0")

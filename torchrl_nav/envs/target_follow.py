@@ -163,6 +163,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         if p.pattern == "csv" and not p.path_file:
             raise ConfigError("env.path_file", p.path_file, "pattern=csv needs a CSV file of timed waypoints "
                               "(header t,x,y)")
+        self.fixed_case = f"the CSV path {p.path_file}" if p.pattern == "csv" else ""
         if p.path_file and getattr(self, "_path_source", None) != p.path_file:
             self.path: WaypointPath | None = load_waypoints(p.path_file)
             self._path_source = p.path_file

@@ -75,6 +75,9 @@ class WaypointPath:
                          np.interp(t, self.times, self.points[:, 1])], axis=1)
 
 
+MAX_COORDINATE = 1e4  # m
+
+
 def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath:
     """Read a CSV of timed waypoints: a header ``t,x,y`` then one row per waypoint (s, m, m).
 
@@ -86,8 +89,12 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
     where = str(path)
     if not path.is_file():
         raise ConfigError(key, where, "expected an existing CSV file of timed waypoints with the header t,x,y")
-    with path.open(newline="") as f:
-        rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
+    except (UnicodeDecodeError, csv.Error):
+        raise ConfigError(key, where, "the file must be a UTF-8 text CSV with the header t,x,y; this one is "
+                          "binary") from None
     header = [cell.strip() for cell in rows[0]] if rows else []
     if header != ["t", "x", "y"]:
         raise ConfigError(key, where, f"the header must be exactly t,x,y (found {','.join(header) or 'nothing'})")
@@ -102,6 +109,8 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
             raise ConfigError(key, where, f"row {line}: {bad.strip()!r} is not a number") from None
         if not all(math.isfinite(v) for v in numbers):
             raise ConfigError(key, where, f"row {line}: every value must be a finite number")
+        if max(abs(numbers[1]), abs(numbers[2])) > MAX_COORDINATE:  # beyond that, float physics breaks down
+            raise ConfigError(key, where, f"row {line}: x and y must lie within +-{MAX_COORDINATE:g} m")
         values.append(numbers)
     if len(values) < 2:
         raise ConfigError(key, where, f"a path needs at least 2 waypoints (found {len(values)})")

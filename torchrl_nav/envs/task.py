@@ -251,6 +251,7 @@ class MujocoTask:
 
     # ---- evaluation ------------------------------------------------------
     eval_params: dict = {}  # parameter overrides for evaluation episodes (e.g. drone2d's 100-s game)
+    fixed_case: str = ""  # what makes every episode the same case (a text maze, a CSV path), or "" when they vary
     headline_metric = "return"  # the eval metric the learning curve and the progress bar show
 
     def episode_metrics(self, info: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -255,14 +255,25 @@ def rerun_cli() -> str:
 
 
 def viewer_command(rrd: str | os.PathLike, web: bool = False, port: int = 9090,
-                   grpc_port: int = 9876) -> list[str]:
-    """The ``rerun`` command line that opens ``rrd`` natively, or serves it to a web viewer
-    on 127.0.0.1 (web viewer on ``port``, the recording over gRPC on ``grpc_port``)."""
-    cmd = [rerun_cli()]
+                   grpc_port: int = 9876, bind: str = "127.0.0.1") -> list[str]:
+    """The ``rerun`` command line that opens ``rrd`` natively, or serves it to a web viewer (web
+    viewer on ``port``, the recording over gRPC on ``grpc_port``). Either listens on ``bind`` only
+    (the native viewer's own server would otherwise listen on every interface)."""
+    cmd = [rerun_cli(), "--bind", bind]
     if web:
-        cmd += ["--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(port),
-                "--port", str(grpc_port)]
+        cmd += ["--serve-web", "--web-viewer-port", str(port), "--port", str(grpc_port)]
     return cmd + [str(rrd)]
+
+
+def verify_rrd(rrd: str | os.PathLike) -> str | None:
+    """None if ``rerun rrd verify`` accepts the file, else its first line of complaint."""
+    import subprocess
+
+    done = subprocess.run([rerun_cli(), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=300)
+    if done.returncode == 0:
+        return None
+    lines = [ln.strip() for ln in (done.stderr + done.stdout).splitlines() if ln.strip()]
+    return (lines[-1] if lines else f"exit code {done.returncode}")[:200]
 
 
 def web_viewer_url(port: int = 9090, grpc_port: int = 9876) -> str:
