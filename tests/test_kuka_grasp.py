@@ -327,7 +327,7 @@ def test_bad_params_fail_with_one_sentence(key, value, match):
 
 
 def test_unknown_key_names_the_known_ones():
-    with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp has no key tray_size; its keys are .*image_size"):
+    with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp has no key tray_size; did you mean env.image_size"):
         task_params("kuka_grasp", {"tray_size": 0.3})
 
 
