@@ -20,6 +20,7 @@ import signal
 import threading
 from pathlib import Path
 
+import numpy as np
 import torch
 from omegaconf import DictConfig
 from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
@@ -109,7 +110,12 @@ def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
         nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
     stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
     return [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n, plan.action_mode,
-                        cfg.env.mjcf, stages) for w in range(workers)]
+                        cfg.env.mjcf, stages, worker_torch_seed(cfg.seed, w)) for w in range(workers)]
+
+
+def worker_torch_seed(seed: int, worker: int) -> int:
+    """Worker ``worker``'s torch seed: fixed by the run seed and the layout, distinct per worker."""
+    return int(np.random.SeedSequence([seed, worker]).generate_state(1)[0])
 
 
 def _cpus() -> int:

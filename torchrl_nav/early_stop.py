@@ -29,6 +29,13 @@ class EarlyStop:
             return None
         return cls(es.get("metric", "success"), es.get("threshold", 0.5), es.get("episodes", 100))
 
+    def state_dict(self) -> dict:
+        return {"recent": list(self.recent)}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.recent.clear()
+        self.recent.extend(float(v) for v in state["recent"])
+
     def observe(self, batch) -> bool:
         """Add the batch's finished episodes; True once the window is full and its mean reaches the threshold."""
         nxt = batch["next"]

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import OmegaConf
+from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl._utils import logger as torchrl_logger
@@ -55,6 +56,32 @@ class RunProgress:
     def load_state_dict(self, state: dict) -> None:
         self.iteration, self.frames = int(state["iteration"]), int(state["frames"])
         self.sim_resets = int(state.get("sim_resets", 0))
+
+
+class CollectorCarrier:
+    """The sync collector's carried TensorDict (each env's observation and flags between two batches)
+    as a checkpoint component: with the env's runtime state it lets a resumed run continue every
+    episode in flight. TorchRL's Collector keeps it in ``_carrier`` and offers no accessor; its own
+    state_dict holds frame counters only."""
+
+    def __init__(self):
+        self.collector = None
+        self.saved: dict | None = None
+
+    def state_dict(self) -> dict:
+        carrier = getattr(self.collector, "_carrier", None)
+        return {"carrier": carrier.to_dict() if carrier is not None else {}}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.saved = state.get("carrier") or None
+
+    def attach(self, collector) -> None:
+        """Use ``collector`` from now on; a loaded carrier replaces the one its first reset made."""
+        self.collector = collector
+        if self.saved is not None:
+            fresh = collector._carrier
+            collector._carrier = TensorDict(self.saved, batch_size=fresh.batch_size, device=fresh.device)
+            self.saved = None
 
 
 def seed_everything(seed: int) -> None:
@@ -142,7 +169,7 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
         if fresh:  # nothing was trained: leave no folder behind
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
-    agent, main_env, eval_env, progress, checkpointer, metrics, curriculum = parts
+    agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier = parts
     loggers = make_loggers(cfg, run_dir)
     frames_left = cfg.total_frames - progress.frames
     bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
@@ -154,10 +181,17 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
         broadcast = StageBroadcast(curriculum.stage)
         policy = TensorDictSequential(agent.policy, broadcast)
         main_env.transform.apply(curriculum.stage)  # a resumed run draws its first episodes in its stage
-    early_stop = EarlyStop.from_config(cfg)
+    early_stop = checkpointer.checkpoint.components.get("early_stop")
     best = BestPolicy(ckpt_dir, eval_env.task.headline_metric) if cfg.checkpoint.keep_best else None
     if frames_left > 0 and not stop.requested:
         collector = make_collector(cfg, plan, policy, frames_left, main_env, curriculum)
+        if carrier is not None:
+            carrier.attach(collector)
+            saved = set(VerifiedCheckpoint.manifest(resume_from)["components"]) if resume_from is not None else set()
+            if "carrier" in saved:  # the collector's first reset began new episodes: put back the saved ones
+                checkpointer.checkpoint.load(resume_from, components={"env", "carrier"})
+                carrier.attach(collector)
+                checkpointer.checkpoint.load(resume_from, components={"rng"})
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
         with stop_on_numerical_fault(collector, progress, run_dir), \
@@ -226,19 +260,25 @@ def _build(plan: RunPlan, resume_from: Path | None):
     progress = RunProgress()
     components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
                   "rng": GlobalRNGState(), **agent.components()}
-    if cfg.collector.name == "sync":
-        components["env"] = base_env(main_env).task  # the env's random streams (workers own theirs otherwise)
+    carrier = None
+    if cfg.collector.name == "sync":  # the env's streams, its runtime state and the collector's carrier
+        components["env"] = base_env(main_env).task  # (worker processes own theirs: see README, Reliability)
+        components["carrier"] = carrier = CollectorCarrier()
+    early_stop = EarlyStop.from_config(cfg)
+    if early_stop is not None:
+        components["early_stop"] = early_stop
     if curriculum is not None:
         components["curriculum"] = curriculum
     checkpointer = RunCheckpointer(VerifiedCheckpoint(**components), directory=run_dir / "checkpoints",
                                    interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
-                                   resume_path=resume_from)
+                                   resume_path=resume_from,
+                                   optional=("logger", "replay_buffer", "carrier", "early_stop"))  # older checkpoints
     metrics = MetricsTable(run_dir / "metrics.csv")
     if resume_from is not None:
         checkpointer.restore()
         metrics.truncate(progress.iteration)
     eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
-    return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum
+    return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier
 
 
 @contextlib.contextmanager

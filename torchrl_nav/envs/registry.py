@@ -4,6 +4,8 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import gymnasium as gym
+import numpy as np
+import torch
 
 from torchrl.envs import EnvBase, TransformedEnv
 
@@ -56,12 +58,16 @@ def make_task(name: str, params: dict[str, Any], num_envs: int, seed: int = 0, n
 
 def env_factory(name: str, params: dict[str, Any], num_envs: int, seed: int, nthread: int = 0,
                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None,
-                curriculum: tuple[list[dict], int] | None = None) -> Callable[[], EnvBase]:
+                curriculum: tuple[list[dict], int] | None = None, torch_seed: int | None = None) -> Callable[[], EnvBase]:
     """A picklable-by-closure callable that builds the batched env (for collector workers);
-    with ``curriculum`` = (stages, starting stage), wrapped in a CurriculumTransform."""
+    with ``curriculum`` = (stages, starting stage), wrapped in a CurriculumTransform. A worker
+    process passes ``torch_seed``: its policy samples actions from torch's global generator, which
+    a fresh process would otherwise seed from the OS."""
     params = dict(params)
 
     def make() -> EnvBase:
+        if torch_seed is not None:
+            torch.manual_seed(torch_seed)
         env = BatchedMujocoEnv(make_task(name, params, num_envs, seed, nthread, env_offset, action_mode, mjcf))
         if curriculum is None:
             return env

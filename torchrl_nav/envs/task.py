@@ -17,6 +17,7 @@ import mujoco.batch
 import numpy as np
 import torch
 
+from torchrl_nav.envs.snapshot import load_runtime_state, runtime_state
 from torchrl_nav.envs.streams import EnvStreams
 from torchrl_nav.envs.task_kernels import clip_actions, diverged_rows
 from torchrl_nav.errors import ConfigError
@@ -271,10 +272,14 @@ class MujocoTask:
 
     # ---- checkpointing ---------------------------------------------------
     def state_dict(self) -> dict:
+        """The random streams and every runtime array (``snapshot.runtime_state``): a resumed run
+        continues each episode in flight from the same physics and task state."""
         return {"streams": self.streams.state_dict(), "sim_resets": self.sim_resets,
-                "episodes": torch.from_numpy(self.episodes.copy())}
+                "episodes": torch.from_numpy(self.episodes.copy()), "runtime": runtime_state(self)}
 
     def load_state_dict(self, state: dict) -> None:
         self.streams.load_state_dict(state["streams"])
         self.sim_resets = int(state["sim_resets"])
         self.episodes[:] = torch.as_tensor(state["episodes"]).numpy()
+        if "runtime" in state:  # checkpoints before 2026-12-18 hold none: their episodes restart
+            load_runtime_state(self, state["runtime"])

@@ -22,6 +22,14 @@ def mean_ci95(values) -> tuple[float, float]:
     return float(v.mean()), float(half)
 
 
+def _number(text: str) -> int | float:
+    """A cell as it was written: an int stays an int, so rewriting the file (a resume) changes no text."""
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
 class MetricsTable:
     """Rows of scalars keyed by ``iteration``; new metric names become new columns."""
 
@@ -30,7 +38,7 @@ class MetricsTable:
         self.rows: list[dict[str, float]] = []
         if self.path.exists():
             with open(self.path, newline="") as f:
-                self.rows = [{k: float(v) for k, v in row.items() if v != ""} for row in csv.DictReader(f)]
+                self.rows = [{k: _number(v) for k, v in row.items() if v != ""} for row in csv.DictReader(f)]
 
     def truncate(self, iteration: int) -> None:
         """Drop rows after ``iteration`` (a resumed run repeats them from its checkpoint)."""
