@@ -237,3 +237,16 @@ def test_a_tiny_run_trains_on_a_two_node_ray_cluster_joined_with_address_auto(ti
         assert len(nodes) == 2 and {n["NodeManagerAddress"] for n in nodes} == {"127.0.0.1"}
     finally:
         ray.shutdown()
+
+
+def test_multisync_with_the_same_seed_and_layout_reproduces_itself(tiny_cfg, tmp_path):
+    """Each worker seeds torch from (run seed, worker index), so its policy samples the same actions."""
+    import csv
+
+    runs = []
+    for i in range(2):
+        cfg = tiny_cfg(*PPO, "collector=multisync", "total_frames=4096", "eval.interval=2", f"run_dir={tmp_path / str(i)}")
+        run_training(plan_run(cfg))
+        with open(tmp_path / str(i) / "metrics.csv") as f:
+            runs.append([{k: v for k, v in r.items() if not k.startswith(("perf/", "time/"))} for r in csv.DictReader(f)])
+    assert runs[0] == runs[1] and len(runs[0]) >= 4

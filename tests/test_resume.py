@@ -113,55 +113,7 @@ def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path, signum):
     assert ckpt.name.endswith(f"{last:012d}")  # the final checkpoint is the last finished iteration
 
 
-KILL_RUNS = {
-    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=512", "algo.epochs=1", "total_frames=16384"],
-    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
-            "algo.hidden=[32,32]", "algo.buffer_size=8192", "total_frames=4096"],
-}
-
-
-@pytest.mark.parametrize("algo", sorted(KILL_RUNS))
-def test_sigkill_mid_run_then_resume_finishes_the_same_run(algo, tmp_path):
-    """SIGKILL at an arbitrary moment (no chance to save), then resume=: the run ends with all its
-    frames and one metrics row per iteration, none missing, none repeated."""
-    import signal
-    import subprocess
-    import sys
-    import time
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    run = tmp_path / "run"
-    common = ["env.num_envs=32", "logger=none", "progress=false", "checkpoint.interval=2", "eval.interval=1000",
-              "eval.episodes=2", "eval.record_envs=0"]
-    proc = subprocess.Popen([sys.executable, "launch/train.py", *KILL_RUNS[algo], *common, f"run_dir={run}"],
-                            cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.time() + 180
-        while time.time() < deadline:  # kill once a checkpoint exists and a few more rows are written
-            rows = (run / "metrics.csv").read_text().splitlines() if (run / "metrics.csv").exists() else []
-            if len(rows) > 5:
-                break
-            time.sleep(0.2)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=30)
-    finally:
-        proc.kill()
-    killed_at = int(list(csv.DictReader(open(run / "metrics.csv")))[-1]["iteration"])
-    saved = int(resolve_checkpoint_path(run / "checkpoints").name.split("-")[-1])
-    total = int([a for a in KILL_RUNS[algo] if a.startswith("total_frames=")][0].split("=")[1])
-    per_batch = int([a for a in KILL_RUNS[algo] if a.startswith("algo.frames_per_batch=")][0].split("=")[1])
-    assert killed_at < total // per_batch  # it really died mid-run
-    assert saved <= killed_at and saved % 2 == 0  # the newest checkpoint is at most one interval behind
-
-    done = subprocess.run([sys.executable, "launch/train.py", f"resume={run}", "progress=false"], cwd=root,
-                          capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    rows = list(csv.DictReader(open(run / "metrics.csv")))
-    iterations = [int(r["iteration"]) for r in rows]
-    assert iterations == list(range(1, total // per_batch + 1))
-    assert int(float(rows[-1]["frames"])) == total
-    assert resolve_checkpoint_path(run / "checkpoints").name.endswith(f"{total // per_batch:012d}")
+# SIGKILL at many moments, then resume=, is tests/test_faults.py
 
 
 def _corrupt(checkpoint_dir):

@@ -133,7 +133,11 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
     if not isinstance(fallback, bool):
         raise ConfigError("checkpoint.fallback", fallback, "it must be true or false")
     ckpt, _ = resume_checkpoint(run_dir, fallback)
-    resumed = resume_config(cfg, ckpt, overrides=overrides)
+    if ckpt is None:  # stopped before its first checkpoint: nothing was trained, it starts over as it was
+        saved = OmegaConf.load(run_dir / "config.yaml")
+        resumed = OmegaConf.merge(saved, OmegaConf.from_dotlist([o.lstrip("+") for o in overrides]))
+    else:
+        resumed = resume_config(cfg, ckpt, overrides=overrides)
     resumed.run_dir = str(run_dir)
     resumed.resume = str(run_dir)
     return resumed

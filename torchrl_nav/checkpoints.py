@@ -152,15 +152,16 @@ def quarantine(path: Path) -> Path:
     return target
 
 
-def resume_checkpoint(run_dir: Path, fallback: bool) -> tuple[Path, list[Path]]:
+def resume_checkpoint(run_dir: Path, fallback: bool) -> tuple[Path | None, list[Path]]:
     """The checkpoint a resume continues from: the newest one, verified, or with ``fallback`` the
-    newest verified one (returned with the damaged newer ones). Only reads."""
+    newest verified one (returned with the damaged newer ones); None for a run stopped before its
+    first checkpoint (it starts over in its folder). Only reads."""
     ckpts = Path(run_dir) / "checkpoints"
-    if not ckpts.is_dir():
-        raise ConfigError("resume", str(run_dir), "it must be a run folder holding checkpoints/")
-    candidates = rotated(ckpts)
+    if not (Path(run_dir) / "config.yaml").is_file():
+        raise ConfigError("resume", str(run_dir), "it must be a training run folder (config.yaml, checkpoints/)")
+    candidates = rotated(ckpts) if ckpts.is_dir() else []
     if not candidates:
-        raise ConfigError("resume", str(run_dir), "its checkpoints/ folder holds no checkpoint yet")
+        return None, []
     damaged: list[tuple[Path, DamagedCheckpoint]] = []
     for path in candidates:
         try:

@@ -231,8 +231,8 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError("run_dir", str(run_dir), "that is a file; choose a folder path")
     if resume:
-        if not (run_dir / "checkpoints").is_dir():
-            raise ConfigError("resume", cfg.resume, "it must be a run folder holding checkpoints/")
+        if not (run_dir / "config.yaml").is_file():
+            raise ConfigError("resume", cfg.resume, "it must be a training run folder (config.yaml, checkpoints/)")
         if RunLock.holder(run_dir) is not None:
             raise ConfigError("resume", cfg.resume, RunLock.busy_message(run_dir))
     elif run_dir.exists() and any(run_dir.iterdir()):

@@ -277,6 +277,9 @@ def _build(plan: RunPlan, resume_from: Path | None):
     if resume_from is not None:
         checkpointer.restore()
         metrics.truncate(progress.iteration)
+    elif plan.resume:  # stopped before its first checkpoint: start over in the same folder
+        metrics.truncate(0)
+        shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
     eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
     return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier
 
