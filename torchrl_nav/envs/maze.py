@@ -52,7 +52,6 @@ episodes (``eval_params``) draw unseen test-set mazes.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import ClassVar
 from dataclasses import dataclass, field

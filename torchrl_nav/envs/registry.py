@@ -4,7 +4,6 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import gymnasium as gym
-import numpy as np
 import torch
 
 from torchrl.envs import EnvBase, TransformedEnv

@@ -29,7 +29,6 @@ effect at each sim's next reset, so a curriculum can change them between episode
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
