@@ -128,7 +128,7 @@ TRAIN = [
     # target_follow, maze, kuka_grasp
     [*TF, "env.robot=tank"], [*TF, "env.pattern=csv", "env.path_file={binary}"],
     [*TF, "env.pattern=csv", "env.path_file={far}"], [*TF, "env.target_speed=0"], [*TF, "env.success_radius=-1"],
-    [*MZ, "env.cells=[1,5]"], [*MZ, "env.loops=2"], [*MZ, "env.maze_file={big_maze}"], [*MZ, "env.maze_set=dev"],
+    [*MZ, "env.cells=[1,5]"], [*MZ, "env.loops=2"], [*MZ, "env.maze_set=dev"],
     ["env=kuka_grasp", "algo=dqn", "env.image_size=4"], ["env=kuka_grasp", "algo=dqn", "env.object_split=val"],
     # continuing, fine-tuning
     ["resume={run}", "env=social_nav"], ["resume={run}", "algo=sac"], ["resume={run}", "algo.lr=0.1"],

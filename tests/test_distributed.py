@@ -245,7 +245,8 @@ def test_multisync_with_the_same_seed_and_layout_reproduces_itself(tiny_cfg, tmp
 
     runs = []
     for i in range(2):
-        cfg = tiny_cfg(*PPO, "collector=multisync", "total_frames=4096", "eval.interval=2", f"run_dir={tmp_path / str(i)}")
+        cfg = tiny_cfg(*PPO, "collector=multisync", "total_frames=1536", "eval.interval=3", "eval.episodes=4",
+                       "+eval.env.game_seconds=5", f"run_dir={tmp_path / str(i)}")
         run_training(plan_run(cfg))
         with open(tmp_path / str(i) / "metrics.csv") as f:
             runs.append([{k: v for k, v in r.items() if not k.startswith(("perf/", "time/"))} for r in csv.DictReader(f)])

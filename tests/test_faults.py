@@ -18,16 +18,18 @@ from conftest import TINY, make_cfg
 pytestmark = pytest.mark.xdist_group("faults")
 
 RUNS = {
-    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=512", "algo.epochs=1", "algo.hidden=[16,16]",
-            "total_frames=16384"],
-    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
-            "algo.hidden=[16,16]", "algo.buffer_size=4096", "total_frames=4096"],
+    "ppo": ["algo=ppo", "algo.frames_per_batch=512", "algo.minibatch_size=512", "algo.epochs=1", "algo.hidden=[16,16]",
+            "total_frames=6144", "env.num_envs=16"],
+    "sac": ["algo=sac", "algo.frames_per_batch=128", "algo.warmup_frames=128", "algo.utd_ratio=0.02",
+            "algo.hidden=[16,16]", "algo.buffer_size=2048", "total_frames=1536", "env.num_envs=16"],
 }
-COMMON = [*TINY, "checkpoint.interval=1", "eval.interval=4", "eval.episodes=4", "env.nthread=1"]
+# evaluations of 5-s games (drone2d's evaluation is otherwise the 100-s game)
+COMMON = [*TINY, "checkpoint.interval=1", "eval.interval=4", "eval.episodes=4", "+eval.env.game_seconds=5",
+          "env.nthread=1"]
 # the lives of each run: a delay in seconds (a random moment) or a point to die at, on its Nth passage
 LIVES = {
-    "ppo": [1.0, ("staging", 2), 0.8, ("evaluation", 1), 1.2, ("optimiser", 5), 0.7, ("env_step", 40), 0.9, 1.1],
-    "sac": [0.9, ("optimiser", 20), 1.1, ("staging", 3), 0.8, ("env_step", 25), 1.0, ("evaluation", 1), 0.7, 1.2],
+    "ppo": [0.9, ("staging", 2), 0.7, ("evaluation", 1), 1.0, ("optimiser", 3), 0.6, ("env_step", 40), 0.8, 1.1],
+    "sac": [0.8, ("optimiser", 6), 1.0, ("staging", 3), 0.7, ("env_step", 25), 0.9, ("evaluation", 1), 0.6, 1.1],
 }
 
 
@@ -145,7 +147,7 @@ def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact
         plan_run(make_cfg(args))
     assert os.waitpid(pid, 0)[1] == 0  # the first run finished
     rows = metrics(run)
-    assert [int(r["iteration"]) for r in rows] == list(range(1, 17))
+    assert [int(r["iteration"]) for r in rows] == list(range(1, 13))
     resolve_verified(run / "checkpoints", "run")  # its newest checkpoint verifies
     touched = [p for p, t in before.items() if p.exists() and p.stat().st_mtime_ns != t and "checkpoint" not in str(p)]
     assert all(p.name in ("run.json", ".lock", "best.json", "curriculum.json") for p in touched) or not touched

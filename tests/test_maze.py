@@ -328,6 +328,20 @@ def test_too_far_from_the_expert_is_lost_only_when_following(tmp_path):
     assert not step(task, STILL).info["lost"][0]  # C_max is configurable
 
 
+def test_a_text_mazes_default_limit_grows_to_fit_its_walk_and_an_explicit_one_is_kept(tmp_path):
+    rows = ["#" * 21, "#S" + " " * 18 + "#"]  # a serpentine: 7 corridors of 19 m joined at alternate ends
+    for k in range(6):
+        rows += ["#" * 19 + " #" if k % 2 == 0 else "# " + "#" * 19, "#" + " " * 19 + "#"]
+    rows[-1] = "#" + " " * 19 + "E"
+    rows.append("#" * 21)
+    path = tmp_path / "big.txt"
+    path.write_text("\n".join(rows) + "\n")
+    grown = task_of(maze_file=str(path))  # the default 400 s
+    assert grown.max_steps * grown.p.ctrl_dt > 400
+    kept = task_of(maze_file=str(path), episode_seconds=120.0)
+    assert kept.max_steps == round(120.0 / kept.p.ctrl_dt)
+
+
 def test_time_limit_truncates(tmp_path):
     task = task_of(maze_file=write(tmp_path, CORRIDOR), episode_seconds=1.0)
     task.reset()

@@ -134,7 +134,15 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
         raise ConfigError("checkpoint.fallback", fallback, "it must be true or false")
     ckpt, _ = resume_checkpoint(run_dir, fallback)
     if ckpt is None:  # stopped before its first checkpoint: nothing was trained, it starts over as it was
-        saved = OmegaConf.load(run_dir / "config.yaml")
+        from torchrl_nav.config import RUN_KEYS
+
+        try:
+            saved = OmegaConf.load(run_dir / "config.yaml")
+        except Exception:  # noqa: BLE001  (any damage: the same sentence)
+            raise ConfigError("resume", str(run_dir), "its config.yaml cannot be read") from None
+        missing = [k for k in RUN_KEYS if k not in saved]
+        if missing:
+            raise ConfigError("resume", str(run_dir), f"its config.yaml is not a training run's (it has no {missing[0]})")
         resumed = OmegaConf.merge(saved, OmegaConf.from_dotlist([o.lstrip("+") for o in overrides]))
     else:
         resumed = resume_config(cfg, ckpt, overrides=overrides)

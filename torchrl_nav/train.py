@@ -280,7 +280,9 @@ def _build(plan: RunPlan, resume_from: Path | None):
     elif plan.resume:  # stopped before its first checkpoint: start over in the same folder
         metrics.truncate(0)
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
-    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    # eval.env keys are the user's choice for evaluations: they win over the task's evaluation settings
+    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode,
+                             explicit=set(cfg.eval.get("env") or {}))
     return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier
 
 

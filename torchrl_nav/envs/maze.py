@@ -52,6 +52,7 @@ episodes (``eval_params``) draw unseen test-set mazes.
 """
 from __future__ import annotations
 
+import logging
 import math
 from typing import ClassVar
 from dataclasses import dataclass, field
@@ -80,6 +81,7 @@ CENTRAL_BEAMS = 5
 
 
 TURN_ALLOWANCE = 1.3  # the walk's time over its straight-line time at full speed (turns, slowing at corners)
+DEFAULT_EPISODE_SECONDS = 400.0
 
 
 @dataclass
@@ -97,7 +99,7 @@ class MazeParams:
     cell_size: float | None = None    # m per character of a text maze (default: corridor)
     lidar: dict = field(default_factory=dict)   # LidarParams overrides of DEFAULT_LIDAR
     ctrl_dt: float = 0.1              # s per action (physics 0.02 s)
-    episode_seconds: float = 400.0    # time limit (truncation)
+    episode_seconds: float = DEFAULT_EPISODE_SECONDS  # time limit (truncation); a text maze's default grows to fit it
     max_linear: float = 0.26          # m/s (Turtlebot3 Waffle)
     max_angular: float = 1.82         # rad/s
     reverse: bool = False             # the action's v spans [0, max_linear]; true: [-max_linear, max_linear]
@@ -149,7 +151,7 @@ class MazeTask(PlanarBase, MujocoTask):
             self.fixed_case = f"the text maze {p.maze_file}"
             cell = float(p.cell_size if p.cell_size is not None else p.corridor)
             self.text_maze = load_maze_file(p.maze_file, cell)
-            self._check_time_limit(p, self.text_maze)
+            self.episode_seconds = self._text_maze_seconds(p, self.text_maze)
             centers, halves = self.text_maze.wall_boxes()
             self.corridor_width = cell
             extent = max(self.text_maze.size) / 2 + 2.0
@@ -169,7 +171,7 @@ class MazeTask(PlanarBase, MujocoTask):
         self._check_robot(model, mjcf)
         self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
         self.dt = self.frame_skip * model.opt.timestep
-        self.max_steps = max(1, int(round(p.episode_seconds / p.ctrl_dt)))
+        self.max_steps = max(1, int(round(getattr(self, "episode_seconds", p.episode_seconds) / p.ctrl_dt)))
         self.obs_dim = self.lidar_params.policy_beams + 8
         super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
         n = self.num_envs
@@ -247,16 +249,20 @@ class MazeTask(PlanarBase, MujocoTask):
         return p
 
     @staticmethod
-    def _check_time_limit(p: MazeParams, maze) -> None:
-        """A text maze whose right-hand walk cannot fit in the episode would only ever time out."""
+    def _text_maze_seconds(p: MazeParams, maze) -> float:
+        """The episode limit of a text maze: env.episode_seconds, except that the default limit grows to
+        fit the maze's right-hand walk (a 19 x 13 maze's takes about 755 s against the default 400 s)."""
         points = maze.points(maze.path)
         length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
         speed = min(p.expert_speed, p.max_linear) if p.mode == "follow_expert" else p.max_linear
-        needed = math.ceil(TURN_ALLOWANCE * length / speed)
-        if p.episode_seconds < needed:
-            raise ConfigError("env.episode_seconds", p.episode_seconds, f"the right-hand walk of {p.maze_file} is "
-                              f"{length:.0f} m, {length / speed:.0f} s at {speed:g} m/s before turns; set "
-                              f"env.episode_seconds to at least {needed}")
+        needed = float(math.ceil(TURN_ALLOWANCE * length / speed))
+        if p.episode_seconds == DEFAULT_EPISODE_SECONDS and needed > p.episode_seconds:
+            logging.getLogger(__name__).warning(
+                "%s: its right-hand walk is %.0f m, about %.0f s; its episodes last %.0f s instead of the default "
+                "%.0f s (env.episode_seconds sets another limit)", p.maze_file, length, length / speed, needed,
+                p.episode_seconds)
+            return needed
+        return p.episode_seconds
 
     def _check_stage_params(self) -> None:
         self._check(self.p)
