@@ -18,7 +18,6 @@ from torchrl_nav.run_lock import RunLock
 from conftest import TINY, make_cfg
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.xdist_group("bad_inputs_cli")  # one shared run, made once
 
 SN = ["env=social_nav"]
 TF = ["env=target_follow", "algo=ddpg"]

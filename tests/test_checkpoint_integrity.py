@@ -16,7 +16,6 @@ from torchrl_nav.errors import ConfigError
 from conftest import TINY, make_cfg
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.xdist_group("checkpoint_integrity")
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,6 @@ import pytest
 
 from conftest import TINY, make_cfg
 
-pytestmark = pytest.mark.xdist_group("faults")
 
 RUNS = {
     "ppo": ["algo=ppo", "algo.frames_per_batch=512", "algo.minibatch_size=512", "algo.epochs=1", "algo.hidden=[16,16]",
