@@ -1,0 +1,108 @@
+"""Every task's rollout, bit for bit: a refactor that changes a number anywhere in a step fails here.
+
+Each case builds the env the way training does (the composed config, the run seed, random actions from a
+seeded torch generator) and hashes every tensor of a 48-step rollout of 4 envs, resets included. A change
+that is meant to change behaviour updates the hash in the same commit and says why."""
+from __future__ import annotations
+
+import hashlib
+
+import pytest
+import torch
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.config import plan_run, task_overrides
+from torchrl_nav.envs.registry import env_factory
+
+from conftest import make_cfg
+
+CASES = {
+    "drone2d": (["env=drone2d"], "continuous"),
+    "drone2d-discrete": (["env=drone2d"], "discrete"),
+    "social_nav": (["env=social_nav"], "continuous"),
+    "social_nav-safety_stop": (["env=social_nav", "env.safety_stop.enabled=true"], "continuous"),
+    "maze-follow": (["env=maze"], "continuous"),
+    "maze-solo": (["env=maze", "env.mode=solo"], "continuous"),
+    "target_follow-kinematic": (["env=target_follow"], "continuous"),
+    "target_follow-wheeled": (["env=target_follow", "env.robot=wheeled"], "continuous"),
+    "kuka_grasp": (["env=kuka_grasp"], "discrete"),
+}
+HASHES = {
+    "drone2d": "3981f5aeb3a72f83",
+    "drone2d-discrete": "ea5a1fab25c52dbf",
+    "kuka_grasp": "90b897c0384ec7c9",
+    "maze-follow": "74869d05575218c7",
+    "maze-solo": "cd213527ca2659a9",
+    "social_nav": "136ccd4acef9914f",
+    "social_nav-safety_stop": "95451987713aceed",
+    "target_follow-kinematic": "da74950c273caca5",
+    "target_follow-wheeled": "cbe64ba5ab985820",
+}
+# every algorithm's networks as built for a task (init order and shapes): a moved builder must build the same
+AGENTS = {
+    "ppo": ["env=drone2d", "algo=ppo"],
+    "sac": ["env=drone2d", "algo=sac"],
+    "dqn": ["env=drone2d", "algo=dqn"],
+    "ddpg": ["env=target_follow", "algo=ddpg"],
+    "ddpg-paper": ["experiment=target_follow_paper"],
+    "imitation": ["env=maze", "algo=imitation"],
+    "dqn-vision": ["env=kuka_grasp", "algo=dqn"],
+    "ppo-vision": ["experiment=kuka_ppo"],
+}
+AGENT_HASHES = {
+    "ddpg": "ce1ab5395e87a87f",
+    "ddpg-paper": "6c1dd88a3e3f17be",
+    "dqn": "fa007984685cf015",
+    "dqn-vision": "6619d4ed2a284016",
+    "imitation": "2a84d06246ca54ef",
+    "ppo": "42ef1032c3bc9aac",
+    "ppo-vision": "78c3b8e1f23d62bb",
+    "sac": "4f6e27557740d8bb",
+}
+
+
+def build_env(cfg, action_mode: str):
+    return env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed, 1, 0, action_mode,
+                       cfg.env.mjcf)()
+
+
+def digest_of(named) -> str:
+    digest = hashlib.sha256()
+    for key, value in sorted(named, key=lambda kv: str(kv[0])):
+        digest.update(str(key).encode())
+        digest.update(value.detach().contiguous().numpy().tobytes())
+    return digest.hexdigest()[:16]
+
+
+def rollout_hash(overrides: list[str], action_mode: str, steps: int = 48, num_envs: int = 4) -> str:
+    cfg = make_cfg(overrides + [f"env.num_envs={num_envs}", "seed=3"])
+    env = build_env(cfg, action_mode)
+    env.set_seed(cfg.seed)
+    torch.manual_seed(7)
+    td = env.rollout(steps, break_when_any_done=False)
+    env.close()
+    return digest_of((key, td.get(key)) for key in td.keys(include_nested=True, leaves_only=True))
+
+
+def agent_hash(overrides: list[str]) -> str:
+    cfg = make_cfg(overrides + ["env.num_envs=2", "seed=3"])
+    plan = plan_run(cfg)
+    env = build_env(cfg, plan.action_mode)
+    torch.manual_seed(cfg.seed)
+    agent = make_agent(cfg.algo, env)
+    env.close()
+    named = []
+    for name, part in agent.components().items():
+        if hasattr(part, "state_dict"):
+            named += [(f"{name}.{k}", v) for k, v in part.state_dict().items() if isinstance(v, torch.Tensor)]
+    return digest_of(named)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_rollout_unchanged(case):
+    assert rollout_hash(*CASES[case]) == HASHES[case]
+
+
+@pytest.mark.parametrize("algo", sorted(AGENTS))
+def test_agent_networks_unchanged(algo):
+    assert agent_hash(AGENTS[algo]) == AGENT_HASHES[algo]
