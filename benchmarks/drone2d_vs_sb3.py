@@ -3,7 +3,7 @@ against SB3's DQN and SAC.
 
 Each agent trains for ``--minutes`` of wall time (one after the other, so each gets
 the same machine, or ``--parallel 2`` at a time, each single-threaded on its own core) and is
-scored periodically on the same 20 balloon games (seed 1000) by ``torchrl_nav.evaluate``;
+scored periodically on the same 20 balloon games (seed 1000) by ``torchrl_nav.evaluation.evaluate``;
 ``--stop-at-target`` ends an agent at its first score of 66 balloons per 100 s or more.
 
 ``--algo sac`` (drone2d_vs_sb3.json):

@@ -140,17 +140,17 @@ def task_loop_bench(task, label: str) -> Bench:
 
 
 def bench_task(num_envs: int) -> Bench:
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    return task_loop_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0),
+    return task_loop_bench(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=0),
                            "Drone2DTask step + reset(done ids)")
 
 
 def _make_ours_env(num_envs: int, nthread: int = 0):
     from torchrl_nav.envs.batched import BatchedMujocoEnv
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    return BatchedMujocoEnv(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=nthread))
+    return BatchedMujocoEnv(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=nthread))
 
 
 def _uniform_sampler(spec):
@@ -192,10 +192,10 @@ def torchrl_bench(task, key: str = "ours/torchrl", label: str | None = None) -> 
 
 
 def bench_torchrl(num_envs: int, nthread: int = 0) -> Bench:
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     key = "ours/torchrl" if nthread == 0 else f"ours/torchrl/nthread={nthread}"
-    return torchrl_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=nthread), key,
+    return torchrl_bench(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=nthread), key,
                          f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset")
 
 
@@ -266,7 +266,7 @@ def _gym_factory(gym_id: str, root: str):
     if gym_id == PLAIN_GYM_ID:
         import benchmarks.peers.drone2d_plain_gym  # noqa: F401
     else:
-        import torchrl_nav.envs.registry  # noqa: F401  (registers our ids: every task's GYM_IDS)
+        import torchrl_nav  # noqa: F401  (registers our Gymnasium ids)
     return gymnasium.make(gym_id)
 
 
@@ -447,7 +447,7 @@ def main(argv=None) -> dict:
     warnings.filterwarnings("ignore", category=UserWarning, module="torchrl")
     # SB3's SubprocVecEnv forks its workers from a forkserver: import the envs there once,
     # not once per worker (startup is not timed, but 8 fresh torch imports take long on 2 cores)
-    multiprocessing.set_forkserver_preload(["torchrl_nav.envs.registry", "benchmarks.peers.drone2d_plain_gym"])
+    multiprocessing.set_forkserver_preload(["torchrl_nav", "benchmarks.peers.drone2d_plain_gym"])
     import torch
 
     torch.set_num_threads(1)

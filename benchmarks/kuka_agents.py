@@ -63,8 +63,8 @@ def time_to_rolling(run_dir: Path, target: float = 0.5, window: int = 100) -> tu
 def test_success(run_dir: Path, episodes: int) -> tuple[float, float]:
     import torch
 
-    from torchrl_nav.evaluate import evaluate, make_eval_env
-    from torchrl_nav.scoring import load_trained_agent
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     torch.set_num_threads(1)
     cfg, action_mode, agent, _ = load_trained_agent(run_dir)

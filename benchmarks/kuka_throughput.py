@@ -44,13 +44,13 @@ import numpy as np  # noqa: E402
 
 from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_result, fmt, machine_info,  # noqa: E402
                                        machine_summary, time_once, warm_up)
-from torchrl_nav.envs.batch_render import BatchRenderer  # noqa: E402
+from torchrl_nav.sim.batch_render import BatchRenderer  # noqa: E402
 
 
 def _task(num_envs: int, size: int, nthread: int):
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    return make_task("kuka_grasp", {"image_size": size}, num_envs=num_envs, seed=0, nthread=nthread)
+    return make_task({"name": "kuka_grasp", "image_size": size}, num_envs=num_envs, seed=0, nthread=nthread)
 
 
 def bench_raw_physics(task) -> Bench:
@@ -120,7 +120,7 @@ def bench_render_tiled(task, size: int) -> Bench:
     model = r.model
     model.vis.global_.offwidth, model.vis.global_.offheight = cols * size, rows * size
     r.close()
-    from torchrl_nav.envs.batch_render import _gl_context
+    from torchrl_nav.sim.batch_render import _gl_context
 
     gl = _gl_context(cols * size, rows * size)
     gl.make_current()
@@ -215,7 +215,7 @@ def save_frames(path: Path, size: int = 84, rows: int = 4) -> None:
     """What the policy sees: one oracle episode per row, the reset image then every step's."""
     import matplotlib.pyplot as plt
 
-    from torchrl_nav.experts.grasp_oracle import GraspOracle
+    from torchrl_nav.tasks.kuka_grasp.grasp_oracle import GraspOracle
 
     task = _task(rows, size, 1)
     oracle = GraspOracle(task.p.move_step, task.p.rotate_step)

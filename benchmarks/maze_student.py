@@ -47,7 +47,7 @@ def train(run_dir: Path, seed: int, overrides: list[str]) -> tuple[Path, list[st
 
 
 def play(policy, env_cfg, episodes: int, action_mode: str) -> dict:
-    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 
     t0 = time.perf_counter()
     per = evaluate(policy, make_eval_env(env_cfg, episodes, 1000, action_mode)).per_episode
@@ -83,8 +83,8 @@ def main(argv=None) -> dict:
     import torch
     from omegaconf import OmegaConf
 
-    from torchrl_nav.experts.registry import label_policy
-    from torchrl_nav.scoring import load_trained_agent
+    from torchrl_nav.evaluation.scripted import label_policy
+    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     torch.set_num_threads(1)
     results: dict = {"machine": machine_info(), "episodes": args.episodes, "expert": {}, "runs": []}

@@ -5,8 +5,8 @@
 The paper (../shared/papers/maze_imitation.md) says a Q-table solves its own grid maze and is
 useless on another: a new maze means training from zero.  Maze pair k is A = the train-set maze
 of seed maze_seed(k, "train") = 2k and B = the test-set maze of seed 2k + 1, both 13 x 13 cells
-(27 x 27 blocks; torchrl_nav/envs/mazes.py).  For each pair and learner seed
-(torchrl_nav/baselines/grid_q.py):
+(27 x 27 blocks; torchrl_nav/tasks/maze/generator.py).  For each pair and learner seed
+(torchrl_nav/tasks/maze/tabular_q.py):
 
 1. train a table on A from zero until converged (its greedy walk is the BFS shortest path for
    10 episodes in a row) and count the episodes;
@@ -36,8 +36,8 @@ import numpy as np  # noqa: E402
 
 def one_pair(k: int, cells: tuple[int, int], learner_seeds: int) -> dict:
     """Every learner seed on pair k: A's table on A and on B, and a table learnt on B from zero."""
-    from torchrl_nav.baselines.grid_q import QLearningParams, grid_maze, run_greedy, train_q_table
-    from torchrl_nav.envs.mazes import maze_seed
+    from torchrl_nav.tasks.maze.tabular_q import QLearningParams, grid_maze, run_greedy, train_q_table
+    from torchrl_nav.tasks.maze.generator import maze_seed
 
     seed_a, seed_b = int(maze_seed(k, "train")), int(maze_seed(k, "test"))
     maze_a, maze_b = grid_maze(seed_a, cells), grid_maze(seed_b, cells)
@@ -81,7 +81,7 @@ def markdown(pairs: list[dict], learner_seeds: int, seconds: float) -> list[str]
                      f"{_spread([r['episodes_to_converge_a'] for r in runs])} | {own} | {other} | {p['shortest_b']} | "
                      f"{_spread([r['episodes_to_converge_b_from_zero'] for r in runs])} |")
     lines += ["", "Learner: one-step Q-learning, alpha 0.5, gamma 0.99, epsilon 0.1, -1 a move, +10 into the exit, "
-              "Q from 0 (torchrl_nav/baselines/grid_q.py); converged = the greedy walk is the BFS shortest path for "
+              "Q from 0 (torchrl_nav/tasks/maze/tabular_q.py); converged = the greedy walk is the BFS shortest path for "
               "10 episodes in a row (the count is the first of them). A's table on B: the greedy walk from B's start "
               "until the exit or the cap."]
     return lines
@@ -94,7 +94,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--cells", type=int, nargs=2, default=[13, 13])
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     args = ap.parse_args(argv)
-    from torchrl_nav.baselines.grid_q import QLearningParams
+    from torchrl_nav.tasks.maze.tabular_q import QLearningParams
 
     t = time.perf_counter()
     pairs = [one_pair(k, tuple(args.cells), args.learner_seeds) for k in range(args.pairs)]

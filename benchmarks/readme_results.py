@@ -134,7 +134,7 @@ def balloons(point: dict | None) -> str:
     return "n/a" if point is None else ci(point["balloons"], point["ci95"] or 0.0, 1)
 
 
-TOURNAMENT_EXPERTS = {"pid": "PID, cascaded, gains adapted (`torchrl_nav/experts/pid.py`)", "random": "random"}
+TOURNAMENT_EXPERTS = {"pid": "PID, cascaded, gains adapted (`torchrl_nav/tasks/drone2d/pid.py`)", "random": "random"}
 
 
 def produced_by(source: dict | None) -> str:

@@ -185,9 +185,9 @@ def policy_beams(beams: int) -> int:
 # ---- per task: the (raw, ours) rows of one point -----------------------------------------
 
 def drone2d_point(num_envs: int) -> tuple[Bench, Bench]:
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    return bench_raw_batch(num_envs, 0), torchrl_bench(make_task("drone2d", {}, num_envs=num_envs, seed=0, nthread=0))
+    return bench_raw_batch(num_envs, 0), torchrl_bench(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=0))
 
 
 def social_nav_point(num_envs: int, people: int, beams: int) -> tuple[Bench, Bench]:
@@ -195,10 +195,10 @@ def social_nav_point(num_envs: int, people: int, beams: int) -> tuple[Bench, Ben
 
 
 def _maze_task(num_envs: int, beams: int | None):
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     params = {} if beams is None else {"lidar": {"beams": beams, "policy_beams": policy_beams(beams)}}
-    return make_task("maze", params, num_envs=num_envs, seed=0, nthread=0)
+    return make_task({"name": "maze", **params}, num_envs=num_envs, seed=0, nthread=0)
 
 
 def maze_point(num_envs: int, beams: int | None) -> tuple[Bench, Bench]:
@@ -210,9 +210,9 @@ def maze_point(num_envs: int, beams: int | None) -> tuple[Bench, Bench]:
 
 
 def _target_follow_task(num_envs: int, robot: str):
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    return make_task("target_follow", {"robot": robot}, num_envs=num_envs, seed=0, nthread=0)
+    return make_task({"name": "target_follow", "robot": robot}, num_envs=num_envs, seed=0, nthread=0)
 
 
 def target_follow_point(num_envs: int, robot: str) -> tuple[Bench, Bench]:

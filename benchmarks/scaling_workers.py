@@ -92,15 +92,15 @@ def build_row(name: str, workers: int, args, tmp: Path) -> Row:
     """A collector exactly as train.py builds it for this collector config."""
     from torchrl_nav.algos import make_agent
     from torchrl_nav.collectors import make_collector
-    from torchrl_nav.config import plan_run, task_overrides
-    from torchrl_nav.envs.registry import env_factory
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.envs.builder import make_env
 
     fpb = workers * args.envs * args.steps
     cfg = compose_cfg([f"collector={name}", f"collector.num_workers={workers}", f"env.num_envs={args.envs}",
                     f"env.nthread={workers}", "algo=ppo", f"algo.frames_per_batch={fpb}",
                     f"run_dir={tmp / f'{name}{workers}'}", "progress=false", "logger=none"])
     plan = plan_run(cfg)
-    main_env = env_factory("drone2d", task_overrides(cfg.env), args.envs, cfg.seed, 1, 0, plan.action_mode)()
+    main_env = make_env(cfg.env, args.envs, cfg.seed, action_mode=plan.action_mode, nthread=1)
     agent = make_agent(cfg.algo, main_env)
     t = time.perf_counter()
     collector = make_collector(cfg, plan, agent.policy, 10**12, main_env)

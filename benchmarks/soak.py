@@ -38,11 +38,11 @@ def main(argv=None) -> dict:
     import torch
 
     from torchrl_nav.envs.batched import BatchedMujocoEnv
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     torch.set_num_threads(1)
     torch.manual_seed(0)
-    env = BatchedMujocoEnv(make_task(args.env, {}, num_envs=args.num_envs, seed=0))
+    env = BatchedMujocoEnv(make_task({"name": args.env}, num_envs=args.num_envs, seed=0))
     calls = max(1, args.steps // args.num_envs)
     every = max(1, calls // 100)
     td = env.reset()

@@ -55,8 +55,8 @@ def evaluate_run(run_dir: Path, episodes: int, people: int) -> dict[str, np.ndar
     """Per-episode metrics of the run's final policy in the final scene with ``people`` people."""
     import torch
 
-    from torchrl_nav.evaluate import evaluate, make_eval_env
-    from torchrl_nav.scoring import load_trained_agent
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     torch.set_num_threads(1)
     cfg, action_mode, agent, _ = load_trained_agent(run_dir)

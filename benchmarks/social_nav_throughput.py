@@ -33,11 +33,11 @@ from benchmarks.env_throughput import (Bench, bench_result, fmt, machine_info, t
 
 
 def _task(num_envs: int, people: int, beams: int, nthread: int = 0):
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     params = {"num_people": people, "max_people": max(people, 1), "observed_people": min(people, 3),
               "lidar": {"beams": beams, "policy_beams": 40 if beams % 40 == 0 else beams}}
-    return make_task("social_nav", params, num_envs=num_envs, seed=0, nthread=nthread)
+    return make_task({"name": "social_nav", **params}, num_envs=num_envs, seed=0, nthread=nthread)
 
 
 def bench_raw(num_envs: int, people: int, beams: int, nthread: int) -> Bench:

@@ -2,7 +2,7 @@
 
 Each agent trains for ``--minutes`` of wall time (one after the other, so each gets the
 same machine) and is scored periodically on the same 100 test episodes (evaluation seed
-1000, the final scene: 7 obstacles, 3 people) by ``torchrl_nav.evaluate``, the episodes
+1000, the final scene: 7 obstacles, 3 people) by ``torchrl_nav.evaluation.evaluate``, the episodes
 and count our train.py evaluates on (eval.episodes of the experiment).  The score is the
 success rate; the target is the paper's plain-PPO test result, 70% success.
 

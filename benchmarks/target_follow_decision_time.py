@@ -28,11 +28,11 @@ def actor_of(model: str, hidden: list[int]):
 
     from torchrl_nav.algos import make_agent
     from torchrl_nav.envs.batched import BatchedMujocoEnv
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     cfg = OmegaConf.load(REPO / "conf" / "algo" / "ddpg.yaml")
     cfg.model, cfg.hidden = model, hidden
-    env = BatchedMujocoEnv(make_task("target_follow", {}, num_envs=1, seed=0, nthread=1))
+    env = BatchedMujocoEnv(make_task({"name": "target_follow"}, num_envs=1, seed=0, nthread=1))
     agent = make_agent(cfg, env)
     return agent.eval_policy.eval(), env
 
@@ -58,11 +58,11 @@ def time_paper_update(updates: int = 5) -> float:
 
     from torchrl_nav.algos import make_agent
     from torchrl_nav.envs.batched import BatchedMujocoEnv
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
     cfg = OmegaConf.load(REPO / "conf" / "algo" / "ddpg.yaml")
     cfg.model, cfg.batch_size, cfg.warmup_frames, cfg.buffer_size = "paper", 200, 0, 4096
-    env = BatchedMujocoEnv(make_task("target_follow", {"observation": "paper"}, num_envs=64, seed=0, nthread=1))
+    env = BatchedMujocoEnv(make_task({"name": "target_follow", "observation": "paper"}, num_envs=64, seed=0, nthread=1))
     cfg.utd_ratio = updates / env.task.num_envs  # one collected step of 64 envs -> ``updates`` updates
     agent = make_agent(cfg, env)
     data = env.rollout(2, break_when_any_done=False)

@@ -49,8 +49,8 @@ def wheeled_success(run_dir: Path, episodes: int) -> tuple[float, float]:
     """Success (mean, 95% half-width) of a run's final policy on the wheeled robot."""
     import torch
 
-    from torchrl_nav.evaluate import evaluate, make_eval_env
-    from torchrl_nav.scoring import load_trained_agent
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     torch.set_num_threads(1)
     cfg, action_mode, agent, _ = load_trained_agent(run_dir)

@@ -9,7 +9,7 @@ default settings, env steps per second under uniformly random actions of
 raw        the limit: the task's model and sensors in ``mujoco.batch.Batch`` and nothing else
            (benchmarks/scaling.py's point builder for the task);
 ours       ``BatchedMujocoEnv(task).step_and_maybe_reset`` (the same point's other row);
-sb3        Stable-Baselines3 ``DummyVecEnv(8)`` and ``SubprocVecEnv(2)`` over ``GYM_IDS[task]``, our
+sb3        Stable-Baselines3 ``DummyVecEnv(8)`` and ``SubprocVecEnv(2)`` over ``REGISTERED[task].gym_id``, our
            task as a single-env Gymnasium env (one MuJoCo sim each, the same task code); the best
            of the two is the SB3 figure;
 mujocoenv  TorchRL's ``MujocoEnv`` (backend "mujoco"), alone and in ``ParallelEnv(2)``: for drone2d
@@ -118,7 +118,7 @@ def drone2d_mujocoenv_rows(workers: int, status: dict) -> list[Bench]:
 def task_setups() -> dict[str, TaskSetup]:
     from benchmarks.kuka_throughput import _task as kuka_task
     from benchmarks.social_nav_throughput import _task as social_nav_task
-    from torchrl_nav.envs.registry import task_params
+    from torchrl_nav.envs.builder import task_params
 
     people, beams = SOCIAL_NAV_DEFAULTS["people"], SOCIAL_NAV_DEFAULTS["beams"]
     size = task_params("kuka_grasp", {}).image_size  # the task's default (conf/env/kuka_grasp.yaml agrees)
@@ -158,10 +158,10 @@ def build_rows(task: str, setup: TaskSetup, num_envs: int, status: dict) -> tupl
     """Every row of one task, processes started; a builder that fails is recorded, not fatal."""
     import torch
 
-    from torchrl_nav.envs.registry import GYM_IDS
+    from torchrl_nav.tasks import TASKS as REGISTERED
 
     builders = [("raw+ours", functools.partial(point_rows, setup, num_envs))]
-    builders += [(f"sb3/{vec}x{k}", functools.partial(bench_sb3, GYM_IDS[task], "ours-gym", vec, k))
+    builders += [(f"sb3/{vec}x{k}", functools.partial(bench_sb3, REGISTERED[task].gym_id, "ours-gym", vec, k))
                  for vec, k in SB3_VECS]
     builders.append(("torchrl-mujocoenv", functools.partial(setup.mujocoenv, MUJOCOENV_WORKERS, status)))
     benches, failed = [], {}
@@ -359,7 +359,7 @@ def main(argv=None) -> dict:
     warnings.filterwarnings("ignore", module="gymnasium")
     warnings.filterwarnings("ignore", category=UserWarning, module="torchrl")
     # SB3's SubprocVecEnv forks its workers from a forkserver: import the tasks there once
-    multiprocessing.set_forkserver_preload(["torchrl_nav.envs.registry"])
+    multiprocessing.set_forkserver_preload(["torchrl_nav"])
     import torch
 
     from torchrl_nav.provenance import git_commit

@@ -8,7 +8,7 @@ number of envs, keyword arguments, reward scale).  Then:
 - :func:`run_ours` trains ours in a subprocess and reads its periodic evaluations from
   the run's metrics.csv;
 - :func:`run_sb3` trains an SB3 agent in this process, scoring it every ``eval_every_s``
-  seconds with :func:`make_evaluator` (``torchrl_nav.evaluate`` on the very episodes our
+  seconds with :func:`make_evaluator` (``torchrl_nav.evaluation.evaluate`` on the very episodes our
   train.py evaluates on) through :class:`SB3Policy`;
 - :func:`compare` runs the agents one after the other, :func:`summarize` finds the first
   evaluation at or above the target, :func:`write_outputs` writes ``<stem>.json``, ``.md``
@@ -109,7 +109,7 @@ def composed_config(overrides: list[str]):
 def make_evaluator(cmp: Comparison) -> Callable[[Any], tuple[float, float]]:
     """policy -> (mean, 95% CI half width) of the metric on the comparison's evaluation episodes."""
     from omegaconf import OmegaConf
-    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 
     env_cfg = OmegaConf.merge(OmegaConf.load(ROOT / cmp.env_conf), cmp.env_overrides)
     env = make_eval_env(env_cfg, cmp.episodes, cmp.eval_seed, cmp.action_mode)

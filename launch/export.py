@@ -4,7 +4,7 @@ import json
 import sys
 
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.export import export_run
+from torchrl_nav.evaluation.export import export_run
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)

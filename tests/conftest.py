@@ -36,7 +36,7 @@ def tiny_cfg(tmp_path):
 
 
 def write_layout(tmp_path, text: str) -> str:
-    """A social_nav room file (torchrl_nav/envs/rooms.py) with ``text``; its path."""
+    """A social_nav room file (torchrl_nav/tasks/social_nav/rooms.py) with ``text``; its path."""
     path = tmp_path / "room.yaml"
     path.write_text(text)
     return str(path)

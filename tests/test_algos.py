@@ -5,8 +5,8 @@ import pytest
 from torchrl.envs.utils import RandomPolicy
 
 from torchrl_nav.config import plan_run
-from torchrl_nav.evaluate import evaluate, make_eval_env
-from torchrl_nav.scoring import load_trained_agent
+from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+from torchrl_nav.evaluation.scoring import load_trained_agent
 from torchrl_nav.train import run_training
 
 # small but real: the same code path as a full run, sized to train for a few seconds

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from torchrl_nav.config import plan_run
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
 
 from conftest import make_cfg
@@ -106,7 +106,7 @@ def test_bad_config_stops_before_any_work(tmp_path, overrides, fragment):
 def test_bad_task_parameters_name_the_key(tmp_path, task, params, fragment):
     files = _files(tmp_path)
     with pytest.raises(ConfigError) as err:
-        make_task(task, _fill(params, files), num_envs=2, seed=0, nthread=1).reset()
+        make_task({"name": task, **_fill(params, files)}, num_envs=2, seed=0, nthread=1).reset()
     message = str(err.value)
     assert fragment in message and "\n" not in message
 
@@ -117,7 +117,7 @@ def test_bad_task_parameters_name_the_key(tmp_path, task, params, fragment):
     (np.zeros(3), "must have shape (3, 2)"),
 ], ids=["nan", "wrong-width", "flat"])
 def test_bad_actions_passed_to_an_env(action, fragment):
-    task = make_task("social_nav", {"num_people": 1}, num_envs=3, seed=0, nthread=1)
+    task = make_task({"name": "social_nav", "num_people": 1}, num_envs=3, seed=0, nthread=1)
     task.reset()
     with pytest.raises(ValueError) as err:
         task.step(action)
@@ -125,7 +125,7 @@ def test_bad_actions_passed_to_an_env(action, fragment):
 
 
 def test_bad_discrete_action_index():
-    task = make_task("drone2d", {}, num_envs=2, seed=0, nthread=1, action_mode="discrete")
+    task = make_task({"name": "drone2d"}, num_envs=2, seed=0, nthread=1, action_mode="discrete")
     task.reset()
     with pytest.raises(ValueError, match=r"integers in \[0, 5\)"):
         task.step(np.array([0, 7]))

@@ -185,10 +185,10 @@ CASES = [("train", a) for a in TRAIN] + [("evaluate", a) for a in EVALUATE] + [(
 
 @pytest.mark.parametrize("entry, args", CASES, ids=[f"{e}:{' '.join(a)}" for e, a in CASES])
 def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, shared, tmp_path, monkeypatch, capsys):
-    import torchrl_nav.export
-    import torchrl_nav.scoring
+    import torchrl_nav.evaluation.export
+    import torchrl_nav.evaluation.scoring
     import torchrl_nav.train
-    import torchrl_nav.tournament
+    import torchrl_nav.evaluation.tournament
 
     files = {**_files(tmp_path), **shared}
     key = None if args[0] == "-m" else _expected_key(args)
@@ -197,8 +197,8 @@ def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, share
     work = tmp_path / "cwd"
     work.mkdir()
     monkeypatch.chdir(work)
-    for module, name in ((torchrl_nav.train, "run_training"), (torchrl_nav.scoring, "evaluate"),
-                         (torchrl_nav.export, "evaluate"), (torchrl_nav.tournament, "evaluate")):
+    for module, name in ((torchrl_nav.train, "run_training"), (torchrl_nav.evaluation.scoring, "evaluate"),
+                         (torchrl_nav.evaluation.export, "evaluate"), (torchrl_nav.evaluation.tournament, "evaluate")):
         monkeypatch.setattr(module, name, _no_work)
     monkeypatch.setattr(sys, "argv", [str(ROOT / SCRIPTS[entry]), *args])
     lock = RunLock(shared["live"], "run_dir").acquire() if "{live}" in " ".join(args) or str(shared["live"]) in \

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.peers.drone2d_plain_gym import PlainDrone2DEnv, thrusts  # noqa: E402
-from torchrl_nav.envs.registry import make_task  # noqa: E402
+from torchrl_nav.envs.builder import make_task  # noqa: E402
 
 
 def test_plain_gym_peer_passes_check_env():
@@ -24,7 +24,7 @@ def test_plain_gym_peer_passes_check_env():
 
 
 def test_plain_gym_peer_matches_our_thrusts_and_rules():
-    task = make_task("drone2d", {}, num_envs=4, seed=0)
+    task = make_task({"name": "drone2d"}, num_envs=4, seed=0)
     a = np.array([[0.0, 0.0], [1.0, -1.0], [-0.5, 1.0], [0.3, 0.7]])
     left, right = thrusts(a[:, 0], a[:, 1])
     np.testing.assert_allclose(np.stack([left, right], axis=1), task.thrusts(a), rtol=1e-12)

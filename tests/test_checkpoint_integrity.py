@@ -76,7 +76,7 @@ def test_loading_a_verified_checkpoint_writes_nothing():
     from omegaconf import OmegaConf
 
     from torchrl_nav.algos import make_agent
-    from torchrl_nav.evaluate import make_eval_env
+    from torchrl_nav.evaluation.evaluate import make_eval_env
 
     shipped = ROOT / "pretrained" / "drone2d_sac_d003"
     before = _digest(shipped)

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from torchrl_nav.config import plan_run, resolve_action_mode
-from torchrl_nav.envs import registry
+import torchrl_nav.tasks as registry
+from torchrl_nav.tasks import TaskEntry, task_class
 from torchrl_nav.errors import ConfigError
 
 from conftest import make_cfg
@@ -86,10 +87,11 @@ def test_dqn_needs_discrete_actions(tmp_path, monkeypatch):
     msg = plan_error(tmp_path, "algo=dqn", "env.action_mode=continuous")
     assert "env.action_mode='continuous'" in msg and "discrete" in msg
 
-    class ContinuousOnly(registry.TASKS["drone2d"][0]):
+    class ContinuousOnly(task_class("drone2d")):
         discrete_actions = None
 
-    monkeypatch.setitem(registry.TASKS, "drone2d", (ContinuousOnly, registry.TASKS["drone2d"][1]))
+    monkeypatch.setattr(registry, "ContinuousOnly", ContinuousOnly, raising=False)
+    monkeypatch.setitem(registry.TASKS, "drone2d", TaskEntry("torchrl_nav.tasks:ContinuousOnly", "x"))
     cfg = make_cfg(["algo=dqn"])
     with pytest.raises(ConfigError) as err:
         resolve_action_mode(cfg.env, "dqn")
@@ -122,7 +124,7 @@ def test_task_value_errors_stop_before_the_run_folder_exists(tmp_path):
 
 def test_transfer_pretraining_is_scored_on_the_wheeled_robot(tmp_path):
     from torchrl_nav.config import eval_env_config
-    from torchrl_nav.evaluate import make_eval_env
+    from torchrl_nav.evaluation.evaluate import make_eval_env
 
     cfg = make_cfg([f"run_dir={tmp_path / 'run'}", "experiment=target_follow_transfer"])
     plan_run(cfg)

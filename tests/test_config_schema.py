@@ -11,7 +11,8 @@ import yaml
 from torchrl_nav.algos import ALGOS
 from torchrl_nav.app import CONF_DIR
 from torchrl_nav.config import ENV_CORE_KEYS
-from torchrl_nav.envs.registry import TASKS, make_task
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.tasks import TASKS, task_class
 from torchrl_nav.envs.snapshot import runtime_state
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.schema import Choice, Float, Int, List, check_section
@@ -26,7 +27,7 @@ def test_env_yaml_equals_the_task_dataclass(name):
     """Every task key of conf/env/<task>.yaml is a field of its dataclass with the same default; a
     mapping the dataclass leaves empty ({} = the part's own defaults) must behave the same when
     spelled out: the task built both ways steps identically."""
-    fields = {f.name: _default(f) for f in dataclasses.fields(TASKS[name][1])}
+    fields = {f.name: _default(f) for f in dataclasses.fields(task_class(name).params_cls)}
     spelled = yaml.safe_load((CONF_DIR / "env" / f"{name}.yaml").read_text())
     params = {k: v for k, v in spelled.items() if k not in ENV_CORE_KEYS}
     assert set(params) == set(fields), set(params) ^ set(fields)
@@ -35,8 +36,8 @@ def test_env_yaml_equals_the_task_dataclass(name):
             continue  # checked by behaviour below
         assert value == pytest.approx(fields[key]) if isinstance(value, float) else value == fields[key], key
     n, rng = 4, np.random.default_rng(0)
-    a = make_task(name, {}, num_envs=n, seed=3, nthread=1)
-    b = make_task(name, params, num_envs=n, seed=3, nthread=1)
+    a = make_task({"name": name}, num_envs=n, seed=3, nthread=1)
+    b = make_task({"name": name, **params}, num_envs=n, seed=3, nthread=1)
     a.reset(), b.reset()
     for _ in range(3 if name == "kuka_grasp" else 20):
         action = rng.uniform(-1, 1, (n, a.action_dim))

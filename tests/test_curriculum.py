@@ -14,7 +14,7 @@ from torchrl.collectors import Collector, MultiSyncCollector
 from torchrl_nav.app import resolve_resume
 from torchrl_nav.config import curriculum_of, plan_run
 from torchrl_nav.curriculum import STAGE_KEY, Curriculum, Gate, StageBroadcast
-from torchrl_nav.envs.registry import env_factory
+from torchrl_nav.envs.builder import env_maker
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.train import run_training
 from tests.conftest import make_cfg
@@ -78,8 +78,8 @@ def people_seen(batch) -> np.ndarray:
 
 def collect_after_switch(make_collector):
     """Collect in stage 0, switch to stage 1 on the trainer side, then collect again."""
-    factory = env_factory("social_nav", {"max_people": 3, "episode_seconds": 8.0}, 4, 0, 1, 0, "continuous",
-                          None, (STAGES, 0))
+    factory = env_maker({"name": "social_nav", "max_people": 3, "episode_seconds": 8.0}, 4, 0, nthread=1,
+                        curriculum=(STAGES, 0))
     broadcast = StageBroadcast(0)
     policy = TensorDictSequential(uniform_actor(), broadcast)
     collector = make_collector(factory, policy)

@@ -13,9 +13,9 @@ import torch
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.experts.pid import PAPER_GAINS, Drone2DPID, pid_policy
+from torchrl_nav.tasks.drone2d.pid import PAPER_GAINS, Drone2DPID, pid_policy
 
 DT = 1.0 / 60.0
 G = 9.81
@@ -28,7 +28,7 @@ N_PER_PAPER = G / 0.08  # newtons per px/frame^2 of the paper's thrust (m = 1 kg
 
 
 def task_of(mode="train", num_envs=1, seed=0, **params):
-    return make_task("drone2d", {"mode": mode, **params}, num_envs=num_envs, seed=seed, nthread=1)
+    return make_task({"name": "drone2d", "mode": mode, **params}, num_envs=num_envs, seed=seed, nthread=1)
 
 
 def place(task, i, x=0.0, z=0.0, angle=0.0, vx=0.0, vz=0.0, omega=0.0, balloon=(5.0, 5.0)):
@@ -214,7 +214,7 @@ def test_per_frame_reward_in_paper_units():
 
 # ---- action sets -------------------------------------------------------------------
 def test_discrete_actions_are_the_papers_dqn_thrusts():
-    task = make_task("drone2d", {"mode": "train"}, num_envs=5, seed=0, nthread=1, action_mode="discrete")
+    task = make_task({"name": "drone2d", "mode": "train"}, num_envs=5, seed=0, nthread=1, action_mode="discrete")
     thrusts = task.thrusts(task.to_action(np.arange(5)))
     paper = np.array([[0.04, 0.04], [0.08, 0.08], [0.0, 0.0], [0.0406, 0.0394], [0.0394, 0.0406]])
     np.testing.assert_allclose(thrusts, paper * N_PER_PAPER, rtol=1e-12, atol=1e-12)
@@ -225,7 +225,7 @@ def test_discrete_actions_are_the_papers_dqn_thrusts():
 
 
 def test_grid5_discrete_set_is_the_continuous_formula_on_a_grid():
-    task = make_task("drone2d", {"discrete_set": "grid5"}, num_envs=25, seed=0, nthread=1, action_mode="discrete")
+    task = make_task({"name": "drone2d", "discrete_set": "grid5"}, num_envs=25, seed=0, nthread=1, action_mode="discrete")
     grid = task.to_action(np.arange(25))
     assert len(np.unique(grid, axis=0)) == 25 and set(grid.ravel()) == {-1.0, -0.5, 0.0, 0.5, 1.0}
     # the same thrusts as the continuous env (d = differential, not discrete_differential)
@@ -238,7 +238,7 @@ def test_grid5_discrete_set_is_the_continuous_formula_on_a_grid():
 
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
 def test_check_env_specs(action_mode):
-    task = make_task("drone2d", {"mode": "train"}, num_envs=3, seed=0, nthread=1, action_mode=action_mode)
+    task = make_task({"name": "drone2d", "mode": "train"}, num_envs=3, seed=0, nthread=1, action_mode=action_mode)
     check_env_specs(BatchedMujocoEnv(task))
 
 
@@ -281,7 +281,7 @@ def test_pid_scores_at_least_50_balloons_per_game():
 def test_pid_rounded_to_the_grid5_actions_still_scores_50():
     # the grid5 set can express what the PID does: a DQN on it is not capped below the PID
     task = task_of(mode="game", num_envs=20, seed=0)
-    grid = make_task("drone2d", {"discrete_set": "grid5"}, num_envs=1, action_mode="discrete").discrete_actions
+    grid = make_task({"name": "drone2d", "discrete_set": "grid5"}, num_envs=1, action_mode="discrete").discrete_actions
     pid = Drone2DPID(differential=task.p.differential)
     obs = task.reset()
     with torch.no_grad():

@@ -11,12 +11,12 @@ from torchrl.envs.utils import check_env_specs
 
 import torchrl_nav  # noqa: F401  (registers the Gymnasium ids)
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.envs.streams import EnvStreams
 
 
 def drone_env(num_envs=4, **params) -> BatchedMujocoEnv:
-    return BatchedMujocoEnv(make_task("drone2d", params, num_envs=num_envs, seed=3, nthread=1))
+    return BatchedMujocoEnv(make_task({"name": "drone2d", **params}, num_envs=num_envs, seed=3, nthread=1))
 
 
 def test_specs_and_info_keys():
@@ -65,7 +65,7 @@ def test_masked_reset_touches_only_the_masked_sims():
 def test_partial_reset_from_saved_rows_equals_mujocos_reset(name, params):
     # static_reset_state copies the row MuJoCo's reset wrote at the first full reset; a twin task
     # that calls Batch.reset for every partial reset must end each episode start in the same state
-    fast, slow = (make_task(name, params, num_envs=3, seed=2) for _ in range(2))
+    fast, slow = (make_task({"name": name, **params}, num_envs=3, seed=2) for _ in range(2))
     slow.static_reset_state = False
     rng = np.random.default_rng(0)
     for task in (fast, slow):
@@ -88,7 +88,7 @@ def test_batched_partial_reset_matches_torchrl_generic_one():
         _step_and_maybe_reset = EnvBase._step_and_maybe_reset
         _step_proc_data = EnvBase._step_proc_data
 
-    ours, generic = drone_env(num_envs=16), Generic(make_task("drone2d", {}, num_envs=16, seed=3, nthread=1))
+    ours, generic = drone_env(num_envs=16), Generic(make_task({"name": "drone2d"}, num_envs=16, seed=3, nthread=1))
     a, b = ours.reset(), generic.reset()
     torch.manual_seed(0)
     resets = 0
@@ -106,9 +106,9 @@ def test_batched_partial_reset_matches_torchrl_generic_one():
 
 
 def test_results_do_not_depend_on_num_envs_or_worker_offset():
-    small = make_task("drone2d", {}, num_envs=3, seed=11, nthread=1)
-    large = make_task("drone2d", {}, num_envs=6, seed=11, nthread=1)
-    shifted = make_task("drone2d", {}, num_envs=3, seed=11, nthread=1, env_offset=3)  # a second worker
+    small = make_task({"name": "drone2d"}, num_envs=3, seed=11, nthread=1)
+    large = make_task({"name": "drone2d"}, num_envs=6, seed=11, nthread=1)
+    shifted = make_task({"name": "drone2d"}, num_envs=3, seed=11, nthread=1, env_offset=3)  # a second worker
     small.reset(), large.reset(), shifted.reset()
     np.testing.assert_array_equal(small.balloon, large.balloon[:3])
     np.testing.assert_array_equal(shifted.balloon, large.balloon[3:])
@@ -139,7 +139,7 @@ def test_diverging_sim_is_reset_alone_and_counted():
 
 
 def test_nan_state_is_detected():
-    task = make_task("drone2d", {}, num_envs=2, seed=0, nthread=1)
+    task = make_task({"name": "drone2d"}, num_envs=2, seed=0, nthread=1)
     task.reset()
     task.qpos[0, 2] = np.nan
     r = task.step(np.zeros((2, 2)))

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 
 N = 4
 TASKS = {
@@ -24,7 +24,7 @@ _built: dict = {}
 
 def task_of(key):
     if key not in _built:
-        _built[key] = make_task(key.split("-")[0], TASKS[key], num_envs=N, seed=0, nthread=1)
+        _built[key] = make_task({"name": key.split("-")[0], **TASKS[key]}, num_envs=N, seed=0, nthread=1)
     return _built[key]
 
 

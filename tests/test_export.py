@@ -6,11 +6,11 @@ import shutil
 
 import pytest
 
-from torchrl_nav import export
+from torchrl_nav.evaluation import export
 from torchrl_nav.config import plan_run
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.scoring import load_trained_agent
-from torchrl_nav.tournament import entrant_source, run_tournament
+from torchrl_nav.evaluation.scoring import load_trained_agent
+from torchrl_nav.evaluation.tournament import entrant_source, run_tournament
 from torchrl_nav.train import run_training
 
 from conftest import TINY, make_cfg

@@ -1,4 +1,4 @@
-"""The tabular Q-learning baseline (torchrl_nav/baselines/grid_q.py): the shortest path on a small
+"""The tabular Q-learning baseline (torchrl_nav/tasks/maze/tabular_q.py): the shortest path on a small
 hand-made maze, the exit of its own 27 x 27 maze but not of another one (the paper's point), runs
 fixed by their seed, and one-sentence ConfigErrors for bad inputs."""
 from __future__ import annotations
@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from torchrl_nav.baselines.grid_q import (GridMaze, QLearningParams, check_params, grid_maze, run_greedy,
+from torchrl_nav.tasks.maze.tabular_q import (GridMaze, QLearningParams, check_params, grid_maze, run_greedy,
                                           train_q_table)
-from torchrl_nav.envs.mazes import maze_seed
+from torchrl_nav.tasks.maze.generator import maze_seed
 from torchrl_nav.errors import ConfigError
 
 # two ways round the middle block: over the top 7 moves, along the bottom 11

@@ -13,10 +13,10 @@ from torchrl.envs.utils import RandomPolicy, check_env_specs
 from torchrl_nav.algos.imitation import BetaSchedule, ExpertMixer
 from torchrl_nav.config import plan_run
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.evaluate import evaluate, make_eval_env
-from torchrl_nav.experts.right_hand import PathLeader, RightHandExpert
+from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+from torchrl_nav.tasks.maze.right_hand import PathLeader, RightHandExpert
 from torchrl_nav.train import run_training
 
 from conftest import TINY, make_cfg
@@ -67,7 +67,7 @@ def test_progress_never_jumps_across_a_wall_to_a_later_part_of_the_walk():
 
 
 def test_the_expert_labels_drive_the_student_out_of_unseen_mazes_alone():
-    task = make_task("maze", {"mode": "solo", "maze_set": "test", "cells": [4, 4]}, num_envs=16, seed=3, nthread=1)
+    task = make_task({"name": "maze", "mode": "solo", "maze_set": "test", "cells": [4, 4]}, num_envs=16, seed=3, nthread=1)
     task.reset()
     done, success, collision = np.zeros(16, bool), np.zeros(16, bool), np.zeros(16, bool)
     for _ in range(task.max_steps):
@@ -81,7 +81,7 @@ def test_the_expert_labels_drive_the_student_out_of_unseen_mazes_alone():
 
 
 def test_the_env_carries_the_label_beside_the_observation():
-    env = BatchedMujocoEnv(make_task("maze", {"cells": [3, 3], "mode": "solo"}, num_envs=3, seed=0, nthread=1))
+    env = BatchedMujocoEnv(make_task({"name": "maze", "cells": [3, 3], "mode": "solo"}, num_envs=3, seed=0, nthread=1))
     check_env_specs(env)
     td = env.rollout(5)
     assert td["expert_action"].shape == (3, 5, 2) and td["expert_action"].abs().max() <= 1.0

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.experts.keyboard import (KEY_A, KEY_D, KEY_DOWN, KEY_LEFT, KEY_RIGHT, KEY_S, KEY_UP, KEY_W,
+from torchrl_nav.tasks.drone2d.keyboard import (KEY_A, KEY_D, KEY_DOWN, KEY_LEFT, KEY_RIGHT, KEY_S, KEY_UP, KEY_W,
                                           KeyboardPilot)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module", params=[0.003, 0.0006], ids=["d=0.003", "d=0.0006"])
 def task(request):
-    return make_task("drone2d", {"mode": "game", "differential": request.param}, num_envs=1, seed=1000, nthread=1)
+    return make_task({"name": "drone2d", "mode": "game", "differential": request.param}, num_envs=1, seed=1000, nthread=1)
 
 
 def rotors(task, pilot, t):

@@ -13,21 +13,21 @@ import torch
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.kuka_grasp import FINGER_CLOSED, FINGER_OPEN
-from torchrl_nav.envs.kuka_ik import ArmIK, down_rotation
-from torchrl_nav.envs.kuka_objects import make_shape, split_indices
-from torchrl_nav.envs.kuka_scene import PARTS, SLOTS
-from torchrl_nav.envs.registry import make_task, task_params
+from torchrl_nav.tasks.kuka_grasp.task import FINGER_CLOSED, FINGER_OPEN
+from torchrl_nav.tasks.kuka_grasp.ik import ArmIK, down_rotation
+from torchrl_nav.tasks.kuka_grasp.objects import make_shape, split_indices
+from torchrl_nav.tasks.kuka_grasp.mjcf import PARTS, SLOTS
+from torchrl_nav.envs.builder import make_task, task_params
 from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.experts.grasp_oracle import GraspOracle, thinnest_yaw
+from torchrl_nav.tasks.kuka_grasp.grasp_oracle import GraspOracle, thinnest_yaw
 
 STILL = np.zeros((1, 3))
 _built: dict = {}
 
 
 def task_of(num_envs=2, seed=0, **params):
-    return make_task("kuka_grasp", params, num_envs=num_envs, seed=seed, nthread=1)
+    return make_task({"name": "kuka_grasp", **params}, num_envs=num_envs, seed=seed, nthread=1)
 
 
 def shared_task(num_envs=2):
@@ -265,7 +265,7 @@ def test_grayscale_and_84_pixel_images():
 # ---- specs, gym, seeding ------------------------------------------------------------------------------
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
 def test_check_env_specs(action_mode):
-    task = make_task("kuka_grasp", {}, num_envs=2, seed=0, nthread=1, action_mode=action_mode)
+    task = make_task({"name": "kuka_grasp"}, num_envs=2, seed=0, nthread=1, action_mode=action_mode)
     env = BatchedMujocoEnv(task)
     spec = env.observation_spec["observation"]
     assert spec.shape == (2, 3, 48, 48) and spec.dtype == torch.uint8
@@ -336,7 +336,7 @@ def test_evaluate_records_camera_frames_objects_and_each_grasp_outcome(tmp_path)
 
     from torchrl.envs.utils import RandomPolicy
 
-    from torchrl_nav.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
     from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
     from conftest import make_cfg
 
@@ -366,7 +366,7 @@ def _logged(path, entity: str, column: str) -> list:
 def test_scene_draws_the_arm_to_the_end_effector_and_the_two_fingers(tmp_path):
     import subprocess
 
-    from torchrl_nav.envs.kuka_grasp import ARM_BODIES
+    from torchrl_nav.tasks.kuka_grasp.task import ARM_BODIES
     from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
 
     task, quiet = task_of(2), task_of(2)  # the same episodes; only the first one's scene is recorded

@@ -9,12 +9,12 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.geometry2d import Shapes, clearance, signed_distance
-from torchrl_nav.envs.mazes import (PARK, PARKED_GROUP, block_centers, edge_sizes, generate_maze, generate_mazes,
+from torchrl_nav.sim.geometry2d import Shapes, clearance, signed_distance
+from torchrl_nav.tasks.maze.generator import (PARK, PARKED_GROUP, block_centers, edge_sizes, generate_maze, generate_mazes,
                                     load_maze_file, maze_seed, parse_maze_text)
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.experts.right_hand import RightHandExpert, pursuit_action, right_hand_path
+from torchrl_nav.tasks.maze.right_hand import RightHandExpert, pursuit_action, right_hand_path
 
 STILL = np.array([[-1.0, 0.0]])  # v = 0 (the action's v spans [0, 0.26] m/s), w = 0
 AHEAD = np.array([[1.0, 0.0]])
@@ -30,7 +30,7 @@ def write(tmp_path, text: str, name: str = "maze.txt") -> str:
 
 
 def task_of(num_envs=1, seed=0, **params):
-    return make_task("maze", params, num_envs=num_envs, seed=seed, nthread=1)
+    return make_task({"name": "maze", **params}, num_envs=num_envs, seed=seed, nthread=1)
 
 
 def step(task, action, times=1):

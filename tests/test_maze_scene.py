@@ -13,12 +13,12 @@ from rerun.chunk import RrdReader
 from torchrl.envs.utils import RandomPolicy
 
 from conftest import make_cfg
-from torchrl_nav.envs.maze_scene import (GHOST_ALPHA, exit_box, lidar_fan, log_maze_scene, maze_blueprint,
+from torchrl_nav.tasks.maze.scene import (GHOST_ALPHA, exit_box, lidar_fan, log_maze_scene, maze_blueprint,
                                          standing_walls, student_outline)
-from torchrl_nav.envs.mazes import PARK, generate_mazes
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.evaluate import evaluate, make_eval_env
-from torchrl_nav.experts.right_hand import pursuit_action
+from torchrl_nav.tasks.maze.generator import PARK, generate_mazes
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+from torchrl_nav.tasks.maze.right_hand import pursuit_action
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
 
 ROW_ENTITIES = ("walls", "exit", "student", "student_path", "expert", "expert/heading", "expert_path",
@@ -60,7 +60,7 @@ def _follow_expert(task) -> np.ndarray:
 
 
 def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
-    task = make_task("maze", {}, num_envs=3, seed=0, nthread=1)
+    task = make_task({"name": "maze"}, num_envs=3, seed=0, nthread=1)
     task.reset()
     rows, agents = np.arange(3), ["a", "b", "c"]
     path = tmp_path / "rollouts" / "maze.rrd"
@@ -106,7 +106,7 @@ def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
 
 
 def test_text_maze_walls_are_its_boxes_and_a_solo_expert_is_a_ghost(tmp_path):
-    task = make_task("maze", {"maze_file": "scenarios/mazes/small.txt", "mode": "solo"}, num_envs=2, seed=0,
+    task = make_task({"name": "maze", "maze_file": "scenarios/mazes/small.txt", "mode": "solo"}, num_envs=2, seed=0,
                      nthread=1)
     task.reset()
     path = tmp_path / "text.rrd"
@@ -141,7 +141,7 @@ def test_evaluate_records_a_maze_scene(tmp_path):
 
 
 def test_wrong_number_of_agent_names(tmp_path):
-    task = make_task("maze", {}, num_envs=2, seed=0, nthread=1)
+    task = make_task({"name": "maze"}, num_envs=2, seed=0, nthread=1)
     task.reset()
     with SceneRecorder(tmp_path / "x.rrd") as rec:
         rec.set_time(0)

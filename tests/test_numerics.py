@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from torchrl_nav.config import plan_run
-from torchrl_nav.envs.drone2d import Drone2DTask
+from torchrl_nav.tasks.drone2d.task import Drone2DTask
 from torchrl_nav.numerics import NumericalFault, backward_and_step
 from torchrl_nav.train import run_training
 

@@ -13,8 +13,8 @@ import torch
 
 from torchrl.record.loggers.common import Logger
 
-from torchrl_nav.envs.drone2d_scene import drone2d_blueprint, log_drone2d_scene
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.tasks.drone2d.scene import drone2d_blueprint, log_drone2d_scene
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.logging.rerun import (RerunLogger, RrdNotFoundError, SceneRecorder, find_newest_rrd,
                                        rerun_cli, viewer_command, web_viewer_url)
 
@@ -64,7 +64,7 @@ def test_logger_writes_verifiable_rrd(tmp_path):
 
 def test_scene_recorder_drone2d_game(tmp_path):
     agents = ["pid", "sac", "random"]
-    task = make_task("drone2d", {"mode": "game"}, num_envs=3, seed=0, nthread=1)
+    task = make_task({"name": "drone2d", "mode": "game"}, num_envs=3, seed=0, nthread=1)
     task.reset()
     rng = np.random.default_rng(0)
     path = tmp_path / "rollouts" / "game.rrd"
@@ -140,7 +140,7 @@ def test_view_script_errors_and_commands(tmp_path, capsys):
 
 
 def test_drone2d_trails_break_and_cap():
-    from torchrl_nav.envs.drone2d_scene import _Trails
+    from torchrl_nav.tasks.drone2d.scene import _Trails
 
     trails = _Trails(1, max_points=6)
     for x in (0.0, 0.1, 0.2):

@@ -11,7 +11,7 @@ from torchrl_nav.algos import make_agent
 from torchrl_nav.algos.base import ReplayBufferState
 from torchrl_nav.app import resolve_resume
 from torchrl_nav.config import plan_run
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.train import RunProgress, run_training
 
 SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
@@ -22,7 +22,7 @@ def saved_state(cfg, run_dir):
     """Progress, Adam step count, replay-buffer length and env streams of the newest checkpoint."""
     from torchrl_nav.envs.batched import BatchedMujocoEnv
 
-    env = BatchedMujocoEnv(make_task("drone2d", {}, cfg.env.num_envs, 0, 1))
+    env = BatchedMujocoEnv(make_task({"name": "drone2d"}, cfg.env.num_envs, 0, nthread=1))
     agent = make_agent(cfg.algo, env)
     progress = RunProgress()
     Checkpoint(progress=progress, optimizer=agent.optimizer, replay_buffer=ReplayBufferState(agent.buffer),
@@ -35,7 +35,7 @@ def saved_state(cfg, run_dir):
 def agent_buffer_sample(cfg, run_dir):
     from torchrl_nav.envs.batched import BatchedMujocoEnv
 
-    agent = make_agent(cfg.algo, BatchedMujocoEnv(make_task("drone2d", {}, cfg.env.num_envs, 0, 1)))
+    agent = make_agent(cfg.algo, BatchedMujocoEnv(make_task({"name": "drone2d"}, cfg.env.num_envs, 0, nthread=1)))
     Checkpoint(replay_buffer=ReplayBufferState(agent.buffer)).load(
         resolve_checkpoint_path(run_dir / "checkpoints"), components={"replay_buffer"})
     return agent.buffer.sample()
@@ -154,8 +154,8 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
 
 
 def test_best_evaluation_is_kept_and_scores_the_same_when_reloaded(tiny_cfg):
-    from torchrl_nav.evaluate import evaluate, make_eval_env
-    from torchrl_nav.scoring import load_trained_agent
+    from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     cfg = tiny_cfg(*SAC, "total_frames=1536", "eval.interval=1")
     plan = plan_run(cfg)

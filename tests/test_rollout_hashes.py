@@ -11,8 +11,8 @@ import pytest
 import torch
 
 from torchrl_nav.algos import make_agent
-from torchrl_nav.config import plan_run, task_overrides
-from torchrl_nav.envs.registry import env_factory
+from torchrl_nav.config import plan_run
+from torchrl_nav.envs.builder import make_env
 
 from conftest import make_cfg
 
@@ -62,8 +62,7 @@ AGENT_HASHES = {
 
 
 def build_env(cfg, action_mode: str):
-    return env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed, 1, 0, action_mode,
-                       cfg.env.mjcf)()
+    return make_env(cfg.env, cfg.env.num_envs, cfg.seed, action_mode=action_mode, nthread=1)
 
 
 def digest_of(named) -> str:

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.safety_stop import SafetyStop, SafetyStopParams, axle_after
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams, axle_after
 from torchrl_nav.errors import ConfigError
 
 from test_social_nav import AHEAD, step, task_of
@@ -72,7 +72,7 @@ def test_a_robot_already_inside_the_margin_may_still_move_away():
 
 @pytest.mark.parametrize("enabled", [False, True])
 def test_with_the_stop_no_policy_drives_into_walls_or_obstacles(enabled):
-    task = make_task("social_nav", {"num_people": 0, "safety_stop": {"enabled": enabled}}, num_envs=32, seed=0)
+    task = make_task({"name": "social_nav", "num_people": 0, "safety_stop": {"enabled": enabled}}, num_envs=32, seed=0)
     task.reset()
     rng = np.random.default_rng(0)
     static_hits = stopped = 0

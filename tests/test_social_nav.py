@@ -8,10 +8,10 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.geometry2d import Shapes, signed_distance
-from torchrl_nav.envs.pedestrians import CrowdParams, SocialForceCrowd
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.rooms import load_layout
+from torchrl_nav.sim.geometry2d import Shapes, signed_distance
+from torchrl_nav.tasks.social_nav.pedestrians import CrowdParams, SocialForceCrowd
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.tasks.social_nav.rooms import load_layout
 from torchrl_nav.errors import ConfigError
 
 from conftest import write_layout
@@ -22,7 +22,7 @@ AHEAD = np.array([[1.0, 0.0]])   # full speed ahead
 
 def task_of(num_envs=1, seed=0, **params):
     params.setdefault("num_people", 0)
-    return make_task("social_nav", params, num_envs=num_envs, seed=seed)
+    return make_task({"name": "social_nav", **params}, num_envs=num_envs, seed=seed)
 
 
 def step(task, action, times=1):

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import rerun.blueprint as rrb
 
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.social_nav_scene import (MAX_RAYS, _view, box_outline, footprint, lidar_segments,
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.tasks.social_nav.scene import (MAX_RAYS, _view, box_outline, footprint, lidar_segments,
                                                log_social_nav_scene, social_nav_blueprint)
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
 
@@ -20,7 +20,7 @@ def _rerun(*args: str) -> subprocess.CompletedProcess:
 
 @pytest.fixture
 def task():
-    task = make_task("social_nav", {"num_people": 2}, num_envs=2, seed=0, nthread=1)
+    task = make_task({"name": "social_nav", "num_people": 2}, num_envs=2, seed=0, nthread=1)
     task.reset()
     return task
 

@@ -13,8 +13,8 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.target_paths import PATTERN_IDS, bounce, load_waypoints
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.tasks.target_follow.paths import PATTERN_IDS, bounce, load_waypoints
 from torchrl_nav.errors import ConfigError
 
 V_MAX, W_MAX = 0.5, 2.0  # the default speed limits
@@ -23,7 +23,7 @@ DT = 0.1                 # s per step
 
 def task_of(num_envs=1, seed=0, **params):
     params.setdefault("observation", "paper")  # most tests read the paper's 15 world-frame values
-    return make_task("target_follow", params, num_envs=num_envs, seed=seed, nthread=1)
+    return make_task({"name": "target_follow", **params}, num_envs=num_envs, seed=seed, nthread=1)
 
 
 def action(v, w, n=1):

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import rerun.blueprint as rrb
 
-import torchrl_nav.envs.target_follow_scene as scene
-from torchrl_nav.envs.registry import make_task
-from torchrl_nav.envs.target_follow_scene import (_view, box_outline, circle_outline, footprint,
+import torchrl_nav.tasks.target_follow.scene as scene
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.tasks.target_follow.scene import (_view, box_outline, circle_outline, footprint,
                                                   log_target_follow_scene, target_follow_blueprint)
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
 
@@ -23,7 +23,7 @@ def _rerun(*args: str) -> subprocess.CompletedProcess:
 
 
 def _task(robot: str):
-    task = make_task("target_follow", {"robot": robot}, num_envs=2, seed=0, nthread=1)
+    task = make_task({"name": "target_follow", "robot": robot}, num_envs=2, seed=0, nthread=1)
     task.reset()
     return task
 

@@ -6,7 +6,7 @@ import pytest
 
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.logging.rerun import SceneRecorder
-from torchrl_nav.tournament import format_tournament, run_tournament, tournament_record
+from torchrl_nav.evaluation.tournament import format_tournament, run_tournament, tournament_record
 
 from conftest import make_cfg
 
@@ -47,7 +47,7 @@ def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
     from hydra import compose, initialize_config_dir
 
     from torchrl_nav.app import CONF_DIR
-    from torchrl_nav.scoring import score
+    from torchrl_nav.evaluation.scoring import score
 
     run = Path(__file__).resolve().parents[1] / "pretrained" / "social_nav_ppo_cl"
 
@@ -63,8 +63,8 @@ def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
 
 
 def test_a_discrete_entrant_plays_its_own_action_set_in_the_tournament_formula():
-    from torchrl_nav.envs.drone2d import DISCRETE_SETS
-    from torchrl_nav.tournament import discrete_table
+    from torchrl_nav.tasks.drone2d.task import DISCRETE_SETS
+    from torchrl_nav.evaluation.tournament import discrete_table
 
     tournament_env = make_cfg([]).env  # continuous, d = 0.003
     paper = discrete_table(make_cfg(["env.discrete_set=paper"]).env, tournament_env).numpy()

@@ -7,7 +7,7 @@ from omegaconf import OmegaConf
 
 from torchrl_nav.algos import make_agent
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.registry import make_task
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.models.vision import ConvTrunk, SpatialSoftmax
 
@@ -18,12 +18,12 @@ FAST_CONV = {"conv": [[8, 8, 4], [8, 4, 2]], "hidden": [32]}
 
 @pytest.fixture(scope="module")
 def kuka_env():
-    return BatchedMujocoEnv(make_task("kuka_grasp", {}, num_envs=4, seed=0, nthread=1))
+    return BatchedMujocoEnv(make_task({"name": "kuka_grasp"}, num_envs=4, seed=0, nthread=1))
 
 
 @pytest.fixture(scope="module")
 def kuka_discrete_env():
-    return BatchedMujocoEnv(make_task("kuka_grasp", {"grayscale": True}, num_envs=4, seed=0, nthread=1,
+    return BatchedMujocoEnv(make_task({"name": "kuka_grasp", "grayscale": True}, num_envs=4, seed=0, nthread=1,
                                       action_mode="discrete"))
 
 
@@ -67,7 +67,7 @@ def test_ppo_learns_from_images(kuka_env, extra):
 
 
 def test_a_shared_trunk_is_one_set_of_weights():
-    env = BatchedMujocoEnv(make_task("kuka_grasp", {}, num_envs=2, seed=0, nthread=1))
+    env = BatchedMujocoEnv(make_task({"name": "kuka_grasp"}, num_envs=2, seed=0, nthread=1))
     separate = make_agent(algo_cfg("ppo"), env)
     shared = make_agent(algo_cfg("ppo", shared_trunk=True), env)
     count = lambda agent: sum(p.numel() for p in agent.loss.parameters())  # noqa: E731

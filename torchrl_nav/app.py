@@ -9,8 +9,8 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.paths import CONF_DIR
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment", "tournament")
 
 
@@ -199,9 +199,9 @@ def train_main(cfg: DictConfig) -> float | None:
 
 
 def evaluate_main(cfg: DictConfig) -> None:
-    from torchrl_nav.scoring import format_table, score, tournament
-
     from hydra.core.hydra_config import HydraConfig
+
+    from torchrl_nav.evaluation.scoring import format_table, score, tournament
 
     overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
     try:

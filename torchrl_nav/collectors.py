@@ -26,8 +26,8 @@ from omegaconf import DictConfig
 from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
 from torchrl.collectors.weight_update import RayWeightUpdater
 
-from torchrl_nav.config import COLLECTORS, task_overrides
-from torchrl_nav.envs.registry import env_factory
+from torchrl_nav.config import COLLECTORS
+from torchrl_nav.envs.builder import env_maker
 from torchrl_nav.errors import ConfigError
 
 LOOPBACK = "127.0.0.1"
@@ -109,8 +109,8 @@ def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
     else:
         nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
     stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
-    return [env_factory(cfg.env.name, task_overrides(cfg.env), n, cfg.seed, nthread, w * n, plan.action_mode,
-                        cfg.env.mjcf, stages, worker_torch_seed(cfg.seed, w)) for w in range(workers)]
+    return [env_maker(cfg.env, n, cfg.seed, env_offset=w * n, action_mode=plan.action_mode, nthread=nthread,
+                      curriculum=stages, torch_seed=worker_torch_seed(cfg.seed, w)) for w in range(workers)]
 
 
 def worker_torch_seed(seed: int, worker: int) -> int:

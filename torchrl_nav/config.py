@@ -14,16 +14,22 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
+from torchrl_nav.checkpoints import resolve_verified
 from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.early_stop import EARLY_STOP_KEYS, EarlyStop
-from torchrl_nav.envs.registry import TASKS, make_task, task_params
+from torchrl_nav.envs.builder import (
+    ENV_CORE_KEYS,
+    check_task_name,
+    make_task,
+    task_overrides,
+    task_params,
+)
 from torchrl_nav.envs.task import load_mjcf
-from torchrl_nav.checkpoints import resolve_verified
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.run_lock import RunLock
 from torchrl_nav.schema import Bool, Choice, Dict, Float, Int, List, Str, check_section
+from torchrl_nav.tasks import task_class
 
-ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
 COLLECTORS = ("sync", "multisync", "multiasync", "ray")  # built in torchrl_nav/collectors.py
 LOGGER_BACKENDS = ("csv", "rerun")
 SEED = Int(ge=0, le=2**32 - 1)  # NumPy's seed range
@@ -40,7 +46,7 @@ LOGGER_KEYS = {"backends": List(Choice(*LOGGER_BACKENDS))}
 COLLECTOR_KEYS = {"name": Choice(*COLLECTORS), "num_workers": Int(ge=1), "sync": Bool(), "ray": Dict()}
 RAY_KEYS = {"address": Str(nullable=True, doc="a local Ray on 127.0.0.1"), "num_cpus": Float(gt=0),
             "memory_mb": Int(ge=1), "object_store_mb": Int(ge=100)}
-ENV_CORE = {"name": Choice(*TASKS), "num_envs": Int(ge=1), "nthread": Int(ge=0),
+ENV_CORE = {"name": Str(), "num_envs": Int(ge=1), "nthread": Int(ge=0),
             "action_mode": Choice("auto", "continuous", "discrete"), "mjcf": Str(nullable=True, doc="the task's own")}
 
 
@@ -54,15 +60,9 @@ def check_run_keys(cfg: DictConfig) -> None:
         check_section("collector.ray.", cfg.collector.ray, RAY_KEYS)
 
 
-def task_overrides(env_cfg: DictConfig) -> dict:
-    """The task's own parameters: every env key but the core ones."""
-    d = OmegaConf.to_container(env_cfg, resolve=True)
-    return {k: v for k, v in d.items() if k not in ENV_CORE_KEYS}
-
-
 def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     allowed = ACTION_MODES[algo_name]
-    has_discrete = TASKS[env_cfg.name][0].discrete_actions is not None
+    has_discrete = task_class(env_cfg.name).discrete_actions is not None
     mode = env_cfg.get("action_mode", "auto")
     if mode not in ("auto", "continuous", "discrete"):
         raise ConfigError("env.action_mode", mode, "choose auto, continuous or discrete")
@@ -77,10 +77,9 @@ def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     return mode
 
 
-def check_env(env_cfg: DictConfig, prefix: str = "env.") -> None:
-    if env_cfg.get("name") not in TASKS:
-        raise ConfigError(f"{prefix}name", env_cfg.get("name"), f"choose one of {', '.join(sorted(TASKS))}")
-    check_section(prefix, {k: env_cfg[k] for k in ENV_CORE_KEYS if k in env_cfg}, ENV_CORE)
+def check_env(env_cfg: DictConfig) -> None:
+    check_task_name(env_cfg.get("name"))
+    check_section("env.", {k: env_cfg[k] for k in ENV_CORE_KEYS if k in env_cfg}, ENV_CORE)
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
     if env_cfg.get("mjcf"):  # null: the task picks its own file (target_follow: diffdrive_<robot>.xml)
         load_mjcf(env_cfg.mjcf)
@@ -89,8 +88,7 @@ def check_env(env_cfg: DictConfig, prefix: str = "env.") -> None:
 def probe_task(env_cfg: DictConfig, action_mode: str):
     """Build the task once with a single env: its own value checks (e.g. an unknown robot) stop
     the run here, before a run folder exists."""
-    return make_task(env_cfg.name, task_overrides(env_cfg), num_envs=1, seed=0, nthread=1, action_mode=action_mode,
-              mjcf=env_cfg.mjcf)
+    return make_task(env_cfg, 1, 0, action_mode=action_mode, nthread=1)
 
 
 def eval_env_config(cfg: DictConfig) -> DictConfig:
@@ -164,7 +162,7 @@ def curriculum_of(cfg: DictConfig) -> Curriculum | None:
     ccfg = cfg.get("curriculum") or {}
     if ccfg.get("name", "none") == "none":
         return None
-    task_cls = TASKS[cfg.env.name][0]
+    task_cls = task_class(cfg.env.name)
     if not task_cls.stage_params:
         raise ConfigError("curriculum", ccfg.get("name"), f"env {cfg.env.name} has no parameters a curriculum "
                           "can change; use curriculum=none")

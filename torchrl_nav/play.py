@@ -4,7 +4,7 @@ The task runs one game-mode simulation (seed 1000 by default, so the human meets
 the evaluation's first balloon sequence) in real time, one env step (5 frames,
 1/12 s) per tick.  After each step simulation 0's state is copied into the
 MjData of MuJoCo's passive viewer, which draws it; the viewer's key presses go
-to a ``KeyboardPilot`` (torchrl_nav/experts/keyboard.py).  Score, time left and
+to a ``KeyboardPilot`` (torchrl_nav/tasks/drone2d/keyboard.py).  Score, time left and
 the acting keys are drawn as overlay text.
 
 Keys: the arrows (W/S/A/D work too, but in MuJoCo's window W and S also switch its
@@ -23,7 +23,7 @@ import sys
 import threading
 import time
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.app import fail
 from torchrl_nav.errors import ConfigError
@@ -114,9 +114,9 @@ def _overlay(viewer, lines_left: list[tuple[str, str]], help_text: str) -> None:
 
 
 def play_main(cfg: DictConfig) -> int | None:
-    from torchrl_nav.config import check_env, task_overrides
-    from torchrl_nav.envs.drone2d import PAPER_HOVER
-    from torchrl_nav.experts.keyboard import HELP, KeyboardPilot
+    from torchrl_nav.config import check_env
+    from torchrl_nav.tasks.drone2d.keyboard import HELP, KeyboardPilot
+    from torchrl_nav.tasks.drone2d.task import PAPER_HOVER
 
     env_name = cfg.env.get("name")
     if env_name != "drone2d":
@@ -136,10 +136,9 @@ def play_main(cfg: DictConfig) -> int | None:
 
     import mujoco
 
-    from torchrl_nav.envs.registry import make_task
+    from torchrl_nav.envs.builder import make_task
 
-    params = {**task_overrides(cfg.env), "mode": "game"}
-    task = make_task("drone2d", params, num_envs=1, seed=int(cfg.seed), nthread=1, mjcf=cfg.env.mjcf)
+    task = make_task({**OmegaConf.to_container(cfg.env, resolve=True), "mode": "game"}, 1, int(cfg.seed), nthread=1)
     model = task.model
     data = mujoco.MjData(model)
     task.reset()

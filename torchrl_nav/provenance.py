@@ -8,7 +8,9 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from torchrl_nav.paths import REPO_ROOT
+
+ROOT = REPO_ROOT
 
 
 def git_commit() -> str:

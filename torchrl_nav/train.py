@@ -19,20 +19,31 @@ import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
-from torchrl.checkpoint import GlobalRNGState, RunCheckpointer, StopOnSignal
 from torchrl._utils import logger as torchrl_logger
+from torchrl.checkpoint import GlobalRNGState, RunCheckpointer, StopOnSignal
 from tqdm import tqdm
 
 from torchrl_nav.algos import make_agent
-from torchrl_nav.best_policy import BestPolicy
-from torchrl_nav.checkpoints import (VerifiedCheckpoint, clean_staging, quarantine, resolve_verified,
-                                    resume_checkpoint, rotated)
-from torchrl_nav.collectors import close_collector, make_collector, push_weights, stop_on_worker_death
-from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config, task_overrides
-from torchrl_nav.early_stop import EarlyStop
+from torchrl_nav.checkpoints import (
+    VerifiedCheckpoint,
+    clean_staging,
+    quarantine,
+    resolve_verified,
+    resume_checkpoint,
+    rotated,
+)
+from torchrl_nav.collectors import (
+    close_collector,
+    make_collector,
+    push_weights,
+    stop_on_worker_death,
+)
+from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config
 from torchrl_nav.curriculum import StageBroadcast
-from torchrl_nav.envs.registry import env_factory
-from torchrl_nav.evaluate import evaluate, make_eval_env
+from torchrl_nav.early_stop import EarlyStop
+from torchrl_nav.envs.builder import make_env
+from torchrl_nav.evaluation.best_policy import BestPolicy
+from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.logging.curves import plot_learning_curve
 from torchrl_nav.logging.loggers import make_loggers
 from torchrl_nav.logging.metrics import MetricsTable
@@ -250,9 +261,8 @@ def _build(plan: RunPlan, resume_from: Path | None):
     seed_everything(cfg.seed)
 
     curriculum = curriculum_of(cfg)
-    main_env = env_factory(cfg.env.name, task_overrides(cfg.env), cfg.env.num_envs, cfg.seed,
-                           cfg.env.nthread, 0, plan.action_mode, cfg.env.mjcf,
-                           (curriculum.stages, 0) if curriculum else None)()
+    main_env = make_env(cfg.env, cfg.env.num_envs, cfg.seed, action_mode=plan.action_mode,
+                        curriculum=(curriculum.stages, 0) if curriculum else None)
     main_env.set_seed(cfg.seed)
     agent = make_agent(cfg.algo, main_env)
     if cfg.get("init_from"):

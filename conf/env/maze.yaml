@@ -1,11 +1,11 @@
 # maze: a LiDAR diff-drive student learns to exit mazes by following a right-hand expert
 # (../shared/papers/maze_imitation.md). SI units; every constant of the task and the paper's final reward
-# is here (see torchrl_nav/envs/maze.py, mazes.py and experts/right_hand.py).
+# is here (see torchrl_nav/tasks/maze/task.py, mazes.py and experts/right_hand.py).
 name: maze
 num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch
 nthread: 0                   # MuJoCo threads for the batch (0 = all CPUs)
 action_mode: auto            # (v, w) is continuous; there is no discrete set
-mjcf: turtlebot3_waffle.xml  # the student, in envs_mjcf/ (the maze is added by torchrl_nav/envs/mazes.py)
+mjcf: turtlebot3_waffle.xml  # the student, in envs_mjcf/ (the maze is added by torchrl_nav/tasks/maze/generator.py)
 mode: follow_expert          # follow_expert: the paper's training (C_max stop, heading and distance penalties);
                              # solo: no expert (same observation; success = reaching the exit)
 maze_file: null              # a text maze (# wall, S start, E exit, space or . free; e.g. scenarios/mazes/small.txt)

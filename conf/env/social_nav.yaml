@@ -4,7 +4,7 @@ name: social_nav
 num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch
 nthread: 0                   # MuJoCo threads for the batch (0 = all CPUs)
 action_mode: auto            # (v, w) is continuous; there is no discrete set
-mjcf: turtlebot3_waffle.xml  # the robot, in envs_mjcf/ (the room is added by torchrl_nav/envs/rooms.py)
+mjcf: turtlebot3_waffle.xml  # the robot, in envs_mjcf/ (the room is added by torchrl_nav/tasks/social_nav/rooms.py)
 room: [6.0, 6.0]             # inner width and depth (m)
 wall_thickness: 0.1
 obstacles:                   # the paper's 7 static obstacles: shape and size; pose random per episode
@@ -17,12 +17,12 @@ obstacles:                   # the paper's 7 static obstacles: shape and size; p
   - {shape: box, size: [0.3, 0.2]}
 obstacle_height: 0.5
 min_gap: 0.6                 # m between obstacles' bounding circles and from walls (> robot diameter: always solvable)
-layout_file: null            # a YAML room (see torchrl_nav/envs/rooms.py): replaces room, obstacles and people
+layout_file: null            # a YAML room (see torchrl_nav/tasks/social_nav/rooms.py): replaces room, obstacles and people
 num_people: 3                # walking people (the paper's final stage: 3); may change between episodes
 max_people: 5                # person slots in the scene and the observation
 observed_people: 3           # the nearest people in the observation (padded, with a mask; at most max_people)
 people_speed: [0.3, 0.8]     # preferred walking speed per person, uniform (m/s)
-crowd: {}                    # social-force constants (torchrl_nav/envs/pedestrians.py CrowdParams)
+crowd: {}                    # social-force constants (torchrl_nav/tasks/social_nav/pedestrians.py CrowdParams)
 lidar:
   beams: 360                 # Turtlebot3 LDS-01: 360 beams, 0.12-3.5 m
   range_min: 0.12
@@ -34,7 +34,7 @@ episode_seconds: 60.0        # time limit (truncation)
 max_linear: 0.26             # m/s, Turtlebot3 Waffle
 max_angular: 1.82            # rad/s, Turtlebot3 Waffle
 reverse: false               # the action's v covers [0, max_linear]; true: [-max_linear, max_linear]
-safety_stop:                 # a LiDAR protective field (torchrl_nav/envs/safety_stop.py): (v, w) is shortened so
+safety_stop:                 # a LiDAR protective field (torchrl_nav/sim/safety_stop.py): (v, w) is shortened so
   enabled: false             # no step carries the field into what the last scan saw (off: the paper's robot)
   margin: 0.02               # m; the field is a disc about the axle, radius collision_radius + 64 mm axle offset
                              # + margin: what turning in place sweeps, so a halted robot can always turn away

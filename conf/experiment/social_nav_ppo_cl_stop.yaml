@@ -1,5 +1,5 @@
 # @package _global_
-# PPO + the four-stage curriculum on a robot with a LiDAR safety stop (torchrl_nav/envs/safety_stop.py):
+# PPO + the four-stage curriculum on a robot with a LiDAR safety stop (torchrl_nav/sim/safety_stop.py):
 # the policy's (v, w) is shortened whenever it would carry the protective field into what the scan sees.
 # Same PPO settings and frame budget as experiment=social_nav_ppo_cl; the stop is on in training and in
 # every evaluation of the run.   python launch/train.py experiment=social_nav_ppo_cl_stop

@@ -1,5 +1,5 @@
 # @package _global_
-# The paper's DDPG: its actor and critic (torchrl_nav/models/target_follow_paper.py), replay buffer 1e6,
+# The paper's DDPG: its actor and critic (torchrl_nav/models/ddpg_paper.py), replay buffer 1e6,
 # minibatch 200, soft update tau 0.001, gamma 0.99, OU noise std 0.2, and its reward exactly (no per-step
 # offset).   python launch/train.py experiment=target_follow_paper
 defaults:

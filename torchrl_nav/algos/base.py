@@ -10,27 +10,12 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-from torchrl.envs import EnvBase
 from torchrl.objectives import LossModule, SoftUpdate
 
 from torchrl_nav.algos.multistep import NStep
-from torchrl_nav.errors import ConfigError
 from torchrl_nav.models.mlp import ACTIVATIONS
-from torchrl_nav.schema import Choice, Float, Int, Key, List, Str
 from torchrl_nav.numerics import backward_and_step
-
-
-def obs_dim(env: EnvBase) -> int:
-    """The width of a flat observation (networks over images build through models/vision.py)."""
-    shape = env.observation_spec["observation"].shape
-    if len(shape) != 2:
-        raise ConfigError("env.name", env.task.name, "its observation is an image; image observations train with "
-                          "algo=ppo or algo=dqn")
-    return int(shape[-1])
-
-
-def is_discrete(env: EnvBase) -> bool:
-    return not env.action_spec.dtype.is_floating_point
+from torchrl_nav.schema import Choice, Float, Int, Key, List, Str
 
 
 def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:

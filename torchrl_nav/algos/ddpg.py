@@ -6,13 +6,12 @@ from torch import nn
 from torchrl.modules import Actor, OrnsteinUhlenbeckProcessModule, ValueOperator
 from torchrl.objectives import DDPGLoss
 
-from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
-from torchrl_nav.algos.sac import make_q_network
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.models.ddpg_paper import PaperActor, PaperCritic
+from torchrl_nav.models.heads import make_q_network, obs_dim
 from torchrl_nav.models.mlp import mlp
-from torchrl_nav.models.target_follow_paper import PaperActor, PaperCritic
 from torchrl_nav.schema import Choice, Float, Int
-
 
 MODELS = ("default", "paper")
 

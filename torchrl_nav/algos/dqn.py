@@ -7,7 +7,8 @@ from torchrl.modules import EGreedyModule, QValueActor
 from torchrl.modules.models.models import DuelingMlpDQNet
 from torchrl.objectives import DQNLoss
 
-from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam
+from torchrl_nav.models.heads import obs_dim
 from torchrl_nav.models.mlp import ACTIVATIONS
 from torchrl_nav.models.vision import VISION_KEYS, observation_net
 from torchrl_nav.schema import Bool, Choice, Float, Int

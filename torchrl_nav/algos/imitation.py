@@ -16,8 +16,15 @@ from torch import nn
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.objectives import BCLoss
 
-from torchrl_nav.algos.base import COMMON_KEYS, REPLAY_KEYS, Agent, ReplayBufferState, adam, obs_dim
+from torchrl_nav.algos.base import (
+    COMMON_KEYS,
+    REPLAY_KEYS,
+    Agent,
+    ReplayBufferState,
+    adam,
+)
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.models.heads import obs_dim
 from torchrl_nav.models.mlp import mlp
 from torchrl_nav.numerics import backward_and_step
 from torchrl_nav.schema import Choice, Float

@@ -2,60 +2,22 @@
 from __future__ import annotations
 
 import torch
-from tensordict.nn import AddStateIndependentNormalScale, NormalParamExtractor, TensorDictModule
-from torch import nn
-from torchrl.modules import (ActorValueOperator, IndependentNormal, OneHotCategorical, ProbabilisticActor, TanhNormal,
-                             ValueOperator)
+from tensordict.nn import TensorDictModule
+from torchrl.modules import ActorValueOperator, ValueOperator
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
-from torchrl_nav.algos.base import COMMON_KEYS, RETURN_KEYS, Agent, adam, is_discrete, scaled_reward
+from torchrl_nav.algos.base import COMMON_KEYS, RETURN_KEYS, Agent, adam, scaled_reward
+from torchrl_nav.models.heads import DISTRIBUTIONS, actor_outputs, make_stochastic_actor
 from torchrl_nav.models.mlp import mlp
-from torchrl_nav.models.vision import VISION_KEYS, image_shape, make_trunk, observation_net
+from torchrl_nav.models.vision import (
+    VISION_KEYS,
+    image_shape,
+    make_trunk,
+    observation_net,
+)
 from torchrl_nav.numerics import backward_and_step
 from torchrl_nav.schema import Bool, Choice, Float, Int
-
-
-DISTRIBUTIONS = ("tanh_normal", "normal")
-
-
-def state_independent_std(cfg) -> bool:
-    return cfg.get("distribution", "tanh_normal") == "normal"
-
-
-def actor_outputs(cfg, env) -> int:
-    """Logits (discrete), loc and scale (tanh_normal) or loc alone (normal: the scale is a parameter)."""
-    n = env.action_spec.shape[-1]
-    return n if is_discrete(env) or state_independent_std(cfg) else 2 * n
-
-
-def action_bounds(env) -> dict[str, torch.Tensor]:
-    """One action's low and high: the batched env's spec repeats them per sim, and bounds of shape
-    (num_envs, dim) would not broadcast against a replay sample of another batch size."""
-    n = env.action_spec.shape[-1]
-    return {"low": env.action_spec.space.low.reshape(-1, n)[0], "high": env.action_spec.space.high.reshape(-1, n)[0]}
-
-
-def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = "observation") -> ProbabilisticActor:
-    """A categorical actor (discrete actions) or, for continuous ones, ``algo.distribution``:
-    tanh_normal, a tanh-squashed Gaussian whose std the network outputs (samples stay in bounds), or
-    normal, a Gaussian with a state-independent std whose samples the env clips to [-1, 1] (as
-    Stable-Baselines3's PPO).  ``net`` maps ``in_key`` to the distribution's parameters."""
-    net = net if net is not None else observation_net(cfg, env, actor_outputs(cfg, env))
-    if is_discrete(env):
-        module = TensorDictModule(net, in_keys=[in_key], out_keys=["logits"])
-        return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
-                                  distribution_class=OneHotCategorical, return_log_prob=True)
-    if state_independent_std(cfg):
-        scale = AddStateIndependentNormalScale(env.action_spec.shape[-1])  # log-std 0: std 1 at the start
-        module = TensorDictModule(nn.Sequential(net, scale), in_keys=[in_key], out_keys=["loc", "scale"])
-        return ProbabilisticActor(module, in_keys=["loc", "scale"], distribution_class=IndependentNormal,
-                                  return_log_prob=True)
-    module = TensorDictModule(nn.Sequential(net, NormalParamExtractor()), in_keys=[in_key], out_keys=["loc", "scale"])
-    return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
-                              distribution_class=TanhNormal,
-                              distribution_kwargs=action_bounds(env),
-                              return_log_prob=True)
 
 
 def make_actor_critic(cfg, env):

@@ -1,33 +1,11 @@
 """SAC: TorchRL's SACLoss (twin Q, learned temperature) on continuous actions."""
 from __future__ import annotations
 
-import torch
-from tensordict.nn import TensorDictModule
-from torch import nn
-from torchrl.modules import ValueOperator
 from torchrl.objectives import SACLoss
 
-from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam, obs_dim
-from torchrl_nav.algos.ppo import make_stochastic_actor
-from torchrl_nav.models.mlp import mlp
+from torchrl_nav.algos.base import OFF_POLICY_KEYS, OffPolicyAgent, adam
+from torchrl_nav.models.heads import make_q_network, make_stochastic_actor
 from torchrl_nav.schema import Float
-
-
-class _Concat(nn.Module):
-    """Q(s, a) from the observation and the action."""
-
-    def __init__(self, net: nn.Module):
-        super().__init__()
-        self.net = net
-
-    def forward(self, observation, action):
-        return self.net(torch.cat([observation, action.to(observation.dtype)], -1))
-
-
-def make_q_network(cfg, env, out_features: int = 1, out_key: str = "state_action_value") -> TensorDictModule:
-    n_in = obs_dim(env) + env.action_spec.shape[-1]
-    return ValueOperator(_Concat(mlp(n_in, out_features, cfg.hidden, cfg.activation)),
-                         in_keys=["observation", "action"], out_keys=[out_key])
 
 
 class SACAgent(OffPolicyAgent):

@@ -16,8 +16,6 @@ from torchrl.envs import EnvBase
 
 from torchrl_nav.envs.task import MujocoTask
 
-
-
 _TORCH_DTYPES = {float: torch.float32, int: torch.int64, bool: torch.bool}
 _NUMPY_DTYPES = {float: np.float32, int: np.int64, bool: np.bool_}
 
@@ -66,7 +64,7 @@ class BatchedMujocoEnv(EnvBase):
         """A flat float32 vector (n, obs_dim) unless the task declares ``obs_shape`` (e.g. an image
         (C, H, W)) and ``obs_dtype``; uint8 observations are bounded to [0, 255]."""
         shape = (task.num_envs, *task.observation_shape)
-        if np.dtype(getattr(task, "obs_dtype", np.float32)) == np.uint8:
+        if np.dtype(task.obs_dtype) == np.uint8:
             return Bounded(low=0, high=255, shape=shape, dtype=torch.uint8, device=self.device)
         return Unbounded(shape=shape, dtype=torch.float32, device=self.device)
 

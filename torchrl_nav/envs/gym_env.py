@@ -11,6 +11,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from torchrl_nav.envs.builder import make_task
 from torchrl_nav.envs.task import MujocoTask
 
 
@@ -18,13 +19,11 @@ class TaskGymEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, task_name: str = "drone2d", action_mode: str = "continuous", nthread: int = 1, **params: Any):
-        from torchrl_nav.envs.registry import make_task  # late: the registry imports this module
-
-        self.task: MujocoTask = make_task(task_name, params, num_envs=1, seed=0, nthread=nthread,
-                                          action_mode=action_mode)
+        self.task: MujocoTask = make_task({"name": task_name, **params}, 1, 0, action_mode=action_mode,
+                                          nthread=nthread)
         t = self.task
-        if np.dtype(getattr(t, "obs_dtype", np.float32)) == np.uint8:  # an image (C, H, W)
-            self.observation_space = gym.spaces.Box(0, 255, tuple(t.obs_shape), np.uint8)
+        if np.dtype(t.obs_dtype) == np.uint8:  # an image (C, H, W)
+            self.observation_space = gym.spaces.Box(0, 255, t.observation_shape, np.uint8)
         else:
             self.observation_space = gym.spaces.Box(-np.inf, np.inf, (t.obs_dim,), np.float32)
         if action_mode == "discrete":

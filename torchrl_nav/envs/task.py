@@ -22,8 +22,7 @@ from torchrl_nav.envs.streams import EnvStreams
 from torchrl_nav.envs.task_kernels import clip_actions, diverged_rows
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.numerics import NumericalFault
-
-MJCF_DIR = Path(__file__).resolve().parents[2] / "envs_mjcf"
+from torchrl_nav.paths import MJCF_DIR
 
 
 def load_mjcf(path: str | Path, key: str = "env.mjcf") -> mujoco.MjModel:
@@ -60,7 +59,10 @@ class MujocoTask:
     """
 
     name = "task"
+    params_cls: type = object  # the task's parameter dataclass (the env config's keys, their types and limits)
     obs_dim: int
+    obs_shape: tuple[int, ...] | None = None  # one sim's observation when it is not (obs_dim,): an image (C, H, W)
+    obs_dtype: type = np.float32  # np.uint8 for camera images
     action_dim: int
     discrete_actions: np.ndarray | None = None
     info_keys: dict[str, type] = {}  # name -> float | int | bool, reported by every step
@@ -129,10 +131,12 @@ class MujocoTask:
                 raise ConfigError(f"env.{key}", value, f"a curriculum may change "
                                   f"{', '.join(self.stage_params) or 'nothing'} of {self.name}")
             setattr(self.p, key, copy.deepcopy(value))
-        self._check_stage_params()
+        self.check_params(self.p)
 
-    def _check_stage_params(self) -> None:
-        """Tasks re-check the parameters a stage may have changed."""
+    def check_params(self, p) -> None:
+        """What the declared field types and ``limits`` cannot say (relations between fields, files, derived
+        settings): raise ``ConfigError`` naming the key.  Tasks call it while they are built, and
+        ``set_params`` calls it again after a curriculum stage changes parameters."""
 
     def seed(self, seed: int) -> None:
         self.streams = EnvStreams(seed, self.num_envs, self.env_offset, self.env_ids)
@@ -163,7 +167,7 @@ class MujocoTask:
     @property
     def observation_shape(self) -> tuple[int, ...]:
         """One sim's observation: (obs_dim,), or the ``obs_shape`` a task declares (an image: C, H, W)."""
-        return tuple(getattr(self, "obs_shape", (self.obs_dim,)))
+        return tuple(self.obs_shape) if self.obs_shape is not None else (self.obs_dim,)
 
     def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
         """The batch's observation after resetting ``ids`` (tasks may recompute just those rows)."""

@@ -7,7 +7,7 @@ stream), so any number of them can be open in one process.
   ``rr.Scalars`` at entity ``metrics/train/return`` on the ``frames`` timeline, into
   ``<log_dir>/<exp_name>.rrd``.
 * :class:`SceneRecorder` -- a recording on the ``step`` and ``episode`` timelines that a
-  task's scene function (e.g. :func:`torchrl_nav.envs.drone2d_scene.log_drone2d_scene`)
+  task's scene function (e.g. :func:`torchrl_nav.tasks.drone2d.scene.log_drone2d_scene`)
   draws into through ``recorder.rec``.
 * :func:`find_newest_rrd` -- the newest ``.rrd`` of a run (under ``<run_dir>/rollouts/``),
   used by ``launch/view.py``; :func:`rerun_cli` -- the ``rerun`` command of this environment.

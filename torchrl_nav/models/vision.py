@@ -15,8 +15,8 @@ import torch
 from torch import nn
 
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import Bool, Choice, Int, List
 from torchrl_nav.models.mlp import ACTIVATIONS, mlp
+from torchrl_nav.schema import Bool, Choice, Int, List
 
 DEFAULT_CONV = [[32, 5, 2], [32, 3, 2], [32, 3, 1]]  # (channels, kernel, stride) per layer
 

@@ -1,0 +1,165 @@
+"""Scoring a saved run, a checkpoint or a scripted policy (behind launch/evaluate.py)."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+from torchrl.envs.utils import RandomPolicy
+
+from torchrl_nav.algos import make_agent
+from torchrl_nav.checkpoints import VerifiedCheckpoint, resolve_verified
+from torchrl_nav.config import SEED, check_env, resolve_action_mode
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.evaluation.evaluate import (
+    EvalResult,
+    evaluate,
+    evaluation_notes,
+    make_eval_env,
+)
+from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
+from torchrl_nav.logging.rerun import SceneRecorder
+from torchrl_nav.provenance import git_commit
+from torchrl_nav.schema import Dict, Int, List, Str, check_section
+from torchrl_nav.tasks import task_class
+
+# launch/evaluate.py's keys (conf/evaluate.yaml)
+EVALUATE_KEYS = {
+    "env": Dict(), "run": Str(nullable=True, doc="a scripted policy"), "checkpoint": Str(nullable=True, doc="the "
+    "run's newest"), "policy": Str(), "episodes": Int(ge=1), "seed": SEED,
+    "env_overrides": Dict(nullable=True, doc="the run's env as trained"), "record_envs": Int(ge=0),
+    "out": Str(nullable=True, doc="a file named after the time"), "tournament": Dict(nullable=True, doc="one policy"),
+}
+
+
+TOURNAMENT_KEYS = {"policies": List(Str()), "episodes": Int(ge=1), "reference": Dict(nullable=True, doc="none")}
+
+
+def check_evaluate_keys(cfg: DictConfig) -> None:
+    check_section("", cfg, EVALUATE_KEYS, owner="launch/evaluate.py")
+    if cfg.get("tournament"):
+        check_section("tournament.", cfg.tournament, TOURNAMENT_KEYS)
+    out = cfg.get("out")
+    if out is not None and (Path(out).is_dir() or not out.endswith(".rrd")):
+        raise ConfigError("out", out, "it must be the path of an .rrd file to write")
+
+
+def env_keys_typed(overrides: list[str]) -> tuple[str | None, dict]:
+    """The env group and the env.* keys of a command line (what a user typed, not the defaults)."""
+    group, keys = None, {}
+    for override in overrides:
+        key, _, value = override.partition("=")
+        key = key.lstrip("+")
+        if key == "env":
+            group = value
+        elif key.startswith("env."):
+            keys[key[4:]] = OmegaConf.select(OmegaConf.from_dotlist([f"v={value}"]), "v")
+    return group, keys
+
+
+def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
+    """(run config, action mode, agent with the checkpoint's weights, checkpoint path) of a run."""
+    run = Path(run)
+    if not (run / "config.yaml").is_file():
+        raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
+    cfg = OmegaConf.load(run / "config.yaml")
+    path = resolve_verified(checkpoint or run / "checkpoints", "checkpoint" if checkpoint else "run")
+    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
+    probe = make_eval_env(cfg.env, 1, 0, action_mode)
+    agent = make_agent(cfg.algo, probe)
+    VerifiedCheckpoint(loss=agent.loss).load(path, components={"loss"})
+    return cfg, action_mode, agent, path
+
+
+def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path, str, list[str]]:
+    """Evaluate what ``cfg`` names; return the result, the .rrd written, a label and the notes a reader
+    needs. ``overrides`` is the command line: env.* keys typed with run= change the run's env, as
+    env_overrides does."""
+    check_evaluate_keys(cfg)
+    explicit: set[str] = set()
+    if cfg.policy == "trained":
+        if not cfg.run and not cfg.checkpoint:
+            raise ConfigError("run", None, "policy=trained needs run=<run dir> (or checkpoint=<path>)")
+        run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
+        run_cfg, action_mode, agent, ckpt = load_trained_agent(run, cfg.checkpoint)
+        env_cfg, policy = run_cfg.env, agent.eval_policy
+        group, typed = env_keys_typed(list(overrides))
+        if group is not None and group != env_cfg.name:
+            raise ConfigError("env", group, f"the run trained on env {env_cfg.name}; a trained policy is scored on "
+                              "its own task")
+        changes = {**typed, **(OmegaConf.to_container(cfg.env_overrides) if cfg.get("env_overrides") else {})}
+        for key in ("name", "num_envs"):
+            if key in changes:
+                raise ConfigError(f"env.{key}", changes[key], "an evaluation plays one episode per env of the "
+                                  "run's own task; set episodes= instead" if key == "num_envs" else
+                                  f"the run trained on env {env_cfg.name}")
+        if changes:  # e.g. the same policy among more people, or on the user's own maze
+            env_cfg = OmegaConf.merge(env_cfg, changes)
+            check_env(env_cfg)
+            explicit = set(changes)
+        label = f"{env_cfg.name}/{run.name}/{ckpt.name}"
+        out_dir = run / "rollouts"
+    else:
+        check_env(cfg.env)
+        env_cfg = cfg.env
+        explicit = set(env_keys_typed(list(overrides))[1])
+        experts = EXPERT_POLICIES.get(env_cfg.name, {})
+        if cfg.policy != "random" and cfg.policy not in experts:
+            raise ConfigError("policy", cfg.policy, f"choose trained, random or {', '.join(experts) or '(none)'}")
+        action_mode = "continuous"
+        label = f"{env_cfg.name}/{cfg.policy}"
+        out_dir = Path("outputs") / "eval"
+        policy = None if cfg.policy == "random" else experts[cfg.policy](env_cfg)
+    env = make_eval_env(env_cfg, cfg.episodes, cfg.seed, action_mode, explicit=explicit)
+    if policy is None:
+        policy = RandomPolicy(env.action_spec)
+    out = Path(cfg.out) if cfg.out else out_dir / f"eval_{cfg.policy}_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    recorder = SceneRecorder(out, app_id=f"torchrl_nav_{env_cfg.name}", blueprint=env.task.scene_blueprint())
+    try:
+        result = evaluate(policy, env, recorder=recorder, record_rows=cfg.record_envs,
+                          agents=[f"{cfg.policy}_{i}" for i in range(min(cfg.record_envs, cfg.episodes))])
+    finally:
+        recorder.close()
+    return result, out, label, evaluation_notes(env, explicit)
+
+
+def format_table(result: EvalResult, label: str, notes: list[str] = ()) -> str:
+    n = len(next(iter(result.per_episode.values())))
+    lines = [f"{label}: {n} episodes (mean +- 95% CI)", *[f"note: {note}" for note in notes],
+             f"{'metric':<24}{'mean':>12}{'ci95':>10}"]
+    for name, (mean, half) in result.summary().items():
+        mark = " *" if name == result.headline else ""
+        lines.append(f"{name:<24}{mean:>12.3f}{half:>10.3f}{mark}")
+    return "\n".join(lines)
+
+
+def tournament(cfg: DictConfig) -> tuple[str, Path]:
+    """Play ``cfg.tournament.policies`` on the same games; return the table and the .rrd."""
+    from torchrl_nav.evaluation.tournament import (
+        entrant_source,
+        format_tournament,
+        make_entrant,
+        run_tournament,
+        tournament_record,
+    )
+
+    check_evaluate_keys(cfg)
+    check_env(cfg.env)
+    t = cfg.tournament
+    entrants = [make_entrant(spec, cfg.env) for spec in t.policies]  # every entrant checked before any file
+    out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    blueprint = task_class(cfg.env.name).scene_blueprint()
+    recorder = SceneRecorder(out, app_id=f"torchrl_nav_{cfg.env.name}", blueprint=blueprint)
+    try:
+        results = run_tournament(entrants, cfg.env, t.episodes, cfg.seed, recorder)
+    finally:
+        recorder.close()
+    reference = dict(t.reference) if t.get("reference") else None
+    record = tournament_record(results, t.episodes, cfg.seed, reference)
+    record.update(policies=list(t.policies), env=OmegaConf.to_container(cfg.env), commit=git_commit(), rrd=str(out),
+                  sources={spec: entrant_source(spec) for spec in t.policies})
+    out.with_suffix(".json").write_text(json.dumps(record, indent=1))
+    return format_tournament(results, reference), out

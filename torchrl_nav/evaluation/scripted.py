@@ -1,0 +1,23 @@
+"""Scripted policies by task, for evaluation and tournaments (never imported by the tasks)."""
+from __future__ import annotations
+
+from typing import Callable
+
+from tensordict.nn import TensorDictModule
+from torch import nn
+
+from torchrl_nav.tasks.drone2d.pid import pid_policy
+
+
+def label_policy() -> TensorDictModule:
+    """Acts as the env's own expert labels say (``expert_action``, from tasks with ``has_expert``)."""
+    return TensorDictModule(nn.Identity(), in_keys=["expert_action"], out_keys=["action"])
+
+
+# task -> policy name -> builder(env_cfg) -> TensorDictModule (observation -> action)
+EXPERT_POLICIES: dict[str, dict[str, Callable]] = {
+    "drone2d": {"pid": lambda env_cfg: pid_policy(differential=env_cfg.differential,
+                                                  px_per_m=env_cfg.px_per_m)},
+    # the right-hand expert's walk, pursued by the student's body (the labels imitation learns)
+    "maze": {"right_hand": lambda env_cfg: label_policy()},
+}

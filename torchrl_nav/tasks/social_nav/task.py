@@ -1,0 +1,458 @@
+"""social_nav: a Turtlebot3-Waffle-sized robot reaches goals among obstacles and walking people
+(../shared/papers/social_nav.md).
+
+The robot (envs_mjcf/turtlebot3_waffle.xml) follows (v, w) commands through MuJoCo's
+dynamics; a 360-beam LiDAR is cast in the scene each step (one ``Batch.ray`` call for all
+sims); people are mocap bodies moved by a social-force crowd (pedestrians.py) that the
+LiDAR sees.  The room, its 7 obstacles, the start and the goal are drawn per episode
+(rooms.py), or read from a layout file.
+
+Solvable by construction: obstacles keep ``min_gap`` (more than the robot's diameter)
+from each other and from the walls, measured between their bounding circles, so the
+free space the robot's centre can reach is the room minus disjoint convex islands,
+which is connected; start and goal are drawn inside it.
+
+Collisions are geometric and exact (the robot's footprint circle against every wall,
+obstacle and person), so the kind of collision is known.  The robot's position is the
+centre of its footprint (where the LiDAR sits), 64 mm behind the axle.
+
+Rewards (the paper names the terms, we define them; constants in conf/env/social_nav.yaml):
+  safety     = collision penalty + proximity penalty, linear in how far the nearest LiDAR
+               return is inside the safety margin
+  efficiency = progress weight x (previous - current goal distance) + goal bonus + time penalty
+  social     = per person: penalties growing linearly with the depth of intrusion into the
+               personal (< 1.2 m) and intimate (< 0.45 m) zones (gaps measured between the
+               robot's and the person's footprints), and a penalty for standing in front of
+               a walking person (inside a cone of front_angle around its walking direction)
+Each term can be switched off (``reward_terms``); a switch, like ``num_people``, takes
+effect at each sim's next reset, so a curriculum can change them between episodes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.schema import (
+    Float,
+    Int,
+    Key,
+    List,
+    check_section,
+    dataclass_keys,
+    non_negative,
+    positive,
+)
+from torchrl_nav.sim.geometry2d import Shapes, place_points
+from torchrl_nav.sim.lidar import Lidar, LidarParams
+from torchrl_nav.sim.planar_base import PlanarBase
+from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams
+from torchrl_nav.tasks.social_nav.pedestrians import CrowdParams, SocialForceCrowd
+from torchrl_nav.tasks.social_nav.rooms import (
+    LIDAR_GROUPS,
+    PARK,
+    RoomLayout,
+    build_room_model,
+    inside_obstacle,
+    load_layout,
+    parse_obstacle,
+    room_shapes,
+)
+from torchrl_nav.tasks.social_nav.rules import observe_rows, step_rules
+
+TERMS = ("safety", "efficiency", "social")
+REWARD_KEYS = ("collision", "proximity", "safety_margin", "progress", "goal", "time", "personal", "intimate",
+               "front_cut", "personal_zone", "intimate_zone", "front_angle")
+
+
+def _default_obstacles() -> list:
+    return [{"shape": "box", "size": [0.25, 0.25]}, {"shape": "box", "size": [0.4, 0.15]},
+            {"shape": "box", "size": [0.2, 0.3]}, {"shape": "cylinder", "radius": 0.2},
+            {"shape": "cylinder", "radius": 0.25}, {"shape": "cylinder", "radius": 0.15},
+            {"shape": "box", "size": [0.3, 0.2]}]
+
+
+@dataclass
+class SocialNavParams:
+    room: list = field(default_factory=lambda: [6.0, 6.0])  # inner width, depth (m)
+    wall_thickness: float = 0.1
+    obstacles: list = field(default_factory=_default_obstacles)  # the 7 slots: shape and size
+    obstacle_height: float = 0.5
+    min_gap: float = 0.6              # m between obstacles' bounding circles and from walls (> robot diameter)
+    layout_file: str | None = None    # a YAML room (rooms.py); replaces room, obstacles and people routes
+    num_people: int = 3
+    max_people: int = 5               # person slots in the scene and the observation
+    observed_people: int = 3          # nearest people in the observation (padded, with a mask)
+    people_speed: list = field(default_factory=lambda: [0.3, 0.8])  # preferred speed range, m/s
+    crowd: dict = field(default_factory=dict)   # CrowdParams overrides
+    lidar: dict = field(default_factory=dict)   # LidarParams overrides
+    safety_stop: dict = field(default_factory=dict)  # SafetyStopParams overrides (off unless enabled)
+    ctrl_dt: float = 0.2              # s per action (physics 0.02 s)
+    episode_seconds: float = 60.0
+    max_linear: float = 0.26          # m/s (Turtlebot3 Waffle)
+    max_angular: float = 1.82         # rad/s
+    reverse: bool = False             # allow driving backwards (the LiDAR-only robot cannot see well behind)
+    collision_radius: float = 0.21    # m, the footprint's half-diagonal (281 x 306 mm)
+    goal_radius: float = 0.3          # m
+    goal_min_distance: float = 2.0    # m between start and goal
+    spawn_clearance: float = 0.3      # m of free space around the start, the goal and people
+    reward_terms: dict = field(default_factory=lambda: {t: True for t in TERMS})
+    reward: dict = field(default_factory=lambda: {
+        "collision": -20.0, "proximity": -0.2, "safety_margin": 0.25,
+        "progress": 10.0, "goal": 20.0, "time": -0.01,
+        "personal": -0.1, "intimate": -1.0, "front_cut": -0.05,
+        "personal_zone": 1.2, "intimate_zone": 0.45, "front_angle": 0.5236})
+    limits: ClassVar[dict[str, Key]] = {
+        "room": List(Float(gt=0), length=2), "people_speed": List(Float(gt=0), length=2),
+        **positive("wall_thickness", "obstacle_height", "ctrl_dt", "episode_seconds", "max_linear", "max_angular",
+                   "collision_radius", "goal_radius"),
+        **non_negative("min_gap", "goal_min_distance", "spawn_clearance"),
+        "num_people": Int(ge=0), "max_people": Int(ge=0), "observed_people": Int(ge=0),
+    }
+
+
+class SocialNavTask(PlanarBase, MujocoTask):
+    name = "social_nav"
+    params_cls = SocialNavParams
+    action_dim = 2
+    forward_on_reset = False  # Batch.ray computes kinematics itself; observations read qpos, qvel and caches
+    stage_params = ("num_people", "reward_terms", "people_speed")  # all read when an episode starts
+    info_keys = {"reward/safety": float, "reward/efficiency": float, "reward/social": float,
+                 "success": bool, "collision": bool, "collision_wall": bool, "collision_obstacle": bool,
+                 "collision_person": bool, "timeout": bool, "goal_distance": float, "path_length": float,
+                 "min_person_gap": float, "personal_steps": int, "intimate_steps": int, "stopped_steps": int}
+
+    def __init__(self, params: SocialNavParams, num_envs: int, seed: int = 0, nthread: int = 0,
+                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "turtlebot3_waffle.xml",
+                 env_ids: np.ndarray | None = None):
+        p = self.p = params
+        self.check_params(p)
+        self.layout = self._layout(p)
+        lay = self.layout
+        if p.layout_file and lay.start is not None and lay.goal is not None and lay.fixed_obstacles and \
+                (lay.routes or p.num_people == 0):  # nothing left to draw per episode
+            self.fixed_case = f"the layout {p.layout_file}, its start, goal and people fixed"
+        load_mjcf(mjcf)  # a clear error for a missing or malformed robot file
+        robot_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
+        model = build_room_model(robot_path, self.layout, p.max_people, p.wall_thickness, p.obstacle_height,
+                                 self.crowd_params.radius, p.goal_radius)
+        self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
+        self.max_steps = int(round(p.episode_seconds / p.ctrl_dt))
+        self.observed_people = min(p.observed_people, p.max_people)  # at most the slots there are
+        self.obs_dim = self.lidar_params.policy_beams + 2 + 3 + 5 * self.observed_people
+        super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
+        n = self.num_envs
+        self.mocap_pos = self.batch.bind("mocap_pos")
+        self.mocap_quat = self.batch.bind("mocap_quat")
+        mocap = lambda name: int(model.body_mocapid[model.body(name).id])  # noqa: E731
+        self._obstacle_mocap = np.array([mocap(f"obstacle{i}") for i in range(len(self.layout.obstacles))], int)
+        self._person_mocap = np.array([mocap(f"person{i}") for i in range(p.max_people)], int)
+        self._goal_mocap = mocap("goal")
+        robot = model.body("robot").id
+        self._lidar_offset = float(model.site("lidar").pos[0])  # along the heading, from the axle
+        self.lidar = Lidar(self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS, robot)
+        self.safety_stop = SafetyStop(self.safety_stop_params, self.lidar.angles, p.collision_radius,
+                                      -self._lidar_offset, p.ctrl_dt) if self.safety_stop_params.enabled else None
+        self.shapes = room_shapes(self.layout, p.wall_thickness, n)
+        self.num_walls = len(self.shapes.radius) - len(self.layout.obstacles)
+        self._room_half = np.asarray(self.layout.size, np.float64) / 2
+        self.crowd = SocialForceCrowd(self.crowd_params, n, p.max_people)
+        self._route_index = np.zeros((n, p.max_people), np.int64)
+        self.goal = np.zeros((n, 2))
+        self.scan = np.full((n, self.lidar_params.beams), np.inf)
+        self.term_on = np.ones((n, len(TERMS)), bool)  # the reward switches each sim's episode started with
+        self.goal_distance = np.zeros(n)
+        self.path_length = np.zeros(n)
+        self.min_person_gap = np.full(n, np.nan)
+        self.personal_steps = np.zeros(n, np.int64)
+        self.intimate_steps = np.zeros(n, np.int64)
+        self.stopped_steps = np.zeros(n, np.int64)  # steps whose (v, w) the safety stop shortened
+        self._stopped = np.zeros(n, bool)  # this step's, set with the command
+        self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
+        self._hits = np.zeros((n, 5), bool)
+        self._values = np.zeros((n, 4))
+        self._diag = float(np.hypot(*self.layout.size))
+        self._obs = np.zeros((n, self.obs_dim), np.float32)
+
+    # ---- configuration -------------------------------------------------------
+    def check_params(self, p: SocialNavParams) -> None:
+        if not (isinstance(p.max_people, int) and p.max_people >= 0):
+            raise ConfigError("env.max_people", p.max_people, "it must be an integer >= 0")
+        if not (isinstance(p.num_people, int) and 0 <= p.num_people <= p.max_people):
+            raise ConfigError("env.num_people", p.num_people, f"it must be an integer in [0, env.max_people = {p.max_people}]")
+        if not (isinstance(p.observed_people, int) and p.observed_people >= 0):
+            raise ConfigError("env.observed_people", p.observed_people, "it must be an integer >= 0")
+        if set(p.reward_terms) - set(TERMS):
+            raise ConfigError("env.reward_terms", sorted(set(p.reward_terms) - set(TERMS))[0],
+                              f"reward terms are {', '.join(TERMS)}")
+        missing = set(REWARD_KEYS) - set(p.reward)
+        unknown = set(p.reward) - set(REWARD_KEYS)
+        if unknown or missing:
+            raise ConfigError("env.reward", sorted(unknown or missing)[0],
+                              f"reward constants are {', '.join(REWARD_KEYS)}")
+        lo, hi = p.people_speed
+        if not 0 < lo <= hi:
+            raise ConfigError("env.people_speed", list(p.people_speed), "expected [low, high] with 0 < low <= high")
+        for key, value in (("env.ctrl_dt", p.ctrl_dt), ("env.episode_seconds", p.episode_seconds),
+                           ("env.max_linear", p.max_linear), ("env.max_angular", p.max_angular)):
+            if not value > 0:
+                raise ConfigError(key, value, "it must be > 0")
+        self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
+        self.lidar_params = self._sub(LidarParams, p.lidar, "env.lidar")
+        self.safety_stop_params = self._sub(SafetyStopParams, p.safety_stop, "env.safety_stop")
+        # (with a layout file, its people walk their routes and a stage's num_people is unused)
+
+    @staticmethod
+    def _sub(cls, values: dict, key: str):
+        check_section(f"{key}.", values, dataclass_keys(cls), owner=key)
+        return cls(**values)
+
+    def _layout(self, p: SocialNavParams) -> RoomLayout:
+        if p.layout_file:
+            layout = load_layout(p.layout_file)
+            if len(layout.routes) > p.max_people:
+                raise ConfigError("env.max_people", p.max_people,
+                                  f"the layout has {len(layout.routes)} people; raise max_people to at least that")
+            for name, point, clearance in (("start", layout.start, p.collision_radius), ("goal", layout.goal, 0.0)):
+                hit = None if point is None else inside_obstacle(layout, point, clearance)
+                if hit is not None:  # every episode would end at its first step
+                    raise ConfigError("env.layout_file", p.layout_file, f"its {name} {list(point)} lies within "
+                                      f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]")
+            return layout
+        if not (isinstance(p.room, (list, tuple)) and len(p.room) == 2 and min(p.room) > 0):
+            raise ConfigError("env.room", p.room, "expected [width, depth] in m, both > 0")
+        obstacles = [parse_obstacle(o, f"env.obstacles[{i}]", need_pos=False) for i, o in enumerate(p.obstacles)]
+        return RoomLayout(size=tuple(p.room), obstacles=obstacles)
+
+    # ---- episode sampling ---------------------------------------------------
+    def _place(self, stream: str, ids: np.ndarray, shapes: Shapes, what: str, **kw) -> np.ndarray:
+        """Points for envs ``ids`` from ``place_points``, drawn from ``stream``; a room too crowded to
+        place them stops with one sentence."""
+        points, failed = place_points(self.streams, stream, ids, shapes, self._room_half, **kw)
+        if failed.any():
+            raise ConfigError("env.room", list(self.layout.size),
+                              f"could not place the {what} with the required clearance; use a larger room, "
+                              f"fewer or smaller obstacles, or a smaller min_gap / spawn_clearance")
+        return points
+
+    def _place_obstacles(self, ids: np.ndarray) -> None:
+        obstacles, base = self.layout.obstacles, self.num_walls
+        if self.layout.fixed_obstacles:
+            for k, o in enumerate(obstacles):
+                self.shapes.center[ids, base + k] = o.pos
+                self.shapes.yaw[ids, base + k] = o.yaw
+            return
+        if not obstacles:
+            return
+        # bounding circles min_gap from the walls and from each other
+        radius = self.shapes.bounding_radius[base:]
+        walls = self.shapes.columns(slice(0, base)).subset(ids)
+        self.shapes.center[ids, base:] = self._place("layout", ids, walls, "obstacles", count=len(obstacles),
+                                                     clearance=radius + self.p.min_gap,
+                                                     spacing=radius + self.p.min_gap / 2)
+        self.shapes.yaw[ids, base:] = (self.streams.uniform("layout", ids, len(obstacles)) * 2 - 1) * np.pi
+
+    def _reset_sims(self, ids: np.ndarray) -> None:
+        p, layout = self.p, self.layout
+        for stream in ("layout", "start", "goal", "people", "waypoints"):
+            self.streams.restart(stream, ids, self.episodes[ids])
+        self._place_obstacles(ids)
+        self.mocap_pos[ids[:, None], self._obstacle_mocap[None, :], :2] = self.shapes.center[ids, self.num_walls:]
+        yaw = self.shapes.yaw[ids, self.num_walls:]
+        self.mocap_quat[ids[:, None], self._obstacle_mocap[None, :]] = np.stack(
+            [np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)], axis=-1)
+        shapes = self.shapes.subset(ids)
+        robot_clear = p.collision_radius + p.spawn_clearance
+        if layout.start is not None:
+            start = np.broadcast_to(np.asarray(layout.start[:2]), (len(ids), 2)).copy()
+            heading = np.full(len(ids), layout.start[2])
+        else:
+            start = self._place("start", ids, shapes, "robot's start", clearance=robot_clear)[:, 0]
+            heading = (self.streams.uniform("start", ids, 1)[:, 0] * 2 - 1) * np.pi
+        if layout.goal is not None:
+            self.goal[ids] = layout.goal
+        else:
+            self.goal[ids] = self._place("goal", ids, shapes, "goal", clearance=robot_clear, anchors=start,
+                                         anchor_min=p.goal_min_distance)[:, 0]
+        self.mocap_pos[ids, self._goal_mocap, :2] = self.goal[ids]
+        self.set_robot_pose(ids, start, heading)
+        self._reset_people(ids, shapes, start)
+        self.goal_distance[ids] = np.linalg.norm(self.goal[ids] - start, axis=1)
+        self.term_on[ids] = [bool(p.reward_terms.get(t, True)) for t in TERMS]
+        self.path_length[ids] = 0.0
+        self.min_person_gap[ids] = np.nan
+        self.personal_steps[ids] = 0
+        self.intimate_steps[ids] = 0
+        self.stopped_steps[ids] = 0
+        dist, _ = self.lidar.scan(start, heading, ids)
+        self.scan[ids] = dist
+
+    def _reset_people(self, ids: np.ndarray, shapes: Shapes, robot: np.ndarray) -> None:
+        p, crowd, routes = self.p, self.crowd, self.layout.routes
+        count = len(routes) if routes else p.num_people
+        crowd.active[ids] = np.arange(p.max_people)[None, :] < count
+        crowd.vel[ids] = 0.0
+        crowd.pos[ids] = PARK + np.stack([2.0 * np.arange(p.max_people), np.zeros(p.max_people)], axis=1)
+        if routes:
+            for k, (route, speed) in enumerate(routes):
+                crowd.pos[ids, k] = route[0]
+                crowd.goal[ids, k] = route[1 % len(route)]
+                crowd.speed[ids, k] = speed
+            self._route_index[ids] = 1
+        elif count:
+            clear = crowd.p.radius + p.spawn_clearance
+            lo, hi = p.people_speed
+            crowd.speed[ids] = lo + (hi - lo) * self.streams.uniform("people", ids, p.max_people)
+            # apart from each other and at least 1 m from the robot
+            crowd.pos[ids, :count] = self._place("people", ids, shapes, "people", count=count, clearance=clear,
+                                                 spacing=clear, anchors=robot, anchor_min=1.0)
+            crowd.goal[ids, :count] = self._place("waypoints", ids, shapes, "waypoints", count=count, clearance=clear)
+        self._write_people(ids)
+
+    def _new_waypoints(self, reached: np.ndarray) -> None:
+        rows, people = np.nonzero(reached)
+        if not len(rows):
+            return
+        if self.layout.routes:
+            for r, k in zip(rows, people):
+                route = self.layout.routes[k][0]
+                self._route_index[r, k] = (self._route_index[r, k] + 1) % len(route)
+                self.crowd.goal[r, k] = route[self._route_index[r, k]]
+            return
+        envs = np.unique(rows)
+        clear = self.crowd.p.radius + self.p.spawn_clearance
+        # one draw per person slot of each env concerned keeps the draws a function of (env, episode, event)
+        fresh = self._place("waypoints", envs, self.shapes.subset(envs), "waypoints", count=self.p.max_people,
+                            clearance=clear)
+        slot = np.searchsorted(envs, rows)
+        self.crowd.goal[rows, people] = fresh[slot, people]
+
+    def _write_people(self, ids: np.ndarray | None = None) -> None:
+        if ids is None:
+            self.mocap_pos[:, self._person_mocap, :2] = self.crowd.pos
+        else:
+            self.mocap_pos[ids[:, None], self._person_mocap[None, :], :2] = self.crowd.pos[ids]
+
+    # ---- step ------------------------------------------------------------
+    def commands(self, action: np.ndarray) -> np.ndarray:
+        """(v, w) from the action; with the safety stop, shortened to what the last scan leaves free."""
+        cmd = super().commands(action)
+        if self.safety_stop is None:
+            return cmd
+        capped = self.safety_stop.cap(cmd, self.scan, self.robot_velocity())
+        self._stopped = (capped != cmd).any(axis=1)
+        self.stopped_steps += self._stopped
+        return capped
+
+    def _simulate(self, action: np.ndarray):
+        p, rw = self.p, self.rw
+        before, _ = self.robot_pose()
+        self.drive(action)
+        pos, yaw = self.robot_pose()
+        self.path_length += np.linalg.norm(pos - before, axis=1)
+        reached = self.crowd.step(p.ctrl_dt, self.shapes, pos, p.collision_radius)
+        self._new_waypoints(reached)
+        self._write_people()
+        self.scan, _ = self.lidar.scan(pos, yaw)
+        shapes, crowd = self.shapes, self.crowd
+        step_rules(pos, self.goal, shapes.center, shapes.yaw, shapes.half, shapes.radius, shapes.is_box,
+                   self.num_walls, crowd.pos, crowd.vel, crowd.active, p.collision_radius, crowd.p.radius,
+                   self.scan, rw["personal_zone"], rw["intimate_zone"], math.cos(rw["front_angle"]),
+                   rw["personal"], rw["intimate"], rw["front_cut"], self._hits, self._values)
+        hit_wall, hit_obstacle, hit_person, personal, intimate = self._hits.T
+        distance, nearest, social, gap = self._values.T
+        collision = hit_wall | hit_obstacle | hit_person
+        success = (distance < p.goal_radius) & ~collision
+        proximity = np.clip((rw["safety_margin"] - (nearest - p.collision_radius)) / rw["safety_margin"], 0.0, 1.0)
+        safety = rw["collision"] * collision + rw["proximity"] * proximity
+        if self.safety_stop is not None:
+            safety = safety + self.safety_stop.penalty * self._stopped
+        efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
+        self.goal_distance = distance.copy()
+        terms = np.stack([safety, efficiency, social], axis=1) * self.term_on
+        reward = terms.sum(axis=1)
+        self.min_person_gap = np.fmin(self.min_person_gap, gap)
+        self.personal_steps += personal
+        self.intimate_steps += intimate
+        terminated = success | collision
+        self._last_terms = {"safety": terms[:, 0], "efficiency": terms[:, 1], "social": terms[:, 2]}
+        info = {"reward/safety": terms[:, 0], "reward/efficiency": terms[:, 1], "reward/social": terms[:, 2],
+                "success": success, "collision": collision, "collision_wall": hit_wall.copy(),
+                "collision_obstacle": hit_obstacle & ~hit_wall, "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
+                "timeout": (self.steps + 1 >= self.max_steps) & ~terminated, "goal_distance": distance.copy(),
+                "path_length": self.path_length.copy(), "min_person_gap": self.min_person_gap.copy(),
+                "personal_steps": self.personal_steps.copy(), "intimate_steps": self.intimate_steps.copy(),
+                "stopped_steps": self.stopped_steps.copy()}
+        return reward, terminated, info
+
+    def _observe(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """The whole batch's observation; with ``ids``, only those rows are recomputed (after a reset)."""
+        if ids is None:
+            obs, rows = np.empty((self.num_envs, self.obs_dim), np.float32), self._all
+        else:
+            obs, rows = self._obs.copy(), ids  # a copy: the last step's array may live on in a TensorDict
+        pos, yaw = self.robot_pose()
+        lp = self.lidar_params
+        observe_rows(rows, pos, yaw, self.robot_velocity(), self.goal, self.scan, lp.policy_beams, lp.range_min,
+                     lp.range_max, lp.scale == "log", self.p.max_linear, self.p.max_angular, self._diag, self.crowd.pos,
+                     self.crowd.vel, self.crowd.active, self.observed_people, obs)
+        self._obs = obs
+        return obs
+
+    def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
+        return self._observe(None if len(ids) == self.num_envs else ids)
+
+    # ---- evaluation ------------------------------------------------------
+    headline_metric = "success"
+
+    def episode_metrics(self, info):
+        out = super().episode_metrics(info)
+        length = np.maximum(info["episode_length"], 1)
+        for key in ("collision", "collision_wall", "collision_obstacle", "collision_person", "timeout"):
+            out[key] = info[key].astype(np.float64)
+        out["time_to_goal_s"] = np.where(info["success"], info["episode_length"] * self.p.ctrl_dt, np.nan)
+        out["path_length_m"] = info["path_length"]
+        out["min_person_gap_m"] = info["min_person_gap"]
+        out["intrusion_ratio"] = info["personal_steps"] / length
+        out["intimate_ratio"] = info["intimate_steps"] / length
+        out["stopped_ratio"] = info["stopped_steps"] / length  # 0 without env.safety_stop
+        return out
+
+    # ---- scene -----------------------------------------------------------
+    def scene_state(self) -> dict[str, np.ndarray]:
+        pos, yaw = self.robot_pose()
+        return {"robot_pos": pos, "robot_yaw": yaw, "goal": self.goal.copy(), "scan": self.scan.copy(),
+                "scan_angles": self.lidar.angles, "people_pos": self.crowd.pos.copy(),
+                "people_vel": self.crowd.vel.copy(), "people_active": self.crowd.active.copy(),
+                "shape_center": self.shapes.center.copy(), "shape_yaw": self.shapes.yaw.copy(),
+                "shape_half": self.shapes.half, "shape_radius": self.shapes.radius,
+                "shape_is_box": self.shapes.is_box, "num_walls": self.num_walls}
+
+    @classmethod
+    def scene_blueprint(cls):
+        from torchrl_nav.tasks.social_nav.scene import social_nav_blueprint
+
+        return social_nav_blueprint()
+
+    def log_scene(self, recorder, rows, agents=None) -> None:
+        from torchrl_nav.tasks.social_nav.scene import (
+            log_social_nav_scene,  # rerun only when recording
+        )
+
+        per_env = ("robot_pos", "robot_yaw", "goal", "scan", "people_pos", "people_vel", "people_active",
+                   "shape_center", "shape_yaw")
+        state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
+        state["episode"] = self.episodes[rows]
+        state["last_info"] = self.last_info_rows(rows)
+        log_social_nav_scene(recorder, state, agents)
+
+    def last_info_rows(self, rows) -> dict[str, np.ndarray]:
+        """The latest step's reward terms for rows ``rows`` (for the scene's scalar plots)."""
+        info = getattr(self, "_last_terms", None)
+        if info is None:
+            return {}
+        return {k: v[rows] for k, v in info.items()}
