@@ -42,7 +42,7 @@ METRIC = "eval/balloons_per_100s"
 CI = "eval/balloons_per_100s_ci95"
 PAPER_SCORE = 66.0  # the paper's SAC_2 (d = 0.003): balloons in a 100-s game
 PID_SCORE = 58.9  # the PID's 20-game tournament score (58.9 +- 1.4 balloons per 100 s), README's drone2d table
-# the paper's result per kind of agent (../shared/papers/drone2d.md)
+# the paper's result per kind of agent (docs/papers/drone2d.md)
 PAPER = {"dqn": "mean episode reward 345 at best, unstable",
          "sac_d0006": "~950 reward per 20-s episode (~9 balloons)",
          "sac_d003": "~1200 reward per 20-s episode (~12 balloons); 66 balloons per 100-s game",

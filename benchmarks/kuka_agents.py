@@ -1,5 +1,5 @@
 """kuka_grasp: each agent variant's training time to 50% rolling success and its success on test
-objects, in the paper's table format (../shared/papers/kuka_grasp.md).
+objects, in the paper's table format (docs/papers/kuka_grasp.md).
 
     python benchmarks/kuka_agents.py [--variants kuka_ppo kuka_dqn ...] [--seed 0] [--episodes 1000]
         [--runs outputs/benchmarks/kuka] [--out benchmarks/results]

@@ -39,7 +39,7 @@ from benchmarks.kuka_agents import PAPER as KUKA_PAPER  # noqa: E402
 RESULTS = REPO / "benchmarks" / "results"
 STEM = "learning_cost"
 
-# the papers' headline results (../shared/papers/*.md)
+# the papers' headline results (docs/papers/*.md)
 DRONE2D_PAPER = {"headline": "66 balloons per 100-s game (SAC_2, d = 0.003, 5M steps)", "value": 66.0}
 SOCIAL_NAV_PAPER = {"headline": "0.70 success on 20 test episodes (plain PPO, 3 people)", "value": 0.70}
 TARGET_FOLLOW_PAPER = {"headline": "0.758 success (758 of 1000 test episodes) on the physics robot after "

@@ -1,4 +1,4 @@
-"""maze: does the student exit unseen mazes alone? (../shared/papers/maze_imitation.md, issue "Must show")
+"""maze: does the student exit unseen mazes alone? (docs/papers/maze_imitation.md, issue "Must show")
 
     python benchmarks/maze_student.py [--seeds 0] [--paper-seeds 0] [--episodes 100] [--methods dagger bc paper]
         [--runs outputs/benchmarks/maze] [--out benchmarks/results]

@@ -2,7 +2,7 @@
 
     python benchmarks/maze_tabular_q.py [--pairs 5] [--learner-seeds 5] [--cells 13 13] [--out benchmarks/results]
 
-The paper (../shared/papers/maze_imitation.md) says a Q-table solves its own grid maze and is
+The paper (docs/papers/maze_imitation.md) says a Q-table solves its own grid maze and is
 useless on another: a new maze means training from zero.  Maze pair k is A = the train-set maze
 of seed maze_seed(k, "train") = 2k and B = the test-set maze of seed 2k + 1, both 13 x 13 cells
 (27 x 27 blocks; torchrl_nav/tasks/maze/generator.py).  For each pair and learner seed

@@ -9,7 +9,7 @@ Each generated block sits in README.md between ``<!-- results:NAME -->`` and ``<
 number where the paper reports one), or the benchmark script's own tables rendered by the script's own
 function; then one line on how it was measured with the command that reruns it, then the figures the
 benchmark saved. Everything outside the markers is hand-written and left alone: the analysis prose. The papers' numbers that no JSON carries are in the
-small dicts below, taken from ../shared/papers/*.md. tests/test_readme_results.py runs ``--check``, so
+small dicts below, taken from docs/papers/*.md. tests/test_readme_results.py runs ``--check``, so
 the committed README cannot drift from the committed JSON.
 """
 from __future__ import annotations
@@ -35,7 +35,7 @@ from benchmarks.social_nav_throughput import render as social_nav_throughput_ren
 from benchmarks.target_follow_transfer import render as transfer_render  # noqa: E402
 from benchmarks import task_peers as peers  # noqa: E402
 
-# the papers' numbers where a JSON does not carry them (../shared/papers/*.md, as the README's tables gave them)
+# the papers' numbers where a JSON does not carry them (docs/papers/*.md, as the README's tables gave them)
 SOCIAL_NAV_PAPER = {"ppo": "0.70 (20 episodes)", "ppo_cl": "0.80 (20 episodes)"}  # success, 3 people
 TARGET_FOLLOW_PAPER = {"finetuned": "0.758"}  # 758 of 1000 test episodes after fine-tuning on the simulator
 MAZE_PAPER = "no rate over mazes: its student exited its training maze (in 256 s) and one unfamiliar maze"

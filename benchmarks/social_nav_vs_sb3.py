@@ -45,7 +45,7 @@ from benchmarks.vs_sb3_common import (RESULTS, Comparison, SB3Agent, compare, co
 
 EXPERIMENT = "experiment=social_nav_ppo"
 ENV_CONF = "conf/env/social_nav.yaml"
-TARGET = 0.70  # ../shared/papers/social_nav.md: "PPO 70% success" on the test episodes
+TARGET = 0.70  # docs/papers/social_nav.md: "PPO 70% success" on the test episodes
 NOT_MIRRORED = (
     "Action distribution: both are Gaussians with a state-independent log-std (initial std 1) whose samples "
     "the env clips to [-1, 1] (ours: experiment=social_nav_ppo sets algo.distribution=normal, TorchRL's "

@@ -1,5 +1,5 @@
 """target_follow: pre-train on the kinematic model, fine-tune on the wheeled robot, against training
-on the wheeled robot from scratch (../shared/papers/target_follow.md, "the method").
+on the wheeled robot from scratch (docs/papers/target_follow.md, "the method").
 
     python benchmarks/target_follow_transfer.py [--seeds 0 1] [--pretrain-frames 100000]
         [--finetune-frames 60000] [--episodes 1000] [--target 0.95] [--out benchmarks/results]

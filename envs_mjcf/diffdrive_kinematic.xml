@@ -1,6 +1,6 @@
 <!--
   target_follow's "mathematical model" of a differential-drive robot (SI units: m, kg, s, rad).
-  See ../shared/papers/target_follow.md and torchrl_nav/envs/target_follow.py.
+  See docs/papers/target_follow.md and torchrl_nav/tasks/target_follow/task.py.
 
   A planar base (slide x, slide y, hinge yaw) whose world velocity follows the unicycle model
       dx/dt = V cos(alpha),  dy/dt = V sin(alpha),  dalpha/dt = W

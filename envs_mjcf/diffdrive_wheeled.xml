@@ -1,6 +1,6 @@
 <!--
   target_follow's "physics simulator" robot: a wheeled differential drive on a floor (SI units:
-  m, kg, s, rad, N m). See ../shared/papers/target_follow.md and torchrl_nav/envs/target_follow.py.
+  m, kg, s, rad, N m). See docs/papers/target_follow.md and torchrl_nav/tasks/target_follow/task.py.
 
   Sized like a Turtlebot3 Burger (ROBOTIS e-Manual: 138 x 178 x 192 mm, 1 kg, wheel radius
   33 mm, wheel separation 160 mm, a ball caster at the back):

@@ -1,7 +1,7 @@
 <!--
   kuka_iiwa: a KUKA LBR iiwa 7 R800-like arm with a parallel-jaw gripper above a tray
-  on a table, for the kuka_grasp task (../shared/papers/kuka_grasp.md). SI units
-  (m, kg, s, rad), z up; the objects are added in code (torchrl_nav/envs/kuka_scene.py).
+  on a table, for the kuka_grasp task (docs/papers/kuka_grasp.md). SI units
+  (m, kg, s, rad), z up; the objects are added in code (torchrl_nav/tasks/kuka_grasp/mjcf.py).
 
   Arm, from the published LBR iiwa 7 R800 link dimensions:
     base to shoulder (joint 2 axis)   0.340 m  (joint 1 sits 0.1575 m above the base)

@@ -15,7 +15,7 @@
   implicitfast integrator keeps stable.
   The base origin is the wheel axle's midpoint (the turning centre); the footprint and the
   LiDAR sit 64 mm behind it, as on the Waffle. The robot's geoms are in group 1 and do not
-  collide: collisions are read from the LiDAR (see torchrl_nav/envs/social_nav.py).
+  collide: collisions are read from the LiDAR (see torchrl_nav/tasks/social_nav/task.py).
 -->
 <mujoco model="turtlebot3_waffle">
   <compiler angle="radian" autolimits="true"/>

@@ -1,4 +1,4 @@
-# The paper's four-stage social_nav curriculum (../shared/papers/social_nav.md).
+# The paper's four-stage social_nav curriculum (docs/papers/social_nav.md).
 # python launch/train.py env=social_nav algo=ppo curriculum=four_stage
 # Stages are env parameters, applied at each simulation's next reset; the env config is the
 # final scene (3 people, all terms), which is also what evaluation always uses.

@@ -1,4 +1,4 @@
-# drone2d: the planar quadrotor balloon game (../shared/papers/drone2d.md), SI units.
+# drone2d: the planar quadrotor balloon game (docs/papers/drone2d.md), SI units.
 # Scale: 1 m = 29.358 px and 60 Hz frames, so the game's 0.08 px/frame^2 gravity is 9.81 m/s^2.
 name: drone2d
 num_envs: 256                # simulations stepped together in one mujoco.batch.Batch

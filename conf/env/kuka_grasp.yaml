@@ -1,5 +1,5 @@
 # kuka_grasp: top-down vision grasping of diverse objects with a KUKA-iiwa-like arm
-# (../shared/papers/kuka_grasp.md, after PyBullet's KukaDiverseObjectEnv). SI units; heights are
+# (docs/papers/kuka_grasp.md, after PyBullet's KukaDiverseObjectEnv). SI units; heights are
 # measured from the tray floor. See torchrl_nav/tasks/kuka_grasp/task.py and envs_mjcf/kuka_iiwa.xml.
 # observation: the camera image, uint8 (3, H, W) channels first, or (1, H, W) with grayscale.
 name: kuka_grasp

@@ -1,6 +1,6 @@
 # maze: a LiDAR diff-drive student learns to exit mazes by following a right-hand expert
-# (../shared/papers/maze_imitation.md). SI units; every constant of the task and the paper's final reward
-# is here (see torchrl_nav/tasks/maze/task.py, mazes.py and experts/right_hand.py).
+# (docs/papers/maze_imitation.md). SI units; every constant of the task and the paper's final reward
+# is here (see torchrl_nav/tasks/maze/: task.py, generator.py and right_hand.py).
 name: maze
 num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch
 nthread: 0                   # MuJoCo threads for the batch (0 = all CPUs)

@@ -1,5 +1,5 @@
 # social_nav: a Turtlebot3-Waffle-sized robot reaches goals among obstacles and walking people
-# (../shared/papers/social_nav.md). SI units; every constant of our reward definition is here.
+# (docs/papers/social_nav.md). SI units; every constant of our reward definition is here.
 name: social_nav
 num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch
 nthread: 0                   # MuJoCo threads for the batch (0 = all CPUs)

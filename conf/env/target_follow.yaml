@@ -1,4 +1,4 @@
-# target_follow: a differential-drive robot chases a moving target (../shared/papers/target_follow.md).
+# target_follow: a differential-drive robot chases a moving target (docs/papers/target_follow.md).
 # SI units; every constant of the paper's task and reward is here (see torchrl_nav/tasks/target_follow/task.py).
 name: target_follow
 num_envs: 64                 # simulations stepped together in one mujoco.batch.Batch

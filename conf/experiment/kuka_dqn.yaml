@@ -1,5 +1,5 @@
 # @package _global_
-# DQN (../shared/papers/kuka_grasp.md): the paper's 7 discrete actions (no-op, +-dx, +-dy, +-d_angle)
+# DQN (docs/papers/kuka_grasp.md): the paper's 7 discrete actions (no-op, +-dx, +-dy, +-d_angle)
 # from a grayscale 48 x 48 image through a CNN; double DQN, soft target.   python launch/train.py experiment=kuka_dqn
 defaults:
   - override /env: kuka_grasp

@@ -1,5 +1,5 @@
 # @package _global_
-# PPO from the 48 x 48 RGB camera image, continuous (dx, dy, d_angle) (../shared/papers/kuka_grasp.md).
+# PPO from the 48 x 48 RGB camera image, continuous (dx, dy, d_angle) (docs/papers/kuka_grasp.md).
 # python launch/train.py experiment=kuka_ppo
 defaults:
   - override /env: kuka_grasp

@@ -1,5 +1,5 @@
 # @package _global_
-# PPOv1 (../shared/papers/kuka_grasp.md): 84 x 84 images, BatchNorm after each convolution, Xavier
+# PPOv1 (docs/papers/kuka_grasp.md): 84 x 84 images, BatchNorm after each convolution, Xavier
 # initialisation, LeakyReLU.   python launch/train.py experiment=kuka_ppov1
 defaults:
   - kuka_ppo

@@ -1,4 +1,4 @@
-"""The target-following paper's DDPG networks, as its figures draw them (../shared/papers/target_follow.md).
+"""The target-following paper's DDPG networks, as its figures draw them (docs/papers/target_follow.md).
 
 Actor: observation -> Dense 1024 -> Dense 1024 -> Dense 1024, then one branch per action,
 each Dense 1024 -> Dense 1024 -> Dense 512 -> Dense 1 -> tanh (our action spec is [-1, 1];

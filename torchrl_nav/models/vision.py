@@ -3,7 +3,7 @@
 An env whose ``observation`` is an image (uint8 (C, H, W), e.g. kuka_grasp's camera) gets
 ``ConvTrunk`` -> MLP; a flat observation gets the MLP alone, so every algorithm builds its
 networks through ``observation_net`` and never asks which kind it has. The trunk's options are
-the paper's agent variants (../shared/papers/kuka_grasp.md): BatchNorm, Xavier init, LeakyReLU,
+the paper's agent variants (docs/papers/kuka_grasp.md): BatchNorm, Xavier init, LeakyReLU,
 and self-attention over the feature map's positions after the convolutions; and ours, a spatial
 softmax (one (x, y) keypoint per channel) instead of flattening.
 """

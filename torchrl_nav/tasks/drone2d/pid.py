@@ -1,4 +1,4 @@
-"""The paper's cascaded PID for drone2d (../shared/papers/drone2d.md), as a torch module.
+"""The paper's cascaded PID for drone2d (docs/papers/drone2d.md), as a torch module.
 
 Four PIDs in cascade, evaluated in the paper's units (pixels, degrees, screen y
 pointing down) after converting our SI observation:

@@ -1,4 +1,4 @@
-"""drone2d: a planar quadrotor pops balloons (../shared/papers/drone2d.md).
+"""drone2d: a planar quadrotor pops balloons (docs/papers/drone2d.md).
 
 Scale (see envs_mjcf/drone2d.xml): the game's frame of 1/60 s is kept and
 1 m = 29.358 px, which makes the game's gravity of 0.08 px/frame^2 equal to

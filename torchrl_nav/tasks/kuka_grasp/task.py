@@ -1,5 +1,5 @@
 """kuka_grasp: top-down vision grasping of diverse objects with a KUKA-iiwa-like arm
-(../shared/papers/kuka_grasp.md, after PyBullet's KukaDiverseObjectEnv).
+(docs/papers/kuka_grasp.md, after PyBullet's KukaDiverseObjectEnv).
 
 An episode: 5 objects, drawn with replacement from the split's shapes (900 for training,
 100 held out for testing; kuka_objects.py), are dropped at random poses into the tray

@@ -1,5 +1,5 @@
 """The maze expert: a point agent that walks a maze block to block by the right-hand rule
-(../shared/papers/maze_imitation.md).
+(docs/papers/maze_imitation.md).
 
 The maze is a grid of blocks, ``wall`` (H, W) bool, row 0 the northern (+y) row, column 0 the
 western (-x) column (torchrl_nav/tasks/maze/generator.py builds it from a generated maze or a text file).

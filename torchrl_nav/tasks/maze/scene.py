@@ -8,7 +8,7 @@ final evaluation of a run (torchrl_nav/train.py)::
     with SceneRecorder("runs/x/rollouts/eval.rrd", blueprint=env.task.scene_blueprint()) as rec:
         evaluate(policy, env, recorder=rec, record_rows=3)   # rows env0, env1, env2
 
-The paper (../shared/papers/maze_imitation.md) trains the student to keep close to an expert
+The paper (docs/papers/maze_imitation.md) trains the student to keep close to an expert
 that walks the maze by the right-hand rule; the scene shows both and the gap between them.
 Each env row is drawn top-down in world coordinates (x right, y up): Rerun's 2D views point y
 down, so every point is logged as (x, -y). Entities, per row ``<name>``:

@@ -1,5 +1,5 @@
 """Tabular Q-learning on a grid maze: the baseline the maze paper starts from
-(../shared/papers/maze_imitation.md, "Motivation"): on a 27 x 27 grid maze with the actions up,
+(docs/papers/maze_imitation.md, "Motivation"): on a 27 x 27 grid maze with the actions up,
 down, left, right a Q-table finds the exit, but it is a map of that one maze, so a new maze means
 training from zero.
 

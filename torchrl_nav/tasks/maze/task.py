@@ -1,7 +1,7 @@
 """maze: a LiDAR diff-drive student learns to exit mazes by following a right-hand expert
-(../shared/papers/maze_imitation.md).
+(docs/papers/maze_imitation.md).
 
-The maze (mazes.py) is generated per episode (seeded; train and test sets disjoint by seed) or
+The maze (generator.py) is generated per episode (seeded; train and test sets disjoint by seed) or
 read from a text file (``env.maze_file``).  The student is the Turtlebot3-Waffle-sized base of
 envs_mjcf/turtlebot3_waffle.xml (footprint circle 0.21 m, 0.26 m/s, 1.82 rad/s) driven by (v, w)
 through MuJoCo's velocity servos; its position is the footprint centre, where the LiDAR sits.  The
@@ -112,7 +112,7 @@ DEFAULT_EPISODE_SECONDS = 400.0
 @dataclass
 class MazeParams:
     mode: str = "follow_expert"       # follow_expert (the paper's training) | solo (no expert)
-    maze_file: str | None = None      # a text maze (mazes.py); replaces the generator
+    maze_file: str | None = None      # a text maze (generator.py); replaces the generator
     maze_set: str = "train"           # train (even maze seeds) | test (odd maze seeds)
     cells: list = field(default_factory=lambda: [5, 5])  # columns, rows of generated mazes
     max_cells: list | None = None     # the wall-slot budget (default: cells); a curriculum may grow cells to it
@@ -438,7 +438,7 @@ class MazeTask(PlanarBase, MujocoTask):
 
     def expert_action(self) -> np.ndarray:
         """The imitation label of each sim's state: pursue the point ``label_lookahead`` ahead of the
-        student's progress along the expert's right-hand walk (experts/right_hand.py PathLeader), in
+        student's progress along the expert's right-hand walk (right_hand.py PathLeader), in
         either mode: DAgger labels the states a solo student reaches."""
         pos, yaw = self.robot_pose()
         return self.leader.actions(pos, yaw, self.p.max_linear, self.p.max_angular, self.p.reverse)

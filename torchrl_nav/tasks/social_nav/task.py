@@ -1,5 +1,5 @@
 """social_nav: a Turtlebot3-Waffle-sized robot reaches goals among obstacles and walking people
-(../shared/papers/social_nav.md).
+(docs/papers/social_nav.md).
 
 The robot (envs_mjcf/turtlebot3_waffle.xml) follows (v, w) commands through MuJoCo's
 dynamics; a 360-beam LiDAR is cast in the scene each step (one ``Batch.ray`` call for all

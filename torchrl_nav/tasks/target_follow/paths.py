@@ -3,7 +3,7 @@
 Every function takes arrays over envs (one row per env, its own parameters and its own
 time) and returns the target's (x, y) for all of them in one NumPy call.
 
-Patterns (../shared/papers/target_follow.md):
+Patterns (docs/papers/target_follow.md):
   circle        x = x_c + R cos(a), y = y_c + R sin(a), a = a_0 + angular_speed t
   noisy_circle  the circle plus a fresh uniform deviation in [-noise, noise] on each axis at
                 every step (a jitter around the circle, not a random walk)

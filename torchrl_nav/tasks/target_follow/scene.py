@@ -9,7 +9,7 @@ Usage, with a :class:`torchrl_nav.logging.rerun.SceneRecorder`::
         task.log_scene(rec, rows, agents)   # calls log_target_follow_scene
     rec.close()
 
-The paper's figures (../shared/papers/target_follow.md) show the robot's and the target's
+The paper's figures (docs/papers/target_follow.md) show the robot's and the target's
 trajectories and the left and right wheel speeds over time; this scene draws the same. Each
 env row is drawn top-down in world coordinates (x right, y up): Rerun's 2D views point y
 down, so every point is logged as (x, -y). Entities, per row ``<name>``:

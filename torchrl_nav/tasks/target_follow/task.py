@@ -1,4 +1,4 @@
-"""target_follow: a differential-drive robot chases a moving target (../shared/papers/target_follow.md).
+"""target_follow: a differential-drive robot chases a moving target (docs/papers/target_follow.md).
 
 Two robots take the same action (V, W) and give the same 15-value observation, so a policy
 trained on one runs on the other (the paper pre-trains on the cheap one, then fine-tunes):
@@ -11,7 +11,7 @@ trained on one runs on the other (the paper pre-trains on the cheap one, then fi
              from the model.
 Both start each episode at (0, 0) facing +x, at rest, as in the paper.
 
-The target (a mocap marker) moves along a pattern drawn per episode (target_paths.py):
+The target (a mocap marker) moves along a pattern drawn per episode (paths.py):
 noisy_circle, circle, segment, a uniform choice of the three (mixed), or a CSV of timed
 waypoints. Its position is a function of the episode's time, so it does not depend on the
 robot, and every draw is keyed by (seed, env, episode).
