@@ -1,4 +1,5 @@
 """Ship a run's policy: python launch/export.py <run dir> <name> -> pretrained/<name>/ with a manifest."""
+
 import argparse
 import json
 import sys
@@ -12,8 +13,9 @@ if __name__ == "__main__":
     parser.add_argument("name")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=1000, help="evaluation seed of the manifest's score")
-    parser.add_argument("--checkpoint", help="a checkpoint path, or best (the run's best periodic evaluation); "
-                                             "default: the newest")
+    parser.add_argument(
+        "--checkpoint", help="a checkpoint path, or best (the run's best periodic evaluation); default: the newest"
+    )
     args = parser.parse_args()
     try:
         manifest = export_run(args.run, args.name, args.episodes, args.seed, args.checkpoint)

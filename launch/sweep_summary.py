@@ -2,6 +2,7 @@
 
 One table (mean and 95% interval over seeds per config group) on stdout, and sweep_summary.json, .csv and
 .png in the multirun folder (or --out)."""
+
 import sys
 
 from torchrl_nav.sweeps import main

@@ -8,6 +8,7 @@ folder, the newest .rrd under RUN_DIR). The file is checked with `rerun rrd veri
 Both viewers listen on 127.0.0.1 only unless --bind says otherwise; the web viewer's
 recording streams over gRPC on --grpc-port (default 9876). Stop it with Ctrl-C.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,8 +26,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1 instead")
     parser.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")
     parser.add_argument("--grpc-port", type=int, default=9876, help="the viewer's gRPC port")
-    parser.add_argument("--bind", default="127.0.0.1", help="the address the viewer listens on (default: this "
-                        "machine only; 0.0.0.0 serves every interface)")
+    parser.add_argument(
+        "--bind",
+        default="127.0.0.1",
+        help="the address the viewer listens on (default: this machine only; 0.0.0.0 serves every interface)",
+    )
     args = parser.parse_args(argv)
     try:
         rrd = find_newest_rrd(args.target)

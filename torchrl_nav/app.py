@@ -1,4 +1,5 @@
 """Entry-point logic behind launch/*.py: config checks, one-line errors, resume."""
+
 from __future__ import annotations
 
 import os
@@ -51,9 +52,13 @@ def check_resume_overrides(overrides: list[str], run_dir: str) -> list[str]:
         if name == "run_dir" and Path(value).absolute() == Path(run_dir).absolute():
             continue
         if not (name in RESUME_MAY_CHANGE or name.startswith(RESUME_MAY_CHANGE_UNDER)) or key.startswith("~"):
-            raise ConfigError(key, value, "a resumed run continues as it was trained; resume= may change "
-                              "total_frames, progress, torch_threads and logger.*, eval.*, checkpoint.*, early_stop.* "
-                              "keys; start a new run (init_from=<run dir> starts from its weights)")
+            raise ConfigError(
+                key,
+                value,
+                "a resumed run continues as it was trained; resume= may change "
+                "total_frames, progress, torch_threads and logger.*, eval.*, checkpoint.*, early_stop.* "
+                "keys; start a new run (init_from=<run dir> starts from its weights)",
+            )
         kept.append(override)
     return kept
 
@@ -81,8 +86,16 @@ def check_composes(config_name: str, argv: list[str]) -> None:
         if "already" in text:
             fail(str(ConfigError(name, value, f"{key} is already in the config; set it with {key}={value}")))
         if "not in struct" in text or "Could not override" in text:
-            fail(str(ConfigError(key, value, f"the config has no key {key}; +{key}={value} adds one (the key "
-                                 "must then be one the code declares)")))
+            fail(
+                str(
+                    ConfigError(
+                        key,
+                        value,
+                        f"the config has no key {key}; +{key}={value} adds one (the key "
+                        "must then be one the code declares)",
+                    )
+                )
+            )
         fail(str(ConfigError(name, value, text.strip().splitlines()[0])))
 
 
@@ -142,7 +155,9 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
             raise ConfigError("resume", str(run_dir), "its config.yaml cannot be read") from None
         missing = [k for k in RUN_KEYS if k not in saved]
         if missing:
-            raise ConfigError("resume", str(run_dir), f"its config.yaml is not a training run's (it has no {missing[0]})")
+            raise ConfigError(
+                "resume", str(run_dir), f"its config.yaml is not a training run's (it has no {missing[0]})"
+            )
         resumed = OmegaConf.merge(saved, OmegaConf.from_dotlist([o.lstrip("+") for o in overrides]))
     else:
         resumed = resume_config(cfg, ckpt, overrides=overrides)
@@ -214,3 +229,41 @@ def evaluate_main(cfg: DictConfig) -> None:
         fail(str(err))
     print(text)
     print(f"recording: {rrd}")
+
+
+HELP_FLAGS = ("--help", "-h", "--cfg", "-c", "--info")
+
+
+def _run_hydra(config_name: str, main) -> None:
+    import hydra  # (Hydra reads sys.argv itself)
+
+    hydra.main(version_base=None, config_path=str(CONF_DIR), config_name=config_name)(main)()
+
+
+def train_cli() -> None:
+    """``python launch/train.py ...`` and the ``torchrl-nav-train`` console script: every override checked
+    (and, with -m, every sweep job planned) before Hydra starts a run."""
+    argv = sys.argv[1:]
+    check_group_overrides(argv)
+    if "-m" in argv or "--multirun" in argv:
+        check_sweep_jobs(argv)
+    elif not any(a in argv for a in HELP_FLAGS):
+        check_composes("config", argv)
+    _run_hydra("config", train_main)
+
+
+def evaluate_cli() -> None:
+    """``python launch/evaluate.py ...`` and the ``torchrl-nav-evaluate`` console script."""
+    argv = sys.argv[1:]
+    check_group_overrides(argv)
+    if not any(a in argv for a in HELP_FLAGS):
+        check_composes("evaluate", argv)
+    _run_hydra("evaluate", evaluate_main)
+
+
+def play_cli() -> None:
+    """``python launch/play.py ...``: fly drone2d from the keyboard."""
+    from torchrl_nav.play import play_main
+
+    check_group_overrides(sys.argv[1:])
+    _run_hydra("play", play_main)

@@ -7,6 +7,7 @@ anything is loaded: a truncated tensor file (which a memory map would silently z
 extend on disk), a flipped byte or a missing file is refused in one sentence naming the file.
 Verification only reads.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -75,15 +76,17 @@ def verify(path: str | Path, key: str = "checkpoint") -> Path:
             raise DamagedCheckpoint(key, path, f"is missing its file {name}")
         size = file.stat().st_size
         if size != record.get("size"):
-            raise DamagedCheckpoint(key, path, f"has a damaged file {name}: {size} bytes, {record.get('size')} "
-                                    "were saved")
+            raise DamagedCheckpoint(
+                key, path, f"has a damaged file {name}: {size} bytes, {record.get('size')} were saved"
+            )
         if _sha256(file) != record.get("sha256"):
             raise DamagedCheckpoint(key, path, f"has a damaged file {name}: its SHA-256 differs from the saved one")
     listed = set(records)
     for file in path.rglob("*"):
         if file.is_file() and file.name != CHECKSUMS and file.relative_to(path).as_posix() not in listed:
-            raise DamagedCheckpoint(key, path, f"holds a file its checksums do not list: "
-                                    f"{file.relative_to(path).as_posix()}")
+            raise DamagedCheckpoint(
+                key, path, f"holds a file its checksums do not list: {file.relative_to(path).as_posix()}"
+            )
     return path
 
 
@@ -171,8 +174,10 @@ def resume_checkpoint(run_dir: Path, fallback: bool) -> tuple[Path | None, list[
             continue
         if damaged and not fallback:
             first = damaged[0][1]
-            raise ConfigError("resume", str(run_dir), f"{first.allowed}; checkpoint.fallback=true continues "
-                              f"from {path.name}, the newest verified one")
+            raise ConfigError(
+                "resume",
+                str(run_dir),
+                f"{first.allowed}; checkpoint.fallback=true continues from {path.name}, the newest verified one",
+            )
         return path, [p for p, _ in damaged]
-    raise ConfigError("resume", str(run_dir), f"{damaged[0][1].allowed}, and no older checkpoint verifies "
-                      "either")
+    raise ConfigError("resume", str(run_dir), f"{damaged[0][1].allowed}, and no older checkpoint verifies either")

@@ -10,6 +10,7 @@ Every worker owns a batched env over its own range of global env ids (worker w: 
 [w * num_envs, (w + 1) * num_envs)), all from the run seed, so what a simulation draws does not
 depend on the layout.  The curriculum stage rides with the policy's weights (StageBroadcast).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -41,16 +42,27 @@ def make_collector(cfg: DictConfig, plan, policy, frames_left: int, main_env, cu
     """The run's collector, its workers holding the current policy weights."""
     name, fpb = cfg.collector.name, cfg.algo.frames_per_batch
     if name == "sync":
-        collector = Collector(main_env, policy, frames_per_batch=fpb, total_frames=frames_left,
-                              auto_register_policy_transforms=True)
+        collector = Collector(
+            main_env, policy, frames_per_batch=fpb, total_frames=frames_left, auto_register_policy_transforms=True
+        )
     elif name == "multisync":
-        collector = MultiSyncCollector(worker_env_factories(cfg, plan, curriculum), policy, frames_per_batch=fpb,
-                                       total_frames=frames_left, cat_results="stack",
-                                       auto_register_policy_transforms=True)
+        collector = MultiSyncCollector(
+            worker_env_factories(cfg, plan, curriculum),
+            policy,
+            frames_per_batch=fpb,
+            total_frames=frames_left,
+            cat_results="stack",
+            auto_register_policy_transforms=True,
+        )
     elif name == "multiasync":
         # each worker collects a whole frames_per_batch; the batch has no worker dimension
-        collector = MultiAsyncCollector(worker_env_factories(cfg, plan, curriculum), policy, frames_per_batch=fpb,
-                                        total_frames=frames_left, auto_register_policy_transforms=True)
+        collector = MultiAsyncCollector(
+            worker_env_factories(cfg, plan, curriculum),
+            policy,
+            frames_per_batch=fpb,
+            total_frames=frames_left,
+            auto_register_policy_transforms=True,
+        )
     elif name == "ray":
         collector = make_ray_collector(cfg, plan, policy, frames_left, curriculum)
     else:  # plan_run refuses these first; kept for callers that skip it
@@ -109,8 +121,19 @@ def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
     else:
         nthread = max(1, (cfg.env.nthread or _cpus()) // workers)
     stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
-    return [env_maker(cfg.env, n, cfg.seed, env_offset=w * n, action_mode=plan.action_mode, nthread=nthread,
-                      curriculum=stages, torch_seed=worker_torch_seed(cfg.seed, w)) for w in range(workers)]
+    return [
+        env_maker(
+            cfg.env,
+            n,
+            cfg.seed,
+            env_offset=w * n,
+            action_mode=plan.action_mode,
+            nthread=nthread,
+            curriculum=stages,
+            torch_seed=worker_torch_seed(cfg.seed, w),
+        )
+        for w in range(workers)
+    ]
 
 
 def worker_torch_seed(seed: int, worker: int) -> int:
@@ -124,12 +147,18 @@ def _cpus() -> int:
 
 # ---- Ray ------------------------------------------------------------------------------------
 
+
 def ray_init_config(ray_cfg) -> dict:
     """ray.init arguments: join ``address`` as it is, or start a local Ray that listens on loopback only."""
     if ray_cfg.get("address"):
         return {"address": ray_cfg.address, "log_to_driver": False}
-    return {"address": "local", "_node_ip_address": LOOPBACK, "include_dashboard": False,
-            "object_store_memory": int(ray_cfg.object_store_mb) * 1024**2, "log_to_driver": False}
+    return {
+        "address": "local",
+        "_node_ip_address": LOOPBACK,
+        "include_dashboard": False,
+        "object_store_memory": int(ray_cfg.object_store_mb) * 1024**2,
+        "log_to_driver": False,
+    }
 
 
 @contextlib.contextmanager
@@ -182,14 +211,22 @@ def make_ray_collector(cfg: DictConfig, plan, policy, frames_left: int, curricul
     init = ray_init_config(rcfg)
     try:
         _check_ray_resources(ray.available_resources(), workers, per_worker, rcfg.get("address"))
-        return Collector(worker_env_factories(cfg, plan, curriculum), policy, backend="ray",
-                         sync=bool(cfg.collector.sync), frames_per_batch=cfg.algo.frames_per_batch,
-                         total_frames=frames_left,
-                         backend_options={"ray_init_config": init, "remote_configs": per_worker,
-                                          # new weights reach a worker before each of its rollouts
-                                          "update_after_each_batch": True,
-                                          "weight_updater": ObjectStoreWeights(),
-                                          "collector_kwargs": {"auto_register_policy_transforms": True}})
+        return Collector(
+            worker_env_factories(cfg, plan, curriculum),
+            policy,
+            backend="ray",
+            sync=bool(cfg.collector.sync),
+            frames_per_batch=cfg.algo.frames_per_batch,
+            total_frames=frames_left,
+            backend_options={
+                "ray_init_config": init,
+                "remote_configs": per_worker,
+                # new weights reach a worker before each of its rollouts
+                "update_after_each_batch": True,
+                "weight_updater": ObjectStoreWeights(),
+                "collector_kwargs": {"auto_register_policy_transforms": True},
+            },
+        )
     finally:
         lease.release()
 
@@ -217,15 +254,23 @@ def _check_ray_resources(free: dict, workers: int, per_worker: dict, address) ->
     where = f"the Ray cluster at {address}" if address else "the local Ray"
     cpus = free.get("CPU", 0.0)
     if cpus < workers * per_worker["num_cpus"]:
-        raise ConfigError("collector.num_workers", workers, f"{where} has {cpus:g} free CPUs and each worker asks "
-                          f"for collector.ray.num_cpus={per_worker['num_cpus']:g}; add nodes or ask for fewer")
+        raise ConfigError(
+            "collector.num_workers",
+            workers,
+            f"{where} has {cpus:g} free CPUs and each worker asks "
+            f"for collector.ray.num_cpus={per_worker['num_cpus']:g}; add nodes or ask for fewer",
+        )
     memory = free.get("memory", 0.0)
     if memory < workers * per_worker["memory"]:
-        raise ConfigError("collector.ray.memory_mb", per_worker["memory"] // 1024**2, f"{where} has "
-                          f"{memory / 1024**2:.0f} MB of free memory for {workers} workers")
+        raise ConfigError(
+            "collector.ray.memory_mb",
+            per_worker["memory"] // 1024**2,
+            f"{where} has {memory / 1024**2:.0f} MB of free memory for {workers} workers",
+        )
 
 
 # ---- a worker that dies -----------------------------------------------------------------------
+
 
 class _WorkerGone(RuntimeError):
     """Raised where we find a dead worker ourselves; turned into WorkerDied with the run's context."""
@@ -233,8 +278,11 @@ class _WorkerGone(RuntimeError):
 
 def _worker(index: int, exitcode) -> str:
     code = int(exitcode) if exitcode is not None else None
-    how = f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 and -code in \
-        signal.valid_signals() else f"exit code {code}"
+    how = (
+        f"killed by {signal.Signals(-code).name}"
+        if code is not None and code < 0 and -code in signal.valid_signals()
+        else f"exit code {code}"
+    )
     return f"worker {index} ({how})"
 
 
@@ -269,6 +317,8 @@ def stop_on_worker_death(cfg: DictConfig, collector, progress, run_dir: Path):
             raise
         with contextlib.suppress(Exception):  # the other workers go too; a dead one cannot answer
             collector.shutdown()
-        raise WorkerDied(f"{what} of the {cfg.collector.name} collector died during iteration "
-                         f"{progress.iteration + 1}; the run stopped, its last checkpoint is in "
-                         f"{run_dir / 'checkpoints'} (resume={run_dir} continues from it)") from None
+        raise WorkerDied(
+            f"{what} of the {cfg.collector.name} collector died during iteration "
+            f"{progress.iteration + 1}; the run stopped, its last checkpoint is in "
+            f"{run_dir / 'checkpoints'} (resume={run_dir} continues from it)"
+        ) from None

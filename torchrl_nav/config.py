@@ -3,6 +3,7 @@
 Every bad value stops here with one sentence naming the key, the value and what
 is allowed (``ConfigError``); nothing is created before these checks pass.
 """
+
 from __future__ import annotations
 
 import importlib.util
@@ -35,26 +36,47 @@ LOGGER_BACKENDS = ("csv", "rerun")
 SEED = Int(ge=0, le=2**32 - 1)  # NumPy's seed range
 # the run's own keys (train.py reads them); each group's keys are declared by the code that reads them
 RUN_KEYS = {
-    "seed": SEED, "total_frames": Int(ge=1), "torch_threads": Int(ge=1), "progress": Bool(), "run_dir": Str(),
-    "resume": Str(nullable=True, doc="a new run"), "init_from": Str(nullable=True, doc="fresh networks"),
-    **{group: Dict() for group in ("env", "algo", "curriculum", "collector", "logger", "checkpoint", "early_stop",
-                                   "eval")},
+    "seed": SEED,
+    "total_frames": Int(ge=1),
+    "torch_threads": Int(ge=1),
+    "progress": Bool(),
+    "run_dir": Str(),
+    "resume": Str(nullable=True, doc="a new run"),
+    "init_from": Str(nullable=True, doc="fresh networks"),
+    **{
+        group: Dict()
+        for group in ("env", "algo", "curriculum", "collector", "logger", "checkpoint", "early_stop", "eval")
+    },
 }
 CHECKPOINT_KEYS = {"interval": Int(ge=1), "keep_last": Int(ge=1), "keep_best": Bool(), "fallback": Bool()}
 EVAL_KEYS = {"interval": Int(ge=1), "episodes": Int(ge=1), "seed": SEED, "record_envs": Int(ge=0), "env": Dict()}
 LOGGER_KEYS = {"backends": List(Choice(*LOGGER_BACKENDS))}
 COLLECTOR_KEYS = {"name": Choice(*COLLECTORS), "num_workers": Int(ge=1), "sync": Bool(), "ray": Dict()}
-RAY_KEYS = {"address": Str(nullable=True, doc="a local Ray on 127.0.0.1"), "num_cpus": Float(gt=0),
-            "memory_mb": Int(ge=1), "object_store_mb": Int(ge=100)}
-ENV_CORE = {"name": Str(), "num_envs": Int(ge=1), "nthread": Int(ge=0),
-            "action_mode": Choice("auto", "continuous", "discrete"), "mjcf": Str(nullable=True, doc="the task's own")}
+RAY_KEYS = {
+    "address": Str(nullable=True, doc="a local Ray on 127.0.0.1"),
+    "num_cpus": Float(gt=0),
+    "memory_mb": Int(ge=1),
+    "object_store_mb": Int(ge=100),
+}
+ENV_CORE = {
+    "name": Str(),
+    "num_envs": Int(ge=1),
+    "nthread": Int(ge=0),
+    "action_mode": Choice("auto", "continuous", "discrete"),
+    "mjcf": Str(nullable=True, doc="the task's own"),
+}
 
 
 def check_run_keys(cfg: DictConfig) -> None:
     """Every key outside the env's task parameters and the curriculum: declared, typed, in range."""
     check_section("", cfg, RUN_KEYS, owner="the training config")
-    for prefix, keys in (("checkpoint.", CHECKPOINT_KEYS), ("eval.", EVAL_KEYS), ("logger.", LOGGER_KEYS),
-                         ("early_stop.", EARLY_STOP_KEYS), ("collector.", COLLECTOR_KEYS)):
+    for prefix, keys in (
+        ("checkpoint.", CHECKPOINT_KEYS),
+        ("eval.", EVAL_KEYS),
+        ("logger.", LOGGER_KEYS),
+        ("early_stop.", EARLY_STOP_KEYS),
+        ("collector.", COLLECTOR_KEYS),
+    ):
         check_section(prefix, cfg[prefix[:-1]], keys)
     if isinstance(cfg.collector.get("ray"), DictConfig):
         check_section("collector.ray.", cfg.collector.ray, RAY_KEYS)
@@ -71,9 +93,13 @@ def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     if mode not in allowed:
         raise ConfigError("env.action_mode", mode, f"algo {algo_name} runs on {' or '.join(allowed)} actions")
     if mode == "discrete" and not has_discrete:
-        raise ConfigError("algo.name", algo_name, f"{algo_name} needs discrete actions and env {env_cfg.name} "
-                          f"has a continuous action space with no discrete action set; choose "
-                          f"{', '.join(a for a, m in ACTION_MODES.items() if 'continuous' in m)}")
+        raise ConfigError(
+            "algo.name",
+            algo_name,
+            f"{algo_name} needs discrete actions and env {env_cfg.name} "
+            f"has a continuous action space with no discrete action set; choose "
+            f"{', '.join(a for a, m in ACTION_MODES.items() if 'continuous' in m)}",
+        )
     return mode
 
 
@@ -97,8 +123,11 @@ def eval_env_config(cfg: DictConfig) -> DictConfig:
     for key in changes:
         if key not in cfg.env or key in ("name", "num_envs"):
             allowed = sorted(k for k in cfg.env if k not in ("name", "num_envs"))
-            raise ConfigError(f"eval.env.{key}", changes[key], f"evaluations may change an env key of "
-                              f"{cfg.env.name}: {', '.join(allowed)}")
+            raise ConfigError(
+                f"eval.env.{key}",
+                changes[key],
+                f"evaluations may change an env key of {cfg.env.name}: {', '.join(allowed)}",
+            )
     if not changes:
         return cfg.env
     env = OmegaConf.merge(cfg.env, changes)
@@ -118,11 +147,15 @@ def check_networks(algo_cfg: DictConfig, task) -> None:
     if len(task.observation_shape) != 3:
         return
     if algo_cfg.name not in ("ppo", "dqn"):
-        raise ConfigError("algo.name", algo_cfg.name, f"env {task.name} observes images, which train with "
-                          "algo=ppo or algo=dqn")
+        raise ConfigError(
+            "algo.name", algo_cfg.name, f"env {task.name} observes images, which train with algo=ppo or algo=dqn"
+        )
     if algo_cfg.get("dueling", False):
-        raise ConfigError("algo.dueling", True, f"the dueling head takes flat observations and env {task.name} "
-                          "observes images; set algo.dueling=false")
+        raise ConfigError(
+            "algo.dueling",
+            True,
+            f"the dueling head takes flat observations and env {task.name} observes images; set algo.dueling=false",
+        )
 
 
 def check_collector(cfg: DictConfig) -> None:
@@ -137,23 +170,33 @@ def check_collector(cfg: DictConfig) -> None:
     per_batch = cfg.env.num_envs * (1 if each else workers)
     if cfg.algo.frames_per_batch % per_batch:
         what = "env.num_envs" if each else "env.num_envs x collector.num_workers"
-        raise ConfigError("algo.frames_per_batch", cfg.algo.frames_per_batch,
-                          f"it must be a multiple of {what} = {per_batch}")
+        raise ConfigError(
+            "algo.frames_per_batch", cfg.algo.frames_per_batch, f"it must be a multiple of {what} = {per_batch}"
+        )
 
 
 def check_ray(c: DictConfig) -> None:
     if not isinstance(c.get("ray"), DictConfig):  # collector.name=ray on another group's settings
-        raise ConfigError("collector.name", c.name, "pick the Ray collector with collector=ray, which brings its "
-                          "collector.ray settings")
+        raise ConfigError(
+            "collector.name",
+            c.name,
+            "pick the Ray collector with collector=ray, which brings its collector.ray settings",
+        )
     if not isinstance(c.get("sync"), bool):
-        raise ConfigError("collector.sync", c.get("sync"), "it must be true (one rollout of every worker per "
-                          "batch) or false (the first-ready worker's rollout)")
+        raise ConfigError(
+            "collector.sync",
+            c.get("sync"),
+            "it must be true (one rollout of every worker per batch) or false (the first-ready worker's rollout)",
+        )
     if importlib.util.find_spec("ray") is None:
         raise ConfigError("collector", "ray", "Ray is not installed here; pip install -e '.[distributed]' brings it")
     address = c.ray.get("address")
     if address is not None and not address.strip():
-        raise ConfigError("collector.ray.address", address, "use null (a local Ray on 127.0.0.1), auto (the "
-                          "cluster `ray start` made) or host:port")
+        raise ConfigError(
+            "collector.ray.address",
+            address,
+            "use null (a local Ray on 127.0.0.1), auto (the cluster `ray start` made) or host:port",
+        )
 
 
 def curriculum_of(cfg: DictConfig) -> Curriculum | None:
@@ -164,8 +207,11 @@ def curriculum_of(cfg: DictConfig) -> Curriculum | None:
         return None
     task_cls = task_class(cfg.env.name)
     if not task_cls.stage_params:
-        raise ConfigError("curriculum", ccfg.get("name"), f"env {cfg.env.name} has no parameters a curriculum "
-                          "can change; use curriculum=none")
+        raise ConfigError(
+            "curriculum",
+            ccfg.get("name"),
+            f"env {cfg.env.name} has no parameters a curriculum can change; use curriculum=none",
+        )
     stages, gates, window, regress = parse_curriculum(ccfg, set(task_cls.stage_params))
     return Curriculum(stages, gates, window, regress)
 
@@ -201,14 +247,18 @@ def check_init_from(cfg: DictConfig) -> None:
     resolve_verified(path / "checkpoints" if (path / "checkpoints").is_dir() else path, "init_from")
     saved = run / "config.yaml"
     if not saved.is_file():
-        raise ConfigError("init_from", cfg.init_from, "it must be a run folder (or one of its checkpoints) with "
-                          "its config.yaml")
+        raise ConfigError(
+            "init_from", cfg.init_from, "it must be a run folder (or one of its checkpoints) with its config.yaml"
+        )
     other = OmegaConf.load(saved)
     for key in ("env.name", "algo.name"):
         theirs, ours = OmegaConf.select(other, key), OmegaConf.select(cfg, key)
         if theirs != ours:
-            raise ConfigError("init_from", cfg.init_from, f"that run trained {key}={theirs} and this one is "
-                              f"{key}={ours}: its weights do not fit")
+            raise ConfigError(
+                "init_from",
+                cfg.init_from,
+                f"that run trained {key}={theirs} and this one is {key}={ours}: its weights do not fit",
+            )
 
 
 def plan_run(cfg: DictConfig) -> RunPlan:
@@ -234,8 +284,11 @@ def plan_run(cfg: DictConfig) -> RunPlan:
         if RunLock.holder(run_dir) is not None:
             raise ConfigError("resume", cfg.resume, RunLock.busy_message(run_dir))
     elif run_dir.exists() and any(run_dir.iterdir()):
-        raise ConfigError("run_dir", str(run_dir), "that folder already holds a run; choose a new run_dir "
-                          "or continue it with resume=<run dir>")
+        raise ConfigError(
+            "run_dir",
+            str(run_dir),
+            "that folder already holds a run; choose a new run_dir or continue it with resume=<run dir>",
+        )
     check_writable_dir("run_dir", run_dir)
     if cfg.get("init_from"):
         if not Path(cfg.init_from).exists():

@@ -19,6 +19,7 @@ Three parts, one job each:
   when the stage changes, hands the stage's parameters to the task, which applies them at each
   simulation's next reset.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,11 +43,12 @@ GATE_KEYS = ("eps", "delta", "success", "min_frames", "max_frames")
 @dataclass
 class Gate:
     """When to leave a stage; a condition left as None is not checked."""
-    eps: float | None = None         # stability: |mean(last N) - mean(N before)| < eps
-    delta: float | None = None       # stability: std(last N) < delta
-    success: float | None = None     # success rate over the last N episodes >= success
-    min_frames: int = 0              # frames spent in the stage before any test counts
-    max_frames: int | None = None    # frame budget: advance anyway after this many frames
+
+    eps: float | None = None  # stability: |mean(last N) - mean(N before)| < eps
+    delta: float | None = None  # stability: std(last N) < delta
+    success: float | None = None  # success rate over the last N episodes >= success
+    min_frames: int = 0  # frames spent in the stage before any test counts
+    max_frames: int | None = None  # frame budget: advance anyway after this many frames
 
     def opens(self, returns: np.ndarray, successes: np.ndarray, frames: int, window: int) -> bool:
         if self.max_frames is not None and frames >= self.max_frames:
@@ -58,7 +60,7 @@ class Gate:
             return False
         if self.success is not None and len(successes) < window:
             return False
-        last, before = returns[-window:], returns[-2 * window:-window]
+        last, before = returns[-window:], returns[-2 * window : -window]
         if self.eps is not None and not abs(last.mean() - before.mean()) < self.eps:
             return False
         if self.delta is not None and not last.std() < self.delta:
@@ -96,11 +98,16 @@ class Curriculum:
             self.returns, self.successes = self.returns[-keep:], self.successes[-keep:]
         target = self.stage
         succ = np.asarray(self.successes)
-        if not self.final and self.gates[self.stage].opens(np.asarray(self.returns), succ, self.frames_in_stage,
-                                                            self.window):
+        if not self.final and self.gates[self.stage].opens(
+            np.asarray(self.returns), succ, self.frames_in_stage, self.window
+        ):
             target = self.stage + 1
-        elif (self.regress_below is not None and self.stage > 0 and len(succ) >= self.window
-              and succ[-self.window:].mean() < self.regress_below):
+        elif (
+            self.regress_below is not None
+            and self.stage > 0
+            and len(succ) >= self.window
+            and succ[-self.window :].mean() < self.regress_below
+        ):
             target = self.stage - 1
         if target == self.stage:
             return False
@@ -111,19 +118,24 @@ class Curriculum:
         return True
 
     def state_dict(self) -> dict:
-        return {"stage": self.stage, "frames_in_stage": self.frames_in_stage,
-                "returns": torch.tensor(self.returns, dtype=torch.float64),
-                "successes": torch.tensor(self.successes, dtype=torch.float64),
-                "switch_stage": torch.tensor([s["stage"] for s in self.switches], dtype=torch.int64),
-                "switch_frames": torch.tensor([s["frames"] for s in self.switches], dtype=torch.int64),
-                "switch_time": torch.tensor([s["time"] for s in self.switches], dtype=torch.float64)}
+        return {
+            "stage": self.stage,
+            "frames_in_stage": self.frames_in_stage,
+            "returns": torch.tensor(self.returns, dtype=torch.float64),
+            "successes": torch.tensor(self.successes, dtype=torch.float64),
+            "switch_stage": torch.tensor([s["stage"] for s in self.switches], dtype=torch.int64),
+            "switch_frames": torch.tensor([s["frames"] for s in self.switches], dtype=torch.int64),
+            "switch_time": torch.tensor([s["time"] for s in self.switches], dtype=torch.float64),
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.stage, self.frames_in_stage = int(state["stage"]), int(state["frames_in_stage"])
         self.returns = torch.as_tensor(state["returns"]).tolist()
         self.successes = torch.as_tensor(state["successes"]).tolist()
-        self.switches = [{"stage": int(s), "frames": int(f), "time": float(t)} for s, f, t in
-                         zip(state["switch_stage"], state["switch_frames"], state["switch_time"])]
+        self.switches = [
+            {"stage": int(s), "frames": int(f), "time": float(t)}
+            for s, f, t in zip(state["switch_stage"], state["switch_frames"], state["switch_time"], strict=True)
+        ]
 
 
 class _StageValue(nn.Module):
@@ -193,23 +205,31 @@ def parse_curriculum(cfg, task_keys: set[str]) -> tuple[list[dict], list[Gate], 
     for i, stage in enumerate(stages):
         unknown = sorted(set(stage) - task_keys)
         if unknown:
-            raise ConfigError(f"curriculum.stages[{i}].{unknown[0]}", stage[unknown[0]],
-                              f"stage keys are env parameters: {', '.join(sorted(task_keys))}")
+            raise ConfigError(
+                f"curriculum.stages[{i}].{unknown[0]}",
+                stage[unknown[0]],
+                f"stage keys are env parameters: {', '.join(sorted(task_keys))}",
+            )
     raw_gates = list(cfg.get("gates") or [])
     if len(raw_gates) != len(stages) - 1:
-        raise ConfigError("curriculum.gates", len(raw_gates), f"expected one gate per stage but the last "
-                          f"({len(stages) - 1} for {len(stages)} stages)")
+        raise ConfigError(
+            "curriculum.gates",
+            len(raw_gates),
+            f"expected one gate per stage but the last ({len(stages) - 1} for {len(stages)} stages)",
+        )
     gates = []
     for i, g in enumerate(raw_gates):
         g = dict(g)
         unknown = sorted(set(g) - set(GATE_KEYS))
         if unknown:
-            raise ConfigError(f"curriculum.gates[{i}].{unknown[0]}", g[unknown[0]],
-                              f"gate conditions are {', '.join(GATE_KEYS)}")
+            raise ConfigError(
+                f"curriculum.gates[{i}].{unknown[0]}", g[unknown[0]], f"gate conditions are {', '.join(GATE_KEYS)}"
+            )
         gate = Gate(**g)
         if all(getattr(gate, k) is None for k in ("eps", "delta", "success", "max_frames")):
-            raise ConfigError(f"curriculum.gates[{i}]", g, "a gate needs at least one of eps, delta, success, "
-                              "max_frames")
+            raise ConfigError(
+                f"curriculum.gates[{i}]", g, "a gate needs at least one of eps, delta, success, max_frames"
+            )
         for key in ("eps", "delta", "success"):
             value = getattr(gate, key)
             if value is not None and not (isinstance(value, (int, float)) and value > 0 and math.isfinite(value)):

@@ -1,5 +1,6 @@
 """The kuka paper's early stop, for any task: end training once the mean of an episode metric over
 the last N finished training episodes reaches a threshold (off unless ``early_stop.enabled``)."""
+
 from __future__ import annotations
 
 from collections import deque

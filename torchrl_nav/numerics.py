@@ -1,4 +1,5 @@
 """Guards against NaN and inf: a run stops with one sentence naming the tensor, never trains on garbage."""
+
 from __future__ import annotations
 
 import math
@@ -15,8 +16,9 @@ def require_finite(name: str, tensor: torch.Tensor) -> None:
         raise NumericalFault(f"{name} holds a NaN or inf")
 
 
-def backward_and_step(optimizer: torch.optim.Optimizer, loss: torch.Tensor, params, grad_clip: float | None,
-                      what: str = "loss") -> None:
+def backward_and_step(
+    optimizer: torch.optim.Optimizer, loss: torch.Tensor, params, grad_clip: float | None, what: str = "loss"
+) -> None:
     """One optimiser step on ``loss``, refused (nothing changes) if the loss or its gradient is not finite."""
     require_finite(what, loss.detach())
     optimizer.zero_grad(set_to_none=True)

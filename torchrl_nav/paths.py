@@ -1,5 +1,6 @@
 """Where the repository's shipped files live: the MJCF models, the Hydra configs, the pretrained policies,
 and the root that relative scenario paths (scenarios/...) are read from."""
+
 from __future__ import annotations
 
 from pathlib import Path

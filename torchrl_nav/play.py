@@ -15,6 +15,7 @@ for ``hold_seconds`` (see the pilot).
 Without a display the command stops before opening anything, in one sentence,
 with exit code 2 (as every config error of the launch scripts does).
 """
+
 from __future__ import annotations
 
 import os
@@ -28,8 +29,10 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl_nav.app import fail
 from torchrl_nav.errors import ConfigError
 
-NO_DISPLAY = ("the keyboard game needs a display: run it in a desktop session, or under a virtual "
-              "X server with `xvfb-run -a python launch/play.py`")
+NO_DISPLAY = (
+    "the keyboard game needs a display: run it in a desktop session, or under a virtual "
+    "X server with `xvfb-run -a python launch/play.py`"
+)
 OPEN_TIMEOUT_S = 30.0  # the viewer window should be up well within this
 
 
@@ -85,8 +88,9 @@ def open_viewer(model, data, key_callback, show_ui: bool):
         errors.append(args.exc_value)
 
     def opener():
-        opened["viewer"] = mujoco.viewer.launch_passive(model, data, key_callback=key_callback,
-                                                        show_left_ui=show_ui, show_right_ui=show_ui)
+        opened["viewer"] = mujoco.viewer.launch_passive(
+            model, data, key_callback=key_callback, show_left_ui=show_ui, show_right_ui=show_ui
+        )
 
     threading.excepthook = hook
     try:
@@ -98,8 +102,11 @@ def open_viewer(model, data, key_callback, show_ui: bool):
     finally:
         threading.excepthook = default_hook
     if "viewer" not in opened:
-        why = (str(errors[0]).strip().splitlines() or ["unknown error"])[0] if errors else \
-            f"no window after {OPEN_TIMEOUT_S:.0f} s"
+        why = (
+            (str(errors[0]).strip().splitlines() or ["unknown error"])[0]
+            if errors
+            else f"no window after {OPEN_TIMEOUT_S:.0f} s"
+        )
         _fail_now(f"{NO_DISPLAY} (the viewer window did not open: {why})")
     return opened["viewer"]
 
@@ -109,8 +116,12 @@ def _overlay(viewer, lines_left: list[tuple[str, str]], help_text: str) -> None:
 
     titles = "\n".join(t for t, _ in lines_left)
     values = "\n".join(v for _, v in lines_left)
-    viewer.set_texts([(mujoco.mjtFontScale.mjFONTSCALE_200, mujoco.mjtGridPos.mjGRID_TOPLEFT, titles, values),
-                      (mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, help_text, "")])
+    viewer.set_texts(
+        [
+            (mujoco.mjtFontScale.mjFONTSCALE_200, mujoco.mjtGridPos.mjGRID_TOPLEFT, titles, values),
+            (mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, help_text, ""),
+        ]
+    )
 
 
 def play_main(cfg: DictConfig) -> int | None:
@@ -124,8 +135,9 @@ def play_main(cfg: DictConfig) -> int | None:
     try:
         check_env(cfg.env)
         drop = cfg.drop if cfg.drop is not None else 2.0 * cfg.env.discrete_differential / PAPER_HOVER
-        pilot = KeyboardPilot(differential=cfg.env.differential, hold_seconds=cfg.hold_seconds,
-                              climb=cfg.climb, drop=drop)
+        pilot = KeyboardPilot(
+            differential=cfg.env.differential, hold_seconds=cfg.hold_seconds, climb=cfg.climb, drop=drop
+        )
         for key in ("countdown_seconds", "end_seconds"):
             if not cfg[key] >= 0:
                 raise ConfigError(key, cfg[key], "it must be >= 0 seconds")
@@ -159,8 +171,9 @@ def play_main(cfg: DictConfig) -> int | None:
 
     start = clock() + float(cfg.countdown_seconds)
     while viewer.is_running() and clock() < start:  # get ready: the drone hovers at the start
-        _overlay(viewer, [("Get ready", f"{start - clock():.0f}"), ("Score", "0"),
-                          ("Time left", f"{game_s:.0f} s")], HELP)
+        _overlay(
+            viewer, [("Get ready", f"{start - clock():.0f}"), ("Score", "0"), ("Time left", f"{game_s:.0f} s")], HELP
+        )
         viewer.sync()
         time.sleep(0.05)
     pilot.release_all()  # keys pressed during the countdown do not carry into the game
@@ -176,8 +189,16 @@ def play_main(cfg: DictConfig) -> int | None:
             task.batch.get_data(0, data)
             mujoco.mj_forward(model, data)
         keys = " ".join(pilot.active(clock())).upper() or "-"
-        _overlay(viewer, [("Score", str(score)), ("Time left", f"{game_s - steps * step_s:.1f} s"),
-                          ("Keys", keys), ("Drone", "OUT (respawn)" if out else "flying")], HELP)
+        _overlay(
+            viewer,
+            [
+                ("Score", str(score)),
+                ("Time left", f"{game_s - steps * step_s:.1f} s"),
+                ("Keys", keys),
+                ("Drone", "OUT (respawn)" if out else "flying"),
+            ],
+            HELP,
+        )
         viewer.sync()
         if result.truncated[0]:
             break

@@ -1,4 +1,5 @@
 """Where a run came from: the exact command, the commit and the seed (run.json, manifests)."""
+
 from __future__ import annotations
 
 import json
@@ -16,10 +17,16 @@ ROOT = REPO_ROOT
 def git_commit() -> str:
     """HEAD's commit, with '+dirty' when the work tree has uncommitted changes."""
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                              check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
         return head + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -33,8 +40,15 @@ def write_run_info(run_dir: Path, seed: int, resumed: bool) -> None:
     """run.json: one record per start of the run (a resumed run appends its own)."""
     path = run_dir / "run.json"
     records = json.loads(path.read_text()) if path.exists() else []
-    records.append({"command": command_line(), "commit": git_commit(), "seed": seed, "resumed": resumed,
-                    "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+    records.append(
+        {
+            "command": command_line(),
+            "commit": git_commit(),
+            "seed": seed,
+            "resumed": resumed,
+            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
+    )
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(records, indent=2))
     tmp.replace(path)

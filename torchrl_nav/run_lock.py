@@ -4,6 +4,7 @@ The lock is ``fcntl.flock`` on an open file: the kernel drops it when the proces
 ends (SIGKILL included), so a lock left by a killed run is simply taken by the next start. The
 file names the holder (pid, host, start time) for the refusal message.
 """
+
 from __future__ import annotations
 
 import fcntl
@@ -52,8 +53,12 @@ class RunLock:
             os.close(fd)
             raise ConfigError(self.key, str(self.run_dir), self.busy_message(self.run_dir)) from None
         os.ftruncate(fd, 0)
-        os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
-                                 "since": time.strftime("%Y-%m-%dT%H:%M:%S%z")}).encode())
+        os.write(
+            fd,
+            json.dumps(
+                {"pid": os.getpid(), "host": socket.gethostname(), "since": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            ).encode(),
+        )
         os.fsync(fd)
         self._fd = fd
         return self
@@ -64,8 +69,10 @@ class RunLock:
             info = json.loads((Path(run_dir) / LOCK_NAME).read_text() or "{}")
         except (OSError, ValueError):
             info = {}
-        return (f"that run is being written by process {info.get('pid', '?')} on {info.get('host', '?')} "
-                f"(since {info.get('since', '?')}); wait for it to end or stop it first")
+        return (
+            f"that run is being written by process {info.get('pid', '?')} on {info.get('host', '?')} "
+            f"(since {info.get('since', '?')}); wait for it to end or stop it first"
+        )
 
     def release(self) -> None:
         if self._fd is not None:

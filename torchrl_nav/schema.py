@@ -4,6 +4,7 @@ Each module that reads keys declares them next to the code that uses them (an al
 ``algo.*`` keys, the training loop its run keys); ``check_section`` refuses an unknown key (naming
 the nearest known one) and a value outside its declaration, in one sentence naming the key.
 """
+
 from __future__ import annotations
 
 import difflib
@@ -37,12 +38,16 @@ class Key:
             text = f"choose one of {', '.join(map(str, self.choices))}"
         elif self.kind in ("int", "float"):
             what = "an integer" if self.kind == "int" else "a number"
-            bounds = [f"{op} {_num(v)}" for op, v in ((">=", self.ge), (">", self.gt), ("<=", self.le), ("<", self.lt))
-                      if v is not None]
+            bounds = [
+                f"{op} {_num(v)}"
+                for op, v in ((">=", self.ge), (">", self.gt), ("<=", self.le), ("<", self.lt))
+                if v is not None
+            ]
             text = f"it must be {what}" + (f" {' and '.join(bounds)}" if bounds else "")
         elif self.kind == "list":
-            what = " ".join(w for w in (str(self.length) if self.length else "", _plural(self.item) if self.item
-                                        else "") if w)
+            what = " ".join(
+                w for w in (str(self.length) if self.length else "", _plural(self.item) if self.item else "") if w
+            )
             text = f"it must be a list of {what}" if what else "it must be a list"
         elif self.kind == "dict":
             text = "it must be a mapping {key: value}"
@@ -60,7 +65,7 @@ class Key:
         if not self._fits(value):
             raise ConfigError(name, _plain(value), self.allowed())
         if self.kind == "list" and self.item is not None:
-            for i, element in enumerate(value):
+            for element in value:
                 if element is None and not self.item.nullable or element is not None and not self.item._fits(element):
                     raise ConfigError(name, _plain(value), self.allowed())
 
@@ -79,8 +84,11 @@ class Key:
         if self.kind == "str":
             return isinstance(value, str) and (not self.choices or value in self.choices)
         if self.kind == "list":
-            return isinstance(value, Sequence) and not isinstance(value, str) and \
-                (self.length is None or len(value) == self.length)
+            return (
+                isinstance(value, Sequence)
+                and not isinstance(value, str)
+                and (self.length is None or len(value) == self.length)
+            )
         if self.kind == "dict":
             return isinstance(value, Mapping)
         if self.kind == "any":
@@ -94,11 +102,17 @@ def _num(v: float) -> str:
 
 def _plural(item: Key) -> str:
     if item.kind == "int":
-        return "integers" + (f" >= {_num(item.ge)}" if item.ge is not None else "") + \
-            (f" > {_num(item.gt)}" if item.gt is not None else "")
+        return (
+            "integers"
+            + (f" >= {_num(item.ge)}" if item.ge is not None else "")
+            + (f" > {_num(item.gt)}" if item.gt is not None else "")
+        )
     if item.kind == "float":
-        return "numbers" + (f" >= {_num(item.ge)}" if item.ge is not None else "") + \
-            (f" > {_num(item.gt)}" if item.gt is not None else "")
+        return (
+            "numbers"
+            + (f" >= {_num(item.ge)}" if item.ge is not None else "")
+            + (f" > {_num(item.gt)}" if item.gt is not None else "")
+        )
     if item.kind == "str" and item.choices:
         return f"{', '.join(item.choices)}"
     if item.kind == "list":
@@ -157,8 +171,9 @@ def check_section(prefix: str, values: Mapping, schema: Mapping[str, Key], owner
     for key in values:
         if key not in schema:
             where = owner or prefix.rstrip(".") or "the config"
-            raise ConfigError(f"{prefix}{key}", _plain(values[key]),
-                              f"{where} has no key {key}; {nearest(str(key), schema, prefix)}")
+            raise ConfigError(
+                f"{prefix}{key}", _plain(values[key]), f"{where} has no key {key}; {nearest(str(key), schema, prefix)}"
+            )
         schema[key].check(f"{prefix}{key}", values[key])
 
 

@@ -7,6 +7,7 @@ value is its final evaluation (the last row of metrics.csv).  Runs are grouped b
 differ between them, seeds and folders aside; the interval is Student's t over the group's seeds.
 Writes sweep_summary.json, .csv and .png (final values per group, and learning curves) to ``--out``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -23,8 +24,38 @@ from torchrl_nav.logging.metrics import flatten_config
 # keys that differ between the runs of one config without being a choice of it
 NOT_A_CHOICE = ("seed", "run_dir", "resume", "init_from", "progress")
 # two-sided 95% Student t quantiles for 1..30 degrees of freedom
-T95 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
-       2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+T95 = (
+    12.706,
+    4.303,
+    3.182,
+    2.776,
+    2.571,
+    2.447,
+    2.365,
+    2.306,
+    2.262,
+    2.228,
+    2.201,
+    2.179,
+    2.160,
+    2.145,
+    2.131,
+    2.120,
+    2.110,
+    2.101,
+    2.093,
+    2.086,
+    2.080,
+    2.074,
+    2.069,
+    2.064,
+    2.060,
+    2.056,
+    2.052,
+    2.048,
+    2.045,
+    2.042,
+)
 
 
 class SweepError(ValueError):
@@ -34,8 +65,8 @@ class SweepError(ValueError):
 @dataclass
 class Run:
     path: Path
-    config: dict          # flattened: "algo.lr" -> value
-    rows: list[dict]      # metrics.csv as floats
+    config: dict  # flattened: "algo.lr" -> value
+    rows: list[dict]  # metrics.csv as floats
 
     @property
     def final(self) -> dict:
@@ -94,8 +125,9 @@ def choice_keys(runs: list[Run]) -> list[str]:
     """The config keys that differ between runs, seeds and folders aside, less those a varying group name
     explains (algo=sac,dqn changes every algo.* key: the label says algo.name)."""
     keys = sorted({k for r in runs for k in r.config})
-    varying = [k for k in keys if k.split(".")[0] not in NOT_A_CHOICE
-               and len({_value_text(r.config.get(k)) for r in runs}) > 1]
+    varying = [
+        k for k in keys if k.split(".")[0] not in NOT_A_CHOICE and len({_value_text(r.config.get(k)) for r in runs}) > 1
+    ]
     names = [k for k in varying if k.endswith(".name")]
 
     def explained(key: str) -> bool:
@@ -118,7 +150,7 @@ def group_runs(runs: list[Run]) -> list[Group]:
     for run in runs:
         choice = tuple(_value_text(run.config.get(k)) for k in varying)
         if choice not in groups:
-            label = ", ".join(f"{k}={v}" for k, v in zip(varying, choice)) or "all runs"
+            label = ", ".join(f"{k}={v}" for k, v in zip(varying, choice, strict=True)) or "all runs"
             groups[choice] = Group(label, {k: run.config.get(k) for k in varying})
         groups[choice].runs.append(run)
     return list(groups.values())
@@ -127,7 +159,7 @@ def group_runs(runs: list[Run]) -> list[Group]:
 def optuna_best(paths) -> dict | None:
     """The Optuna sweeper's optimization_results.yaml, if one of the paths holds one."""
     for p in map(Path, paths):
-        for f in ([p / "optimization_results.yaml"] if p.is_dir() else []):
+        for f in [p / "optimization_results.yaml"] if p.is_dir() else []:
             if f.is_file():
                 return yaml.safe_load(f.read_text())
     return None
@@ -136,9 +168,11 @@ def optuna_best(paths) -> dict | None:
 def summarize(paths, metric: str = "eval/return") -> dict:
     runs = [load_run(p) for p in find_runs(paths)]
     if not runs:
-        raise SweepError(f"no runs (folders with config.yaml and metrics.csv) under {', '.join(map(str, paths))}; "
-                         "a multirun without a run_dir override keeps its runs in the multirun folder; otherwise "
-                         "pass the run folders themselves")
+        raise SweepError(
+            f"no runs (folders with config.yaml and metrics.csv) under {', '.join(map(str, paths))}; "
+            "a multirun without a run_dir override keeps its runs in the multirun folder; otherwise "
+            "pass the run folders themselves"
+        )
     if not any(metric in r.final for r in runs):
         have = sorted({k for r in runs for k in r.final if k.startswith("eval/")})
         raise SweepError(f"no run has a final {metric}; choose --metric from {', '.join(have) or 'none'}")
@@ -146,10 +180,21 @@ def summarize(paths, metric: str = "eval/return") -> dict:
     for g in group_runs(runs):
         values = [r.final.get(metric, math.nan) for r in g.runs]
         mean, half = mean_interval(values)
-        groups.append({"label": g.label, "choices": g.choices, "n": len(g.runs), "mean": mean, "ci95": half,
-                       "low": mean - half, "high": mean + half, "values": values,
-                       "seeds": [r.config.get("seed") for r in g.runs], "runs": [str(r.path) for r in g.runs],
-                       "curve": _mean_curve(g.runs, metric)})
+        groups.append(
+            {
+                "label": g.label,
+                "choices": g.choices,
+                "n": len(g.runs),
+                "mean": mean,
+                "ci95": half,
+                "low": mean - half,
+                "high": mean + half,
+                "values": values,
+                "seeds": [r.config.get("seed") for r in g.runs],
+                "runs": [str(r.path) for r in g.runs],
+                "curve": _mean_curve(g.runs, metric),
+            }
+        )
     groups.sort(key=lambda g: -g["mean"] if math.isfinite(g["mean"]) else math.inf)
     return {"metric": metric, "runs": len(runs), "groups": groups, "optuna": optuna_best(paths)}
 
@@ -182,8 +227,18 @@ def write_outputs(summary: dict, out: Path) -> list[Path]:
         w = csv.writer(f)
         w.writerow(["group", *keys, "n", "mean", "ci95", "low", "high", "seeds"])
         for g in summary["groups"]:
-            w.writerow([g["label"], *[_value_text(g["choices"].get(k)) for k in keys], g["n"], g["mean"], g["ci95"],
-                        g["low"], g["high"], " ".join(map(str, g["seeds"]))])
+            w.writerow(
+                [
+                    g["label"],
+                    *[_value_text(g["choices"].get(k)) for k in keys],
+                    g["n"],
+                    g["mean"],
+                    g["ci95"],
+                    g["low"],
+                    g["high"],
+                    " ".join(map(str, g["seeds"])),
+                ]
+            )
     plot(summary, paths[2])
     return paths
 

@@ -4,6 +4,7 @@ Hydra config -> checked plan -> batched env(s) -> TorchRL collector -> agent
 update -> metrics.csv / loggers / checkpoints, with evaluation every K
 iterations.  Builders live in their own modules; this file wires them.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -147,8 +148,10 @@ class Interrupted(Exception):
 
     def __init__(self, signal_name: str, iteration: int, run_dir: Path):
         self.exit_code = 128 + int(getattr(signal, signal_name))
-        super().__init__(f"{signal_name} stopped the run at iteration {iteration}, its checkpoint saved; "
-                         f"resume={run_dir} continues it")
+        super().__init__(
+            f"{signal_name} stopped the run at iteration {iteration}, its checkpoint saved; "
+            f"resume={run_dir} continues it"
+        )
 
 
 def run_training(plan: RunPlan) -> dict[str, float]:
@@ -183,8 +186,14 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
     agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier = parts
     loggers = make_loggers(cfg, run_dir)
     frames_left = cfg.total_frames - progress.frames
-    bar = tqdm(total=cfg.total_frames, initial=progress.frames, unit="f", dynamic_ncols=True,
-               disable=not cfg.progress, desc=f"{cfg.env.name}/{cfg.algo.name}")
+    bar = tqdm(
+        total=cfg.total_frames,
+        initial=progress.frames,
+        unit="f",
+        dynamic_ncols=True,
+        disable=not cfg.progress,
+        desc=f"{cfg.env.name}/{cfg.algo.name}",
+    )
     last_eval: dict[str, float] = {}
     policy, broadcast = agent.policy, None
     if curriculum is not None:
@@ -205,8 +214,10 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
                 checkpointer.checkpoint.load(resume_from, components={"rng"})
         t_last = t_start = time.perf_counter()
         elapsed_before = metrics.rows[-1].get("time/elapsed_s", 0.0) if metrics.rows else 0.0
-        with stop_on_numerical_fault(collector, progress, run_dir), \
-                stop_on_worker_death(cfg, collector, progress, run_dir):
+        with (
+            stop_on_numerical_fault(collector, progress, run_dir),
+            stop_on_worker_death(cfg, collector, progress, run_dir),
+        ):
             for batch in collector:
                 row = learn_from(batch, agent, progress)
                 if curriculum is not None:
@@ -233,9 +244,13 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
                 if stop.requested:
                     break
                 if early_stop is not None and early_stop.observe(batch):
-                    torchrl_logger.info("early stop: %s over the last %d episodes reached %g at %d frames",
-                                        cfg.early_stop.metric, cfg.early_stop.episodes, cfg.early_stop.threshold,
-                                        progress.frames)
+                    torchrl_logger.info(
+                        "early stop: %s over the last %d episodes reached %g at %d frames",
+                        cfg.early_stop.metric,
+                        cfg.early_stop.episodes,
+                        cfg.early_stop.threshold,
+                        progress.frames,
+                    )
                     break
         close_collector(cfg, collector)
     bar.close()
@@ -245,8 +260,12 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
 
     final = final_evaluation(cfg, agent, eval_env, run_dir, progress)
     metrics.update_last(final)
-    plot_learning_curve(metrics, run_dir / "learning_curve.png", eval_env.task.headline_metric,
-                        title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}")
+    plot_learning_curve(
+        metrics,
+        run_dir / "learning_curve.png",
+        eval_env.task.headline_metric,
+        title=f"{cfg.env.name} / {cfg.algo.name} / seed {cfg.seed}",
+    )
     return final
 
 
@@ -261,15 +280,24 @@ def _build(plan: RunPlan, resume_from: Path | None):
     seed_everything(cfg.seed)
 
     curriculum = curriculum_of(cfg)
-    main_env = make_env(cfg.env, cfg.env.num_envs, cfg.seed, action_mode=plan.action_mode,
-                        curriculum=(curriculum.stages, 0) if curriculum else None)
+    main_env = make_env(
+        cfg.env,
+        cfg.env.num_envs,
+        cfg.seed,
+        action_mode=plan.action_mode,
+        curriculum=(curriculum.stages, 0) if curriculum else None,
+    )
     main_env.set_seed(cfg.seed)
     agent = make_agent(cfg.algo, main_env)
     if cfg.get("init_from"):
         load_agent_weights(agent, cfg.init_from)
     progress = RunProgress()
-    components = {"config": OmegaConf.to_container(cfg, resolve=True), "progress": progress,
-                  "rng": GlobalRNGState(), **agent.components()}
+    components = {
+        "config": OmegaConf.to_container(cfg, resolve=True),
+        "progress": progress,
+        "rng": GlobalRNGState(),
+        **agent.components(),
+    }
     carrier = None
     if cfg.collector.name == "sync":  # the env's streams, its runtime state and the collector's carrier
         components["env"] = base_env(main_env).task  # (worker processes own theirs: see README, Reliability)
@@ -279,10 +307,14 @@ def _build(plan: RunPlan, resume_from: Path | None):
         components["early_stop"] = early_stop
     if curriculum is not None:
         components["curriculum"] = curriculum
-    checkpointer = RunCheckpointer(VerifiedCheckpoint(**components), directory=run_dir / "checkpoints",
-                                   interval=cfg.checkpoint.interval, keep_last=cfg.checkpoint.keep_last,
-                                   resume_path=resume_from,
-                                   optional=("logger", "replay_buffer", "carrier", "early_stop"))  # older checkpoints
+    checkpointer = RunCheckpointer(
+        VerifiedCheckpoint(**components),
+        directory=run_dir / "checkpoints",
+        interval=cfg.checkpoint.interval,
+        keep_last=cfg.checkpoint.keep_last,
+        resume_path=resume_from,
+        optional=("logger", "replay_buffer", "carrier", "early_stop"),
+    )  # older checkpoints
     metrics = MetricsTable(run_dir / "metrics.csv")
     if resume_from is not None:
         checkpointer.restore()
@@ -291,8 +323,13 @@ def _build(plan: RunPlan, resume_from: Path | None):
         metrics.truncate(0)
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
     # eval.env keys are the user's choice for evaluations: they win over the task's evaluation settings
-    eval_env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode,
-                             explicit=set(cfg.eval.get("env") or {}))
+    eval_env = make_eval_env(
+        eval_env_config(cfg),
+        cfg.eval.episodes,
+        cfg.eval.seed,
+        plan.action_mode,
+        explicit=set(cfg.eval.get("env") or {}),
+    )
     return agent, main_env, eval_env, progress, checkpointer, metrics, curriculum, carrier
 
 
@@ -305,10 +342,15 @@ def stop_on_numerical_fault(collector, progress: RunProgress, run_dir: Path):
     except NumericalFault as fault:
         collector.shutdown()
         saved = rotated(run_dir / "checkpoints")
-        after = f"its last good checkpoint is {saved[0].name} (resume={run_dir} continues from it)" if saved else \
-            "no checkpoint was saved before it, so there is nothing to resume; check the inputs the numbers came from"
-        raise NumericalFault(f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, "
-                             f"{after}") from None
+        after = (
+            f"its last good checkpoint is {saved[0].name} (resume={run_dir} continues from it)"
+            if saved
+            else "no checkpoint was saved before it, so there is nothing to resume; check the inputs the numbers "
+            "came from"
+        )
+        raise NumericalFault(
+            f"iteration {progress.iteration + 1}: {fault}; the run stopped without saving it, {after}"
+        ) from None
 
 
 def base_env(env):

@@ -1,4 +1,5 @@
 """Algorithm names -> agent classes, and which action space each one needs."""
+
 from __future__ import annotations
 
 from torchrl_nav.algos.base import Agent
@@ -8,12 +9,21 @@ from torchrl_nav.algos.imitation import ImitationAgent
 from torchrl_nav.algos.ppo import PPOAgent
 from torchrl_nav.algos.sac import SACAgent
 
-ALGOS: dict[str, type[Agent]] = {"ppo": PPOAgent, "sac": SACAgent, "dqn": DQNAgent, "ddpg": DDPGAgent,
-                                 "imitation": ImitationAgent}
+ALGOS: dict[str, type[Agent]] = {
+    "ppo": PPOAgent,
+    "sac": SACAgent,
+    "dqn": DQNAgent,
+    "ddpg": DDPGAgent,
+    "imitation": ImitationAgent,
+}
 # the action space each algorithm runs on; PPO runs on both and defaults to continuous
-ACTION_MODES: dict[str, tuple[str, ...]] = {"ppo": ("continuous", "discrete"), "sac": ("continuous",),
-                                            "dqn": ("discrete",), "ddpg": ("continuous",),
-                                            "imitation": ("continuous",)}
+ACTION_MODES: dict[str, tuple[str, ...]] = {
+    "ppo": ("continuous", "discrete"),
+    "sac": ("continuous",),
+    "dqn": ("discrete",),
+    "ddpg": ("continuous",),
+    "imitation": ("continuous",),
+}
 
 
 def make_agent(cfg, env) -> Agent:

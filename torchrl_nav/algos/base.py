@@ -2,6 +2,7 @@
 
 An algorithm builds its networks from the env's specs and never imports a task.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -35,16 +36,25 @@ def adam(groups: list[tuple[Any, float]]) -> torch.optim.Adam:
 
 # the algo.* keys every algorithm reads; each agent class adds its own in ``config_keys``
 COMMON_KEYS: dict[str, Key] = {
-    "name": Str(), "total_frames": Int(ge=1), "frames_per_batch": Int(ge=1),
-    "grad_clip": Float(gt=0, nullable=True, doc="no clipping"), "hidden": List(Int(ge=1)),
+    "name": Str(),
+    "total_frames": Int(ge=1),
+    "frames_per_batch": Int(ge=1),
+    "grad_clip": Float(gt=0, nullable=True, doc="no clipping"),
+    "hidden": List(Int(ge=1)),
     "activation": Choice(*ACTIVATIONS),
 }
 RETURN_KEYS: dict[str, Key] = {"gamma": Float(ge=0, le=1), "reward_scale": Float(gt=0)}
 REPLAY_KEYS: dict[str, Key] = {  # the replay buffer and update schedule (OffPolicyAgent, imitation)
-    "buffer_size": Int(ge=1), "batch_size": Int(ge=1), "utd_ratio": Float(gt=0),
+    "buffer_size": Int(ge=1),
+    "batch_size": Int(ge=1),
+    "utd_ratio": Float(gt=0),
 }
 OFF_POLICY_KEYS: dict[str, Key] = {
-    **COMMON_KEYS, **RETURN_KEYS, **REPLAY_KEYS, "warmup_frames": Int(ge=0), "n_step": Int(ge=1),
+    **COMMON_KEYS,
+    **RETURN_KEYS,
+    **REPLAY_KEYS,
+    "warmup_frames": Int(ge=0),
+    "n_step": Int(ge=1),
     "tau": Float(gt=0, le=1),
 }
 
@@ -116,8 +126,9 @@ class OffPolicyAgent(Agent):
         self.optimizer = optimizer
         self.exploration = exploration
         self.target_updater = SoftUpdate(loss, tau=cfg.tau)
-        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(int(cfg.buffer_size)),
-                                             batch_size=int(cfg.batch_size))
+        self.buffer = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(int(cfg.buffer_size)), batch_size=int(cfg.batch_size)
+        )
         self.frames_seen = 0
         self.n_step = NStep(cfg.gamma, cfg.get("n_step", 1))
 
@@ -136,8 +147,9 @@ class OffPolicyAgent(Agent):
         for _ in range(n_updates):
             sample = scaled_reward(self.buffer.sample(), self.cfg.reward_scale)
             loss_td = self.loss(sample)
-            backward_and_step(self.optimizer, total_loss(loss_td), self.loss.parameters(), self.cfg.grad_clip,
-                              f"the {self.name} loss")
+            backward_and_step(
+                self.optimizer, total_loss(loss_td), self.loss.parameters(), self.cfg.grad_clip, f"the {self.name} loss"
+            )
             self.target_updater.step()
             for k, v in loss_td.items():
                 if k.startswith("loss") or k in ("alpha", "entropy"):

@@ -1,4 +1,5 @@
 """DDPG: TorchRL's DDPGLoss with Ornstein-Uhlenbeck exploration on continuous actions."""
+
 from __future__ import annotations
 
 from tensordict.nn import TensorDictSequential
@@ -21,8 +22,9 @@ def make_networks(cfg, env):
     model = cfg.get("model", "default")
     n_obs, n_act = obs_dim(env), env.action_spec.shape[-1]
     if model == "paper":
-        qvalue = ValueOperator(PaperCritic(n_obs, n_act), in_keys=["observation", "action"],
-                               out_keys=["state_action_value"])
+        qvalue = ValueOperator(
+            PaperCritic(n_obs, n_act), in_keys=["observation", "action"], out_keys=["state_action_value"]
+        )
         return PaperActor(n_obs, n_act), qvalue
     if model != "default":
         raise ConfigError("algo.model", model, f"choose one of {', '.join(MODELS)}")
@@ -31,20 +33,35 @@ def make_networks(cfg, env):
 
 class DDPGAgent(OffPolicyAgent):
     name = "ddpg"
-    config_keys = {**OFF_POLICY_KEYS, "actor_lr": Float(gt=0), "critic_lr": Float(gt=0), "ou_sigma": Float(ge=0),
-                   "ou_theta": Float(ge=0), "noise_annealing_frames": Int(ge=1), "noise_end": Float(ge=0),
-                   "model": Choice(*MODELS)}
+    config_keys = {
+        **OFF_POLICY_KEYS,
+        "actor_lr": Float(gt=0),
+        "critic_lr": Float(gt=0),
+        "ou_sigma": Float(ge=0),
+        "ou_theta": Float(ge=0),
+        "noise_annealing_frames": Int(ge=1),
+        "noise_end": Float(ge=0),
+        "model": Choice(*MODELS),
+    }
 
     def __init__(self, cfg, env):
         net, qvalue = make_networks(cfg, env)
         self.actor = Actor(net, in_keys=["observation"], spec=env.action_spec)
         loss = DDPGLoss(self.actor, qvalue, loss_function="l2", delay_actor=True, delay_value=True)
         loss.make_value_estimator(gamma=cfg.gamma)
-        noise = OrnsteinUhlenbeckProcessModule(env.action_spec, sigma=cfg.ou_sigma, theta=cfg.ou_theta,
-                                               annealing_num_steps=int(cfg.noise_annealing_frames),
-                                               eps_end=cfg.noise_end)
-        optimizer = adam([(loss.actor_network_params.values(True, True), cfg.actor_lr),
-                          (loss.value_network_params.values(True, True), cfg.critic_lr)])
+        noise = OrnsteinUhlenbeckProcessModule(
+            env.action_spec,
+            sigma=cfg.ou_sigma,
+            theta=cfg.ou_theta,
+            annealing_num_steps=int(cfg.noise_annealing_frames),
+            eps_end=cfg.noise_end,
+        )
+        optimizer = adam(
+            [
+                (loss.actor_network_params.values(True, True), cfg.actor_lr),
+                (loss.value_network_params.values(True, True), cfg.critic_lr),
+            ]
+        )
         super().__init__(cfg, loss, optimizer, exploration=noise)
         self.policy = TensorDictSequential(self.actor, noise)
         self.eval_policy = self.actor

@@ -1,4 +1,5 @@
 """DQN: TorchRL's DQNLoss (double DQN, soft-updated target) with epsilon-greedy exploration."""
+
 from __future__ import annotations
 
 from tensordict.nn import TensorDictSequential
@@ -23,27 +24,49 @@ def q_network(cfg, env, n_actions: int) -> nn.Module:
         return observation_net(cfg, env, n_actions)
     *trunk, width = list(cfg.hidden)  # flat observations only: config.check_networks
     activation = ACTIVATIONS[cfg.activation]
-    return DuelingMlpDQNet(n_actions,
-                           mlp_kwargs_feature={"in_features": obs_dim(env), "num_cells": trunk,
-                                               "out_features": width, "activation_class": activation},
-                           mlp_kwargs_output={"in_features": width, "depth": 1, "num_cells": width,
-                                              "activation_class": activation})  # sized: no lazy layers to load into
+    return DuelingMlpDQNet(
+        n_actions,
+        mlp_kwargs_feature={
+            "in_features": obs_dim(env),
+            "num_cells": trunk,
+            "out_features": width,
+            "activation_class": activation,
+        },
+        mlp_kwargs_output={"in_features": width, "depth": 1, "num_cells": width, "activation_class": activation},
+    )  # sized: no lazy layers to load into
 
 
 class DQNAgent(OffPolicyAgent):
     name = "dqn"
-    config_keys = {**OFF_POLICY_KEYS, **VISION_KEYS, "lr": Float(gt=0), "eps_start": Float(ge=0, le=1),
-                   "eps_end": Float(ge=0, le=1), "eps_annealing_frames": Int(ge=1),
-                   "loss_function": Choice(*LOSS_FUNCTIONS), "dueling": Bool()}
+    config_keys = {
+        **OFF_POLICY_KEYS,
+        **VISION_KEYS,
+        "lr": Float(gt=0),
+        "eps_start": Float(ge=0, le=1),
+        "eps_end": Float(ge=0, le=1),
+        "eps_annealing_frames": Int(ge=1),
+        "loss_function": Choice(*LOSS_FUNCTIONS),
+        "dueling": Bool(),
+    }
 
     def __init__(self, cfg, env):
-        self.qnet = QValueActor(q_network(cfg, env, env.action_spec.shape[-1]), in_keys=["observation"],
-                                spec=env.action_spec)
-        loss = DQNLoss(self.qnet, loss_function=cfg.get("loss_function", "l2"), delay_value=True, double_dqn=True,
-                       action_space=env.action_spec)
+        self.qnet = QValueActor(
+            q_network(cfg, env, env.action_spec.shape[-1]), in_keys=["observation"], spec=env.action_spec
+        )
+        loss = DQNLoss(
+            self.qnet,
+            loss_function=cfg.get("loss_function", "l2"),
+            delay_value=True,
+            double_dqn=True,
+            action_space=env.action_spec,
+        )
         loss.make_value_estimator(gamma=cfg.gamma)
-        greedy = EGreedyModule(env.action_spec, eps_init=cfg.eps_start, eps_end=cfg.eps_end,
-                               annealing_num_steps=int(cfg.eps_annealing_frames))
+        greedy = EGreedyModule(
+            env.action_spec,
+            eps_init=cfg.eps_start,
+            eps_end=cfg.eps_end,
+            annealing_num_steps=int(cfg.eps_annealing_frames),
+        )
         super().__init__(cfg, loss, adam([(loss.parameters(), cfg.lr)]), exploration=greedy)
         self.policy = TensorDictSequential(self.qnet, greedy)
         self.eval_policy = self.qnet

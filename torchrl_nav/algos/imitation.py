@@ -7,6 +7,7 @@ while collecting is a per-step coin: the expert with probability beta, else the 
 beta = beta_start x beta_decay^iteration (beta = 1 throughout is plain behaviour cloning from
 demonstrations; decaying beta moves collection onto the states the student itself reaches).
 """
+
 from __future__ import annotations
 
 import torch
@@ -62,7 +63,7 @@ class BetaSchedule:
         self.apply()
 
     def apply(self) -> None:
-        self.mixer.beta.fill_(max(self.minimum, self.start * self.decay ** self.iteration))
+        self.mixer.beta.fill_(max(self.minimum, self.start * self.decay**self.iteration))
 
     def step(self) -> None:
         self.iteration += 1
@@ -79,14 +80,25 @@ class BetaSchedule:
 class ImitationAgent(Agent):
     name = "imitation"
     on_policy = False
-    config_keys = {**COMMON_KEYS, **REPLAY_KEYS, "lr": Float(gt=0), "loss_function": Choice("l2", "l1", "smooth_l1"),
-                   "beta_start": Float(ge=0, le=1), "beta_decay": Float(ge=0, le=1), "beta_min": Float(ge=0, le=1),
-                   "noise_std": Float(ge=0)}
+    config_keys = {
+        **COMMON_KEYS,
+        **REPLAY_KEYS,
+        "lr": Float(gt=0),
+        "loss_function": Choice("l2", "l1", "smooth_l1"),
+        "beta_start": Float(ge=0, le=1),
+        "beta_decay": Float(ge=0, le=1),
+        "beta_min": Float(ge=0, le=1),
+        "noise_std": Float(ge=0),
+    }
 
     def __init__(self, cfg, env):
         if "expert_action" not in env.observation_spec.keys():
-            raise ConfigError("algo.name", "imitation", f"env {env.task.name} has no expert to imitate; "
-                              "imitation runs on tasks whose states the expert labels (maze)")
+            raise ConfigError(
+                "algo.name",
+                "imitation",
+                f"env {env.task.name} has no expert to imitate; "
+                "imitation runs on tasks whose states the expert labels (maze)",
+            )
         for key in ("beta_start", "beta_decay", "beta_min"):
             if not 0.0 <= float(cfg[key]) <= 1.0:
                 raise ConfigError(f"algo.{key}", cfg[key], "it must be in [0, 1]")
@@ -97,16 +109,18 @@ class ImitationAgent(Agent):
         self.optimizer = adam([(self.loss.parameters(), cfg.lr)])
         self.mixer = ExpertMixer(cfg.beta_start, cfg.noise_std)
         self.schedule = BetaSchedule(self.mixer, cfg.beta_start, cfg.beta_decay, cfg.beta_min)
-        self.dataset = TensorDictReplayBuffer(storage=LazyTensorStorage(int(cfg.buffer_size)),
-                                              batch_size=int(cfg.batch_size))
+        self.dataset = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(int(cfg.buffer_size)), batch_size=int(cfg.batch_size)
+        )
         self.policy = TensorDictSequential(self.actor, self.mixer)
         self.eval_policy = self.actor
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         flat = batch.reshape(-1)
         # the label is the expert's action in the state the step started from, whoever drove
-        self.dataset.extend(TensorDict(observation=flat["observation"], action=flat["expert_action"],
-                                       batch_size=flat.batch_size))
+        self.dataset.extend(
+            TensorDict(observation=flat["observation"], action=flat["expert_action"], batch_size=flat.batch_size)
+        )
         n_updates = max(1, round(flat.numel() * self.cfg.utd_ratio))
         total = 0.0
         for _ in range(n_updates):
@@ -118,5 +132,9 @@ class ImitationAgent(Agent):
         return {"loss_bc": total / n_updates, "beta": beta, "dataset": float(len(self.dataset))}
 
     def components(self):
-        return {"loss": self.loss, "optimizer": self.optimizer, "schedule": self.schedule,
-                "replay_buffer": ReplayBufferState(self.dataset)}
+        return {
+            "loss": self.loss,
+            "optimizer": self.optimizer,
+            "schedule": self.schedule,
+            "replay_buffer": ReplayBufferState(self.dataset),
+        }

@@ -5,6 +5,7 @@
 done flags of the window's first step, though: a window that runs into a crash would then
 bootstrap from the crashed state.  ``n_step_batch`` takes the flags of the window's last step.
 """
+
 from __future__ import annotations
 
 import torch

@@ -1,4 +1,5 @@
 """PPO: TorchRL's ClipPPOLoss with GAE, for continuous (tanh-Gaussian) or discrete actions."""
+
 from __future__ import annotations
 
 import torch
@@ -28,8 +29,9 @@ def make_actor_critic(cfg, env):
         return make_stochastic_actor(cfg, env), ValueOperator(observation_net(cfg, env, 1), in_keys=["observation"])
     trunk = make_trunk(cfg, shape)
     common = TensorDictModule(trunk, in_keys=["observation"], out_keys=["features"])
-    actor_head = make_stochastic_actor(cfg, env, mlp(trunk.features, actor_outputs(cfg, env), cfg.hidden,
-                                                     cfg.activation), "features")
+    actor_head = make_stochastic_actor(
+        cfg, env, mlp(trunk.features, actor_outputs(cfg, env), cfg.hidden, cfg.activation), "features"
+    )
     value_head = ValueOperator(mlp(trunk.features, 1, cfg.hidden, cfg.activation), in_keys=["features"])
     both = ActorValueOperator(common, actor_head, value_head)
     return both.get_policy_operator(), both.get_value_operator()
@@ -38,18 +40,34 @@ def make_actor_critic(cfg, env):
 class PPOAgent(Agent):
     name = "ppo"
     on_policy = True
-    config_keys = {**COMMON_KEYS, **RETURN_KEYS, **VISION_KEYS, "lr": Float(gt=0), "gae_lambda": Float(ge=0, le=1),
-                   "clip_epsilon": Float(gt=0), "entropy_coeff": Float(ge=0), "critic_coeff": Float(gt=0),
-                   "epochs": Int(ge=1), "minibatch_size": Int(ge=1), "distribution": Choice(*DISTRIBUTIONS),
-                   "shared_trunk": Bool()}
+    config_keys = {
+        **COMMON_KEYS,
+        **RETURN_KEYS,
+        **VISION_KEYS,
+        "lr": Float(gt=0),
+        "gae_lambda": Float(ge=0, le=1),
+        "clip_epsilon": Float(gt=0),
+        "entropy_coeff": Float(ge=0),
+        "critic_coeff": Float(gt=0),
+        "epochs": Int(ge=1),
+        "minibatch_size": Int(ge=1),
+        "distribution": Choice(*DISTRIBUTIONS),
+        "shared_trunk": Bool(),
+    }
 
     def __init__(self, cfg, env):
         self.cfg = cfg
         self.actor, self.critic = make_actor_critic(cfg, env)
         self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
-        self.loss = ClipPPOLoss(self.actor, self.critic, clip_epsilon=cfg.clip_epsilon,
-                                entropy_coeff=cfg.entropy_coeff, critic_coeff=cfg.critic_coeff,
-                                loss_critic_type="l2", normalize_advantage=True)
+        self.loss = ClipPPOLoss(
+            self.actor,
+            self.critic,
+            clip_epsilon=cfg.clip_epsilon,
+            entropy_coeff=cfg.entropy_coeff,
+            critic_coeff=cfg.critic_coeff,
+            loss_critic_type="l2",
+            normalize_advantage=True,
+        )
         self.optimizer = adam([(self.loss.parameters(), cfg.lr)])
         self.policy = self.actor
         self.eval_policy = self.actor  # deterministic under ExplorationType.DETERMINISTIC

@@ -6,6 +6,7 @@ the ``_reset`` mask and resets only the finished sims.  Every info value the
 task reports appears under ``("info", ...)`` so loggers and the evaluator read
 reward terms and events instead of recomputing them.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -41,20 +42,25 @@ class BatchedMujocoEnv(EnvBase):
         n = task.num_envs
         self.observation_spec = Composite(observation=self._observation_leaf(task), shape=(n,), device=device)
         if task.has_expert:  # the expert's label of each state, beside the observation (imitation)
-            self.observation_spec["expert_action"] = Bounded(low=-1.0, high=1.0, shape=(n, task.action_dim),
-                                                             dtype=torch.float32, device=device)
+            self.observation_spec["expert_action"] = Bounded(
+                low=-1.0, high=1.0, shape=(n, task.action_dim), dtype=torch.float32, device=device
+            )
         if task.action_mode == "discrete":
-            self.action_spec = OneHot(n=len(task.discrete_actions), shape=(n, len(task.discrete_actions)),
-                                      dtype=torch.long, device=device)
+            self.action_spec = OneHot(
+                n=len(task.discrete_actions), shape=(n, len(task.discrete_actions)), dtype=torch.long, device=device
+            )
         else:
-            self.action_spec = Bounded(low=-1.0, high=1.0, shape=(n, task.action_dim),
-                                       dtype=torch.float32, device=device)
+            self.action_spec = Bounded(
+                low=-1.0, high=1.0, shape=(n, task.action_dim), dtype=torch.float32, device=device
+            )
         reward = Unbounded(shape=(n, 1), dtype=torch.float32, device=device)
         self.full_done_spec = Composite(
             done=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
             terminated=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
             truncated=Categorical(2, shape=(n, 1), dtype=torch.bool, device=device),
-            shape=(n,), device=device)
+            shape=(n,),
+            device=device,
+        )
         # info describes a transition, like the reward: it rides in the reward spec so it appears
         # under "next" only, and TorchRL's partial-reset merge does not touch it
         self._info_spec = self._make_info_spec()
@@ -82,8 +88,12 @@ class BatchedMujocoEnv(EnvBase):
     def _info_entries(self, info: dict[str, np.ndarray]) -> dict:
         # one copy per key in the spec's dtype (a task may hand out views of its own buffers);
         # per key this is cheaper than stacking the keys and slicing columns
-        return _nest({k: torch.from_numpy(np.array(info[k], dtype=dtype)).to(self.device)
-                      for k, dtype in self._info_numpy_dtypes.items()})
+        return _nest(
+            {
+                k: torch.from_numpy(np.array(info[k], dtype=dtype)).to(self.device)
+                for k, dtype in self._info_numpy_dtypes.items()
+            }
+        )
 
     # ---- EnvBase ---------------------------------------------------------
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
@@ -98,14 +108,16 @@ class BatchedMujocoEnv(EnvBase):
         entries = {"observation": torch.as_tensor(self.task.reset(ids), device=self.device)}
         # fresh done flags (TorchRL may keep these tensors as the new root's): handing them over
         # is cheaper than letting TorchRL complete the missing keys
-        entries.update({k: torch.zeros((n, 1), dtype=torch.bool, device=self.device)
-                        for k in ("done", "terminated", "truncated")})
+        entries.update(
+            {k: torch.zeros((n, 1), dtype=torch.bool, device=self.device) for k in ("done", "terminated", "truncated")}
+        )
         return self._with_expert(entries)
 
     def _with_expert(self, entries: dict) -> dict:
         if self.task.has_expert:
-            entries["expert_action"] = torch.as_tensor(self.task.expert_action(), dtype=torch.float32,
-                                                       device=self.device)
+            entries["expert_action"] = torch.as_tensor(
+                self.task.expert_action(), dtype=torch.float32, device=self.device
+            )
         return entries
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
@@ -116,11 +128,20 @@ class BatchedMujocoEnv(EnvBase):
         terminated = torch.from_numpy(result.terminated).to(self.device).unsqueeze(-1)
         truncated = torch.from_numpy(result.truncated).to(self.device).unsqueeze(-1)
         reward = torch.from_numpy(np.asarray(result.reward, np.float32)).to(self.device).unsqueeze(-1)
-        return TensorDict(self._with_expert({
-            "observation": torch.as_tensor(result.obs, device=self.device), "reward": reward,
-            "terminated": terminated, "truncated": truncated, "done": terminated | truncated,
-            "info": self._info_entries(result.info),
-        }), batch_size=self.batch_size, device=self.device)
+        return TensorDict(
+            self._with_expert(
+                {
+                    "observation": torch.as_tensor(result.obs, device=self.device),
+                    "reward": reward,
+                    "terminated": terminated,
+                    "truncated": truncated,
+                    "done": terminated | truncated,
+                    "info": self._info_entries(result.info),
+                }
+            ),
+            batch_size=self.batch_size,
+            device=self.device,
+        )
 
     def _step_proc_data(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         # _step hands over every reward, info and done leaf already in its spec's shape, so

@@ -6,6 +6,7 @@ call these functions and nothing else.
     make_env    the task as a TorchRL env (optionally wrapped in a curriculum)
     env_maker   a picklable callable that makes the env inside a collector worker
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
@@ -50,9 +51,16 @@ def task_params(name: str, params: Mapping[str, Any]):
     return task_class(name).params_cls(**params)
 
 
-def make_task(env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, env_offset: int = 0,
-              env_ids: np.ndarray | None = None, action_mode: str = "continuous",
-              nthread: int | None = None) -> MujocoTask:
+def make_task(
+    env_cfg: Mapping | DictConfig,
+    num_envs: int,
+    seed: int = 0,
+    *,
+    env_offset: int = 0,
+    env_ids: np.ndarray | None = None,
+    action_mode: str = "continuous",
+    nthread: int | None = None,
+) -> MujocoTask:
     """``num_envs`` sims of the task ``env_cfg`` names, with the global env ids ``env_offset + row`` (or
     ``env_ids``) keying their random streams; ``nthread`` defaults to ``env.nthread`` (0: all cores)."""
     name = env_cfg.get("name")
@@ -63,17 +71,28 @@ def make_task(env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, en
     if env_ids is not None:
         extra["env_ids"] = env_ids
     threads = int(env_cfg.get("nthread") or 0) if nthread is None else int(nthread)
-    return task_class(name)(p, num_envs=num_envs, seed=seed, nthread=threads, env_offset=env_offset,
-                            action_mode=action_mode, **extra)
+    return task_class(name)(
+        p, num_envs=num_envs, seed=seed, nthread=threads, env_offset=env_offset, action_mode=action_mode, **extra
+    )
 
 
-def make_env(env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, env_offset: int = 0,
-             env_ids: np.ndarray | None = None, action_mode: str = "continuous", nthread: int | None = None,
-             device: str | torch.device = "cpu", curriculum: tuple[list[dict], int] | None = None) -> EnvBase:
+def make_env(
+    env_cfg: Mapping | DictConfig,
+    num_envs: int,
+    seed: int = 0,
+    *,
+    env_offset: int = 0,
+    env_ids: np.ndarray | None = None,
+    action_mode: str = "continuous",
+    nthread: int | None = None,
+    device: str | torch.device = "cpu",
+    curriculum: tuple[list[dict], int] | None = None,
+) -> EnvBase:
     """The task as a batched TorchRL env; with ``curriculum`` = (stages, starting stage), wrapped in a
     CurriculumTransform."""
-    task = make_task(env_cfg, num_envs, seed, env_offset=env_offset, env_ids=env_ids, action_mode=action_mode,
-                     nthread=nthread)
+    task = make_task(
+        env_cfg, num_envs, seed, env_offset=env_offset, env_ids=env_ids, action_mode=action_mode, nthread=nthread
+    )
     env = BatchedMujocoEnv(task, device=device)
     if curriculum is None:
         return env
@@ -81,8 +100,9 @@ def make_env(env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, env
     return TransformedEnv(env, CurriculumTransform(stages, stage))
 
 
-def env_maker(env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, torch_seed: int | None = None,
-              **kwargs: Any) -> Callable[[], EnvBase]:
+def env_maker(
+    env_cfg: Mapping | DictConfig, num_envs: int, seed: int = 0, *, torch_seed: int | None = None, **kwargs: Any
+) -> Callable[[], EnvBase]:
     """``make_env`` as a picklable callable for a collector worker.  A worker process passes ``torch_seed``:
     its policy samples actions from torch's global generator, which a fresh process would otherwise seed
     from the OS."""

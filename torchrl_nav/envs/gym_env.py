@@ -4,6 +4,7 @@
 ``MujocoTask`` with one simulation), so Stable-Baselines3 users can train on our
 tasks and the peer benchmarks run the very same model and rules.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -19,8 +20,7 @@ class TaskGymEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, task_name: str = "drone2d", action_mode: str = "continuous", nthread: int = 1, **params: Any):
-        self.task: MujocoTask = make_task({"name": task_name, **params}, 1, 0, action_mode=action_mode,
-                                          nthread=nthread)
+        self.task: MujocoTask = make_task({"name": task_name, **params}, 1, 0, action_mode=action_mode, nthread=nthread)
         t = self.task
         if np.dtype(t.obs_dtype) == np.uint8:  # an image (C, H, W)
             self.observation_space = gym.spaces.Box(0, 255, t.observation_shape, np.uint8)

@@ -6,6 +6,7 @@ expert), and its physics in the batch's integration state. ``runtime_state`` fin
 them by walking the task's attributes, so a new task or a new array needs no checkpoint code;
 ``load_runtime_state`` writes the saved values back in place (views into the batch stay views).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -63,8 +64,9 @@ def runtime_state(task) -> dict[str, torch.Tensor]:
     for key, (obj, name) in scalars.items():
         value = getattr(obj, name)
         exact = isinstance(value, (float, np.floating))  # float64: a float32 tensor would round it
-        out[f"scalar/{key}"] = torch.tensor(float(value) if exact else int(value),
-                                            dtype=torch.float64 if exact else torch.int64)
+        out[f"scalar/{key}"] = torch.tensor(
+            float(value) if exact else int(value), dtype=torch.float64 if exact else torch.int64
+        )
     out["physics"] = torch.from_numpy(np.array(task.batch.state, copy=True))
     return out
 
@@ -74,8 +76,9 @@ def load_runtime_state(task, state: dict[str, torch.Tensor]) -> None:
     arrays, scalars = _find(task)
     physics = state["physics"].numpy()
     if physics.shape != task.batch.state.shape:
-        raise ValueError(f"the saved physics state has shape {tuple(physics.shape)}, this task's "
-                         f"{tuple(task.batch.state.shape)}")
+        raise ValueError(
+            f"the saved physics state has shape {tuple(physics.shape)}, this task's {tuple(task.batch.state.shape)}"
+        )
     task.batch.state[...] = physics
     for key, value in state.items():
         kind, _, name = key.partition("/")

@@ -6,6 +6,7 @@ stream name).  A draw is a pure function of that key and a per-env counter
 depend on num_envs or on how envs are split across workers, and the whole RNG
 state is a small integer array that goes into checkpoints.
 """
+
 from __future__ import annotations
 
 import zlib
@@ -109,8 +110,10 @@ class EnvStreams:
 
     def state_dict(self) -> dict:
         # counters travel as int64 tensors (same bits) so torch.load(weights_only=True) reads them
-        return {"seed": self.seed,
-                "counters": {k: torch.from_numpy(v.view(np.int64).copy()) for k, v in self.counters.items()}}
+        return {
+            "seed": self.seed,
+            "counters": {k: torch.from_numpy(v.view(np.int64).copy()) for k, v in self.counters.items()},
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.seed = int(state["seed"])

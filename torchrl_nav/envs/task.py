@@ -6,6 +6,7 @@ task needs (model loading, the batch, per-env random streams, masked resets,
 time limits, episode statistics, divergence recovery); a subclass fills in the
 hooks ``_reset_sims``, ``_simulate`` and ``_observe``.
 """
+
 from __future__ import annotations
 
 import copy
@@ -41,10 +42,10 @@ def load_mjcf(path: str | Path, key: str = "env.mjcf") -> mujoco.MjModel:
 
 @dataclass
 class StepResult:
-    obs: np.ndarray          # (n, obs_dim) float32
-    reward: np.ndarray       # (n,) float64
-    terminated: np.ndarray   # (n,) bool
-    truncated: np.ndarray    # (n,) bool
+    obs: np.ndarray  # (n, obs_dim) float32
+    reward: np.ndarray  # (n,) float64
+    terminated: np.ndarray  # (n,) bool
+    truncated: np.ndarray  # (n,) bool
     info: dict[str, np.ndarray]  # name -> (n,) array; "a/b" names nest as ("info", "a", "b")
 
 
@@ -78,8 +79,16 @@ class MujocoTask:
     stage_params: tuple[str, ...] = ()  # parameters a curriculum may change between episodes
     has_expert = False  # True: ``expert_action()`` labels every state (imitation learning reads it)
 
-    def __init__(self, model: mujoco.MjModel, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        env_ids: np.ndarray | None = None,
+    ):
         if int(num_envs) < 1:
             raise ConfigError("env.num_envs", num_envs, "it must be an integer >= 1")
         if action_mode not in ("continuous", "discrete"):
@@ -128,8 +137,11 @@ class MujocoTask:
         """Change episode-level parameters (``stage_params``); each sim picks them up at its next reset."""
         for key, value in updates.items():
             if key not in self.stage_params:
-                raise ConfigError(f"env.{key}", value, f"a curriculum may change "
-                                  f"{', '.join(self.stage_params) or 'nothing'} of {self.name}")
+                raise ConfigError(
+                    f"env.{key}",
+                    value,
+                    f"a curriculum may change {', '.join(self.stage_params) or 'nothing'} of {self.name}",
+                )
             setattr(self.p, key, copy.deepcopy(value))
         self.check_params(self.p)
 
@@ -180,17 +192,22 @@ class MujocoTask:
         if self.action_mode == "discrete":
             k = len(self.discrete_actions)
             if action.shape != (self.num_envs,) or not ((action >= 0) & (action < k)).all():
-                raise ValueError(f"{self.name}: discrete actions must be {self.num_envs} integers in [0, {k}), "
-                                 f"got shape {action.shape}")
+                raise ValueError(
+                    f"{self.name}: discrete actions must be {self.num_envs} integers in [0, {k}), "
+                    f"got shape {action.shape}"
+                )
             return self.discrete_actions[action.astype(np.int64)]
         if action.shape != (self.num_envs, self.action_dim):
-            raise ValueError(f"{self.name}: actions must have shape ({self.num_envs}, {self.action_dim}) "
-                             f"(num_envs, action_dim), got {action.shape}")
+            raise ValueError(
+                f"{self.name}: actions must have shape ({self.num_envs}, {self.action_dim}) "
+                f"(num_envs, action_dim), got {action.shape}"
+            )
         clipped = np.empty((self.num_envs, self.action_dim))
         if clip_actions(action, clipped) >= 0:
             rows = np.flatnonzero(~np.isfinite(action).all(axis=1))
-            raise ValueError(f"{self.name}: actions must be finite numbers in [-1, 1]; env rows "
-                             f"{rows[:5].tolist()} hold NaN or inf")
+            raise ValueError(
+                f"{self.name}: actions must be finite numbers in [-1, 1]; env rows {rows[:5].tolist()} hold NaN or inf"
+            )
         return clipped
 
     def step(self, action: np.ndarray) -> StepResult:
@@ -213,8 +230,9 @@ class MujocoTask:
             obs[diverged] = 0.0
         bad = ~np.isfinite(obs).all(axis=1)
         if bad.any():  # a task bug, not a blown-up sim (those are reset above): stop before a policy sees it
-            raise NumericalFault(f"the observation of {self.name} env rows {np.flatnonzero(bad)[:5].tolist()} "
-                                 "holds a NaN or inf")
+            raise NumericalFault(
+                f"the observation of {self.name} env rows {np.flatnonzero(bad)[:5].tolist()} holds a NaN or inf"
+            )
         return StepResult(obs.astype(np.float32, copy=False), reward, terminated, truncated, info)
 
     def _diverged(self) -> np.ndarray:
@@ -226,8 +244,9 @@ class MujocoTask:
         """
         bad = np.empty(self.num_envs, bool)
         dt = float(self.model.opt.timestep)
-        diverged_rows(self.steps, self.sim_time, self.qpos, self.qvel, self._sim_errors, self.frame_skip, dt,
-                      0.5 * dt, bad)
+        diverged_rows(
+            self.steps, self.sim_time, self.qpos, self.qvel, self._sim_errors, self.frame_skip, dt, 0.5 * dt, bad
+        )
         return bad
 
     def physics_step(self, nstep: int) -> None:
@@ -278,8 +297,12 @@ class MujocoTask:
     def state_dict(self) -> dict:
         """The random streams and every runtime array (``snapshot.runtime_state``): a resumed run
         continues each episode in flight from the same physics and task state."""
-        return {"streams": self.streams.state_dict(), "sim_resets": self.sim_resets,
-                "episodes": torch.from_numpy(self.episodes.copy()), "runtime": runtime_state(self)}
+        return {
+            "streams": self.streams.state_dict(),
+            "sim_resets": self.sim_resets,
+            "episodes": torch.from_numpy(self.episodes.copy()),
+            "runtime": runtime_state(self),
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.streams.load_state_dict(state["streams"])

@@ -1,5 +1,6 @@
 """The core's per-step checks as compiled kernels (numba): one pass over envs instead of a
 handful of tiny NumPy operations, which at 256 envs cost more than the arithmetic."""
+
 from __future__ import annotations
 
 import math

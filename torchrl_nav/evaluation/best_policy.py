@@ -7,6 +7,7 @@ load) from the evaluation with the highest headline score so far, and ``checkpoi
 says which one.  The score was measured on the evaluation episodes themselves, so a fair
 number for it comes from a fresh evaluation seed (``launch/evaluate.py ... eval.seed=...``).
 """
+
 from __future__ import annotations
 
 import json
@@ -40,6 +41,7 @@ class BestPolicy:
         # TorchRL stages the folder and swaps it in: a crash mid-save leaves the previous best readable
         VerifiedCheckpoint(loss=loss).save(self.path)
         self.score = float(value)
-        self.info_path.write_text(json.dumps({"metric": self.key, "score": self.score, "iteration": iteration,
-                                              "frames": frames}))
+        self.info_path.write_text(
+            json.dumps({"metric": self.key, "score": self.score, "iteration": iteration, "frames": frames})
+        )
         return True

@@ -5,6 +5,7 @@ always faces the same episode (for drone2d, the same balloon sequence), so every
 agent is scored on identical cases.  The values come from the env's info keys at
 each episode's last step; nothing is recomputed here.
 """
+
 from __future__ import annotations
 
 from collections.abc import Collection
@@ -37,16 +38,22 @@ class EvalResult:
         return out
 
 
-def make_eval_env(env_cfg: DictConfig, episodes: int, seed: int, action_mode: str,
-                  copies: int = 1, explicit: Collection[str] = ()) -> BatchedMujocoEnv:
+def make_eval_env(
+    env_cfg: DictConfig, episodes: int, seed: int, action_mode: str, copies: int = 1, explicit: Collection[str] = ()
+) -> BatchedMujocoEnv:
     """``episodes`` evaluation cases; with ``copies`` > 1, that many rows play each case
     (row ``k * episodes + i`` plays case i), for tournaments. The task's evaluation settings
     (``eval_params``: maze's test mazes, kuka's held-out shapes) apply except to the keys in
     ``explicit``, which the user set for this evaluation."""
     forced = {k: v for k, v in task_class(env_cfg.name).eval_params.items() if k not in explicit}
     env_ids = np.tile(np.arange(episodes), copies) if copies > 1 else None
-    return make_env({**OmegaConf.to_container(env_cfg, resolve=True), **forced}, episodes * copies, seed,
-                    env_ids=env_ids, action_mode=action_mode)
+    return make_env(
+        {**OmegaConf.to_container(env_cfg, resolve=True), **forced},
+        episodes * copies,
+        seed,
+        env_ids=env_ids,
+        action_mode=action_mode,
+    )
 
 
 def evaluation_notes(env: BatchedMujocoEnv, explicit: Collection[str] = ()) -> list[str]:
@@ -58,16 +65,21 @@ def evaluation_notes(env: BatchedMujocoEnv, explicit: Collection[str] = ()) -> l
         if key in explicit and now != value:
             notes.append(f"env.{key}={now} as asked: not the task's evaluation setting ({key}={value})")
         elif key not in explicit:
-            notes.append(f"env.{key}={value}: the task's evaluation setting (env_overrides='{{{key}: ...}}' sets another)")
+            notes.append(
+                f"env.{key}={value}: the task's evaluation setting (env_overrides='{{{key}: ...}}' sets another)"
+            )
     if task.fixed_case:
-        notes.append(f"1 distinct case, {task.num_envs} repeats: every episode is the same case "
-                     f"({task.fixed_case}), so the interval says nothing of other cases")
+        notes.append(
+            f"1 distinct case, {task.num_envs} repeats: every episode is the same case "
+            f"({task.fixed_case}), so the interval says nothing of other cases"
+        )
     return notes
 
 
 @torch.no_grad()
-def evaluate(policy, env: BatchedMujocoEnv, recorder=None, record_rows: int | list[int] = 0,
-             agents: list[str] | None = None) -> EvalResult:
+def evaluate(
+    policy, env: BatchedMujocoEnv, recorder=None, record_rows: int | list[int] = 0, agents: list[str] | None = None
+) -> EvalResult:
     """Run every env of ``env`` to the end of its first episode under ``policy``;
     ``record_rows`` (a count from row 0, or row indices) are drawn into ``recorder``."""
     task = env.task
@@ -75,8 +87,11 @@ def evaluate(policy, env: BatchedMujocoEnv, recorder=None, record_rows: int | li
     td = env.reset()
     finished = np.zeros(task.num_envs, bool)
     last: dict[str, np.ndarray] = {}
-    rows = (np.arange(min(record_rows, task.num_envs)) if isinstance(record_rows, int)
-            else np.asarray(record_rows, np.int64))
+    rows = (
+        np.arange(min(record_rows, task.num_envs))
+        if isinstance(record_rows, int)
+        else np.asarray(record_rows, np.int64)
+    )
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         for t in range(task.max_steps):
             td = env.step(policy(td))

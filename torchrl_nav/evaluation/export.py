@@ -1,5 +1,6 @@
 """Ship a trained policy: pretrained/<name>/ with its config, its network weights (no
 optimiser, no replay buffer) and a manifest of the exact command, commit, seed and score."""
+
 from __future__ import annotations
 
 import json
@@ -55,12 +56,21 @@ def export_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000,
         saved_as = f"checkpoint-{progress['best']['iteration']:012d}"
     VerifiedCheckpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)
     summary = {k: {"mean": m, "ci95": h} for k, (m, h) in result.summary().items()}
-    manifest = {"name": name, "env": cfg.env.name, "algo": cfg.algo.name,
-                "produced_by": json.loads((run / "run.json").read_text()),
-                "checkpoint": saved_as, "checkpoint_metadata": progress,
-                "evaluation": {"episodes": episodes, "seed": seed, "metrics": summary,
-                               "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}"},
-                "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    manifest = {
+        "name": name,
+        "env": cfg.env.name,
+        "algo": cfg.algo.name,
+        "produced_by": json.loads((run / "run.json").read_text()),
+        "checkpoint": saved_as,
+        "checkpoint_metadata": progress,
+        "evaluation": {
+            "episodes": episodes,
+            "seed": seed,
+            "metrics": summary,
+            "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}",
+        },
+        "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
     if final.exists():
         replaced = PRETRAINED / f".{name}.replaced"

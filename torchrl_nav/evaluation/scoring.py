@@ -1,4 +1,5 @@
 """Scoring a saved run, a checkpoint or a scripted policy (behind launch/evaluate.py)."""
+
 from __future__ import annotations
 
 import json
@@ -26,10 +27,16 @@ from torchrl_nav.tasks import task_class
 
 # launch/evaluate.py's keys (conf/evaluate.yaml)
 EVALUATE_KEYS = {
-    "env": Dict(), "run": Str(nullable=True, doc="a scripted policy"), "checkpoint": Str(nullable=True, doc="the "
-    "run's newest"), "policy": Str(), "episodes": Int(ge=1), "seed": SEED,
-    "env_overrides": Dict(nullable=True, doc="the run's env as trained"), "record_envs": Int(ge=0),
-    "out": Str(nullable=True, doc="a file named after the time"), "tournament": Dict(nullable=True, doc="one policy"),
+    "env": Dict(),
+    "run": Str(nullable=True, doc="a scripted policy"),
+    "checkpoint": Str(nullable=True, doc="the run's newest"),
+    "policy": Str(),
+    "episodes": Int(ge=1),
+    "seed": SEED,
+    "env_overrides": Dict(nullable=True, doc="the run's env as trained"),
+    "record_envs": Int(ge=0),
+    "out": Str(nullable=True, doc="a file named after the time"),
+    "tournament": Dict(nullable=True, doc="one policy"),
 }
 
 
@@ -86,14 +93,19 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
         env_cfg, policy = run_cfg.env, agent.eval_policy
         group, typed = env_keys_typed(list(overrides))
         if group is not None and group != env_cfg.name:
-            raise ConfigError("env", group, f"the run trained on env {env_cfg.name}; a trained policy is scored on "
-                              "its own task")
+            raise ConfigError(
+                "env", group, f"the run trained on env {env_cfg.name}; a trained policy is scored on its own task"
+            )
         changes = {**typed, **(OmegaConf.to_container(cfg.env_overrides) if cfg.get("env_overrides") else {})}
         for key in ("name", "num_envs"):
             if key in changes:
-                raise ConfigError(f"env.{key}", changes[key], "an evaluation plays one episode per env of the "
-                                  "run's own task; set episodes= instead" if key == "num_envs" else
-                                  f"the run trained on env {env_cfg.name}")
+                raise ConfigError(
+                    f"env.{key}",
+                    changes[key],
+                    "an evaluation plays one episode per env of the run's own task; set episodes= instead"
+                    if key == "num_envs"
+                    else f"the run trained on env {env_cfg.name}",
+                )
         if changes:  # e.g. the same policy among more people, or on the user's own maze
             env_cfg = OmegaConf.merge(env_cfg, changes)
             check_env(env_cfg)
@@ -118,8 +130,13 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
     out.parent.mkdir(parents=True, exist_ok=True)
     recorder = SceneRecorder(out, app_id=f"torchrl_nav_{env_cfg.name}", blueprint=env.task.scene_blueprint())
     try:
-        result = evaluate(policy, env, recorder=recorder, record_rows=cfg.record_envs,
-                          agents=[f"{cfg.policy}_{i}" for i in range(min(cfg.record_envs, cfg.episodes))])
+        result = evaluate(
+            policy,
+            env,
+            recorder=recorder,
+            record_rows=cfg.record_envs,
+            agents=[f"{cfg.policy}_{i}" for i in range(min(cfg.record_envs, cfg.episodes))],
+        )
     finally:
         recorder.close()
     return result, out, label, evaluation_notes(env, explicit)
@@ -127,8 +144,11 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
 
 def format_table(result: EvalResult, label: str, notes: list[str] = ()) -> str:
     n = len(next(iter(result.per_episode.values())))
-    lines = [f"{label}: {n} episodes (mean +- 95% CI)", *[f"note: {note}" for note in notes],
-             f"{'metric':<24}{'mean':>12}{'ci95':>10}"]
+    lines = [
+        f"{label}: {n} episodes (mean +- 95% CI)",
+        *[f"note: {note}" for note in notes],
+        f"{'metric':<24}{'mean':>12}{'ci95':>10}",
+    ]
     for name, (mean, half) in result.summary().items():
         mark = " *" if name == result.headline else ""
         lines.append(f"{name:<24}{mean:>12.3f}{half:>10.3f}{mark}")
@@ -159,7 +179,12 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
         recorder.close()
     reference = dict(t.reference) if t.get("reference") else None
     record = tournament_record(results, t.episodes, cfg.seed, reference)
-    record.update(policies=list(t.policies), env=OmegaConf.to_container(cfg.env), commit=git_commit(), rrd=str(out),
-                  sources={spec: entrant_source(spec) for spec in t.policies})
+    record.update(
+        policies=list(t.policies),
+        env=OmegaConf.to_container(cfg.env),
+        commit=git_commit(),
+        rrd=str(out),
+        sources={spec: entrant_source(spec) for spec in t.policies},
+    )
     out.with_suffix(".json").write_text(json.dumps(record, indent=1))
     return format_tournament(results, reference), out

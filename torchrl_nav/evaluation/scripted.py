@@ -1,7 +1,8 @@
 """Scripted policies by task, for evaluation and tournaments (never imported by the tasks)."""
+
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from tensordict.nn import TensorDictModule
 from torch import nn
@@ -16,8 +17,7 @@ def label_policy() -> TensorDictModule:
 
 # task -> policy name -> builder(env_cfg) -> TensorDictModule (observation -> action)
 EXPERT_POLICIES: dict[str, dict[str, Callable]] = {
-    "drone2d": {"pid": lambda env_cfg: pid_policy(differential=env_cfg.differential,
-                                                  px_per_m=env_cfg.px_per_m)},
+    "drone2d": {"pid": lambda env_cfg: pid_policy(differential=env_cfg.differential, px_per_m=env_cfg.px_per_m)},
     # the right-hand expert's walk, pursued by the student's body (the labels imitation learns)
     "maze": {"right_hand": lambda env_cfg: label_policy()},
 }

@@ -4,6 +4,7 @@ Row ``k * games + i`` is agent k playing case i, and rows of the same case share
 their env id, so every agent faces the same episodes (for drone2d, the same
 balloon sequence).  Game 0 of every agent is drawn into one Rerun scene.
 """
+
 from __future__ import annotations
 
 import json
@@ -44,7 +45,7 @@ class RoutedPolicy(TensorDictModuleBase):
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         actions = []
         for k, e in enumerate(self.entrants):
-            sub = e.policy(td[k * self.games:(k + 1) * self.games].clone())
+            sub = e.policy(td[k * self.games : (k + 1) * self.games].clone())
             a = sub["action"]
             actions.append(a.float() if e.table is None else e.table[a.argmax(-1)])
         td["action"] = torch.cat(actions)
@@ -63,8 +64,11 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
         return Entrant("random", None)
     path = Path(spec)
     if not path.exists():
-        raise ConfigError("tournament.policies", spec, f"each entrant is random, {', '.join(experts) or '(no expert)'} "
-                          "or a run folder")
+        raise ConfigError(
+            "tournament.policies",
+            spec,
+            f"each entrant is random, {', '.join(experts) or '(no expert)'} or a run folder",
+        )
     run, checkpoint = run_and_checkpoint(path)
     run_cfg, action_mode, agent, _ = load_trained_agent(run, checkpoint)
     run_env, policy = run_cfg.env, agent.eval_policy
@@ -98,11 +102,17 @@ def run_tournament(specs: list, env_cfg, games: int, seed: int, recorder=None) -
         if e.policy is None:
             e.policy = RandomPolicy(env.action_spec[:games])
     policy = RoutedPolicy(entrants, games)
-    result = evaluate(policy, env, recorder=recorder, record_rows=[k * games for k in range(len(entrants))],
-                      agents=[e.name for e in entrants])
-    return {e.name: EvalResult({m: v[k * games:(k + 1) * games] for m, v in result.per_episode.items()},
-                               result.headline)
-            for k, e in enumerate(entrants)}
+    result = evaluate(
+        policy,
+        env,
+        recorder=recorder,
+        record_rows=[k * games for k in range(len(entrants))],
+        agents=[e.name for e in entrants],
+    )
+    return {
+        e.name: EvalResult({m: v[k * games : (k + 1) * games] for m, v in result.per_episode.items()}, result.headline)
+        for k, e in enumerate(entrants)
+    }
 
 
 def entrant_source(spec: str) -> dict | None:
@@ -115,23 +125,31 @@ def entrant_source(spec: str) -> dict | None:
     manifest, run_info = run / "manifest.json", run / "run.json"
     if manifest.is_file():
         data = json.loads(manifest.read_text())
-        return {"produced_by": data["produced_by"], "checkpoint": data["checkpoint"],
-                "checkpoint_metadata": data.get("checkpoint_metadata", {})}
+        return {
+            "produced_by": data["produced_by"],
+            "checkpoint": data["checkpoint"],
+            "checkpoint_metadata": data.get("checkpoint_metadata", {}),
+        }
     if run_info.is_file():
         return {"produced_by": json.loads(run_info.read_text()), "checkpoint": checkpoint and checkpoint.name}
     return None
 
 
-def tournament_record(results: dict[str, EvalResult], games: int, seed: int,
-                      reference: dict[str, float] | None = None) -> dict:
+def tournament_record(
+    results: dict[str, EvalResult], games: int, seed: int, reference: dict[str, float] | None = None
+) -> dict:
     """The tournament as plain data (what its JSON file holds): per agent the headline's mean,
     95% CI and every game's value, the games, the evaluation seed and the paper's values."""
     headline = next(iter(results.values())).headline
     agents = {}
     for name, r in results.items():
         mean, half = mean_ci95(r.per_episode[headline])
-        agents[name] = {"mean": float(mean), "ci95": float(half), "games": len(r.per_episode[headline]),
-                        "per_game": [float(v) for v in r.per_episode[headline]]}
+        agents[name] = {
+            "mean": float(mean),
+            "ci95": float(half),
+            "games": len(r.per_episode[headline]),
+            "per_game": [float(v) for v in r.per_episode[headline]],
+        }
     return {"metric": headline, "games": games, "seed": seed, "agents": agents, "reference": reference or {}}
 
 

@@ -1,4 +1,5 @@
 """Rerun-based logging: a TorchRL logger for metrics and a recorder for task scenes."""
+
 from torchrl_nav.logging.rerun import (
     RerunLogger,
     RrdNotFoundError,

@@ -1,4 +1,5 @@
 """learning_curve.png: training return and the task's headline evaluation metric over frames."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -21,8 +22,15 @@ def plot_learning_curve(metrics: MetricsTable, path: Path, headline: str, title:
     if len(ef):
         ax2 = ax.twinx()
         _, ci = metrics.column(f"eval/{headline}_ci95")
-        ax2.errorbar(ef, ev, yerr=ci if len(ci) == len(ev) else None, color="tab:red", marker="o",
-                     capsize=3, label=f"eval/{headline}")
+        ax2.errorbar(
+            ef,
+            ev,
+            yerr=ci if len(ci) == len(ev) else None,
+            color="tab:red",
+            marker="o",
+            capsize=3,
+            label=f"eval/{headline}",
+        )
         ax2.set_ylabel(f"eval/{headline} (95% CI)", color="tab:red")
     _mark_stages(ax, metrics)
     ax.set_title(title)
@@ -40,5 +48,12 @@ def _mark_stages(ax, metrics: MetricsTable) -> None:
     for k, i in enumerate(changes):
         x = frames[i - 1] if i else 0  # the stage took effect after the batch that decided it
         ax.axvline(x, color="gray", ls="--", lw=0.8)
-        ax.text(x, 0.98 - 0.06 * k, f" stage {int(stage[i]) + 1}", transform=ax.get_xaxis_transform(), va="top",
-                fontsize=8, color="gray")  # staggered: stages can switch a few batches apart
+        ax.text(
+            x,
+            0.98 - 0.06 * k,
+            f" stage {int(stage[i]) + 1}",
+            transform=ax.get_xaxis_transform(),
+            va="top",
+            fontsize=8,
+            color="gray",
+        )  # staggered: stages can switch a few batches apart

@@ -1,4 +1,5 @@
 """The run's loggers from ``logger.backends``: TorchRL's CSVLogger and our RerunLogger."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,6 +15,5 @@ def make_loggers(cfg, run_dir: Path) -> list[Logger]:
     if "csv" in cfg.logger.backends:
         loggers.append(CSVLogger(exp_name=name, log_dir=str(run_dir / "logs")))
     if "rerun" in cfg.logger.backends:
-        loggers.append(RerunLogger(exp_name="metrics", log_dir=str(run_dir),
-                                   app_id=f"torchrl_nav_{cfg.env.name}"))
+        loggers.append(RerunLogger(exp_name="metrics", log_dir=str(run_dir), app_id=f"torchrl_nav_{cfg.env.name}"))
     return loggers

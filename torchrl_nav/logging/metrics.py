@@ -1,11 +1,13 @@
 """metrics.csv: one row per training iteration, rewritten atomically so a kill never corrupts it."""
+
 from __future__ import annotations
 
 import csv
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +62,7 @@ class MetricsTable:
         pairs = [(r["frames"], r[name]) for r in self.rows if name in r]
         if not pairs:
             return np.zeros(0), np.zeros(0)
-        f, v = zip(*pairs)
+        f, v = zip(*pairs, strict=True)
         return np.asarray(f), np.asarray(v)
 
     def _write(self) -> None:

@@ -14,13 +14,15 @@ stream), so any number of them can be open in one process.
 
 Open a file with ``rerun FILE.rrd`` or ``python launch/view.py FILE_OR_RUN_DIR [--web]``.
 """
+
 from __future__ import annotations
 
 import os
 import shutil
 import sys
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import rerun as rr
@@ -65,8 +67,13 @@ class RerunLogger(Logger):
     a logger that is never closed is finished when Python exits.
     """
 
-    def __init__(self, exp_name: str, log_dir: str | os.PathLike, app_id: str = "torchrl_nav",
-                 path: str | os.PathLike | None = None) -> None:
+    def __init__(
+        self,
+        exp_name: str,
+        log_dir: str | os.PathLike,
+        app_id: str = "torchrl_nav",
+        path: str | os.PathLike | None = None,
+    ) -> None:
         self.app_id = app_id
         self.path = Path(path) if path is not None else Path(log_dir) / f"{exp_name}.rrd"
         self._last_step = -1
@@ -115,6 +122,7 @@ class RerunLogger(Logger):
     def log_hparams(self, cfg) -> None:
         if not isinstance(cfg, Mapping):  # an OmegaConf DictConfig
             from omegaconf import OmegaConf
+
             cfg = OmegaConf.to_container(cfg, resolve=True)
         rows = "\n".join(f"| `{k}` | `{v}` |" for k, v in sorted(flatten_config(cfg).items()))
         text = "| parameter | value |\n| --- | --- |\n" + rows
@@ -126,8 +134,10 @@ class RerunLogger(Logger):
         counts, edges = np.histogram(np.ravel(values), bins=kwargs.get("bins", 64))
         rec = self.experiment
         rec.set_time(METRICS_TIMELINE, sequence=self._step(kwargs.get("step")))
-        rec.log(_entity("histograms", name),
-                rr.BarChart(counts, abscissa=0.5 * (edges[:-1] + edges[1:]), widths=np.diff(edges)))
+        rec.log(
+            _entity("histograms", name),
+            rr.BarChart(counts, abscissa=0.5 * (edges[:-1] + edges[1:]), widths=np.diff(edges)),
+        )
 
     def __repr__(self) -> str:
         return f"RerunLogger(exp_name={self.exp_name!r}, path={str(self.path)!r})"
@@ -145,7 +155,7 @@ class RerunLogger(Logger):
         self._closed = True
         self._service_shutdown = True
 
-    def __enter__(self) -> "RerunLogger":
+    def __enter__(self) -> RerunLogger:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -174,8 +184,9 @@ class SceneRecorder:
         name: the recording's name in the viewer (default: the file's stem).
     """
 
-    def __init__(self, path: str | os.PathLike, app_id: str = "torchrl_nav", blueprint=None,
-                 name: str | None = None) -> None:
+    def __init__(
+        self, path: str | os.PathLike, app_id: str = "torchrl_nav", blueprint=None, name: str | None = None
+    ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.rec = rr.RecordingStream(app_id, make_default=False, make_thread_default=False)
@@ -204,7 +215,7 @@ class SceneRecorder:
         self.rec.disconnect()
         self._closed = True
 
-    def __enter__(self) -> "SceneRecorder":
+    def __enter__(self) -> SceneRecorder:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -254,8 +265,9 @@ def rerun_cli() -> str:
     return found
 
 
-def viewer_command(rrd: str | os.PathLike, web: bool = False, port: int = 9090,
-                   grpc_port: int = 9876, bind: str = "127.0.0.1") -> list[str]:
+def viewer_command(
+    rrd: str | os.PathLike, web: bool = False, port: int = 9090, grpc_port: int = 9876, bind: str = "127.0.0.1"
+) -> list[str]:
     """The ``rerun`` command line that opens ``rrd`` natively, or serves it to a web viewer (web
     viewer on ``port``, the recording over gRPC on ``grpc_port``). Either listens on ``bind`` only
     (the native viewer's own server would otherwise listen on every interface)."""

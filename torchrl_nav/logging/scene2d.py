@@ -1,4 +1,5 @@
 """Top-down drawing helpers shared by the planar task scenes (social_nav, target_follow)."""
+
 from __future__ import annotations
 
 import numpy as np

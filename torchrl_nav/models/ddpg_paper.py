@@ -11,6 +11,7 @@ Dense 2000 -> BatchNorm -> Dense 1.
 The figures give no activations: ReLU after every hidden Dense layer is our reading.  The
 text's optional LSTM first layer is not drawn in the figures and is not built here.
 """
+
 from __future__ import annotations
 
 import torch
@@ -19,7 +20,7 @@ from torch import nn
 
 def _dense(sizes: list[int]) -> nn.Sequential:
     layers: list[nn.Module] = []
-    for a, b in zip(sizes[:-1], sizes[1:]):
+    for a, b in zip(sizes[:-1], sizes[1:], strict=True):
         layers += [nn.Linear(a, b), nn.ReLU()]
     return nn.Sequential(*layers)
 
@@ -29,7 +30,8 @@ class PaperActor(nn.Module):
         super().__init__()
         self.trunk = _dense([obs_dim, 1024, 1024, 1024])
         self.branches = nn.ModuleList(
-            nn.Sequential(_dense([1024, 1024, 1024, 512]), nn.Linear(512, 1), nn.Tanh()) for _ in range(action_dim))
+            nn.Sequential(_dense([1024, 1024, 1024, 512]), nn.Linear(512, 1), nn.Tanh()) for _ in range(action_dim)
+        )
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
         h = self.trunk(observation)
@@ -41,8 +43,9 @@ class PaperCritic(nn.Module):
         super().__init__()
         self.state = nn.Sequential(nn.Linear(obs_dim, 2000), nn.ReLU(), _BatchNorm(2000), nn.Linear(2000, 3000))
         self.action = nn.Linear(action_dim, 3000)
-        self.head = nn.Sequential(_BatchNorm(3000), nn.ReLU(), nn.Linear(3000, 2000), nn.ReLU(), _BatchNorm(2000),
-                                  nn.Linear(2000, 1))
+        self.head = nn.Sequential(
+            _BatchNorm(3000), nn.ReLU(), nn.Linear(3000, 2000), nn.ReLU(), _BatchNorm(2000), nn.Linear(2000, 1)
+        )
 
     def forward(self, observation: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.head(self.state(observation) + self.action(action))

@@ -1,5 +1,6 @@
 """The network builders the algorithms share: a flat observation's width, stochastic actors (PPO, SAC)
 and Q(s, a) critics (SAC, DDPG), over the MLP and convolutional trunks of models/mlp.py and models/vision.py."""
+
 from __future__ import annotations
 
 import torch
@@ -27,8 +28,9 @@ def obs_dim(env: EnvBase) -> int:
     """The width of a flat observation (networks over images build through models/vision.py)."""
     shape = env.observation_spec["observation"].shape
     if len(shape) != 2:
-        raise ConfigError("env.name", env.task.name, "its observation is an image; image observations train with "
-                          "algo=ppo or algo=dqn")
+        raise ConfigError(
+            "env.name", env.task.name, "its observation is an image; image observations train with algo=ppo or algo=dqn"
+        )
     return int(shape[-1])
 
 
@@ -64,18 +66,24 @@ def make_stochastic_actor(cfg, env, net: nn.Module | None = None, in_key: str = 
     net = net if net is not None else observation_net(cfg, env, actor_outputs(cfg, env))
     if is_discrete(env):
         module = TensorDictModule(net, in_keys=[in_key], out_keys=["logits"])
-        return ProbabilisticActor(module, in_keys=["logits"], spec=env.action_spec,
-                                  distribution_class=OneHotCategorical, return_log_prob=True)
+        return ProbabilisticActor(
+            module, in_keys=["logits"], spec=env.action_spec, distribution_class=OneHotCategorical, return_log_prob=True
+        )
     if state_independent_std(cfg):
         scale = AddStateIndependentNormalScale(env.action_spec.shape[-1])  # log-std 0: std 1 at the start
         module = TensorDictModule(nn.Sequential(net, scale), in_keys=[in_key], out_keys=["loc", "scale"])
-        return ProbabilisticActor(module, in_keys=["loc", "scale"], distribution_class=IndependentNormal,
-                                  return_log_prob=True)
+        return ProbabilisticActor(
+            module, in_keys=["loc", "scale"], distribution_class=IndependentNormal, return_log_prob=True
+        )
     module = TensorDictModule(nn.Sequential(net, NormalParamExtractor()), in_keys=[in_key], out_keys=["loc", "scale"])
-    return ProbabilisticActor(module, in_keys=["loc", "scale"], spec=env.action_spec,
-                              distribution_class=TanhNormal,
-                              distribution_kwargs=action_bounds(env),
-                              return_log_prob=True)
+    return ProbabilisticActor(
+        module,
+        in_keys=["loc", "scale"],
+        spec=env.action_spec,
+        distribution_class=TanhNormal,
+        distribution_kwargs=action_bounds(env),
+        return_log_prob=True,
+    )
 
 
 class _Concat(nn.Module):
@@ -91,5 +99,8 @@ class _Concat(nn.Module):
 
 def make_q_network(cfg, env, out_features: int = 1, out_key: str = "state_action_value") -> TensorDictModule:
     n_in = obs_dim(env) + env.action_spec.shape[-1]
-    return ValueOperator(_Concat(mlp(n_in, out_features, cfg.hidden, cfg.activation)),
-                         in_keys=["observation", "action"], out_keys=[out_key])
+    return ValueOperator(
+        _Concat(mlp(n_in, out_features, cfg.hidden, cfg.activation)),
+        in_keys=["observation", "action"],
+        out_keys=[out_key],
+    )

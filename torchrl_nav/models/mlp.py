@@ -1,7 +1,8 @@
 """Small MLP builders sized from the env's specs."""
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from torch import nn
 from torchrl.modules import MLP
@@ -10,5 +11,9 @@ ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "leaky_relu": nn
 
 
 def mlp(in_features: int, out_features: int, hidden: Sequence[int], activation: str = "relu") -> MLP:
-    return MLP(in_features=in_features, out_features=out_features, num_cells=list(hidden),
-               activation_class=ACTIVATIONS[activation])
+    return MLP(
+        in_features=in_features,
+        out_features=out_features,
+        num_cells=list(hidden),
+        activation_class=ACTIVATIONS[activation],
+    )

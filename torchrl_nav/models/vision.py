@@ -7,9 +7,10 @@ the paper's agent variants (docs/papers/kuka_grasp.md): BatchNorm, Xavier init, 
 and self-attention over the feature map's positions after the convolutions; and ours, a spatial
 softmax (one (x, y) keypoint per channel) instead of flattening.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import torch
 from torch import nn
@@ -60,9 +61,16 @@ class SpatialSoftmax(nn.Module):
 class ConvTrunk(nn.Module):
     """uint8 images (any leading batch dims, C, H, W) -> flat features."""
 
-    def __init__(self, shape: Sequence[int], conv: Sequence[Sequence[int]], activation: str = "relu",
-                 batch_norm: bool = False, attention: bool = False, xavier: bool = False,
-                 keypoints: bool = False):
+    def __init__(
+        self,
+        shape: Sequence[int],
+        conv: Sequence[Sequence[int]],
+        activation: str = "relu",
+        batch_norm: bool = False,
+        attention: bool = False,
+        xavier: bool = False,
+        keypoints: bool = False,
+    ):
         super().__init__()
         if activation not in ACTIVATIONS:
             raise ConfigError("algo.activation", activation, f"choose one of {', '.join(ACTIVATIONS)}")
@@ -70,8 +78,9 @@ class ConvTrunk(nn.Module):
         channels = shape[0]
         for spec in conv:
             if len(spec) != 3 or min(spec) < 1:
-                raise ConfigError("algo.conv", list(map(list, conv)), "each layer is [channels, kernel, stride], "
-                                  "all >= 1")
+                raise ConfigError(
+                    "algo.conv", list(map(list, conv)), "each layer is [channels, kernel, stride], all >= 1"
+                )
             out, kernel, stride = (int(v) for v in spec)
             layers.append(nn.Conv2d(channels, out, kernel, stride))
             if batch_norm:  # batch statistics always: TorchRL's losses vmap the networks, running stats cannot update
@@ -98,14 +107,23 @@ class ConvTrunk(nn.Module):
 # the algo.* keys of the conv trunk (PPO and DQN on images)
 VISION_KEYS = {
     "conv": List(List(Int(ge=1), length=3), nullable=True, doc="the default trunk"),
-    "batch_norm": Bool(), "attention": Bool(), "spatial_softmax": Bool(), "init": Choice("default", "xavier"),
+    "batch_norm": Bool(),
+    "attention": Bool(),
+    "spatial_softmax": Bool(),
+    "init": Choice("default", "xavier"),
 }
 
 
 def make_trunk(cfg, shape) -> ConvTrunk:
-    return ConvTrunk(shape, cfg.get("conv") or DEFAULT_CONV, cfg.activation,
-                     bool(cfg.get("batch_norm", False)), bool(cfg.get("attention", False)),
-                     cfg.get("init", "default") == "xavier", bool(cfg.get("spatial_softmax", False)))
+    return ConvTrunk(
+        shape,
+        cfg.get("conv") or DEFAULT_CONV,
+        cfg.activation,
+        bool(cfg.get("batch_norm", False)),
+        bool(cfg.get("attention", False)),
+        cfg.get("init", "default") == "xavier",
+        bool(cfg.get("spatial_softmax", False)),
+    )
 
 
 def observation_net(cfg, env, out_features: int) -> nn.Module:

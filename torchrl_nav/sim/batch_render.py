@@ -17,6 +17,7 @@ kinematics are recomputed per image) plus optional per-simulation model fields
 camera (look-at point, distance, azimuth, elevation) per simulation, so that a small
 per-episode perturbation costs nothing; ``free_camera_of`` converts a model camera.
 """
+
 from __future__ import annotations
 
 import math
@@ -54,9 +55,12 @@ def free_camera_of(model: mujoco.MjModel, camera: str, towards: np.ndarray) -> d
     pos, mat = data.cam_xpos[cam].copy(), data.cam_xmat[cam].reshape(3, 3)
     forward = -mat[:, 2]
     distance = float(np.dot(np.asarray(towards, np.float64) - pos, forward))
-    return {"lookat": pos + forward * distance, "distance": np.float64(distance),
-            "azimuth": np.float64(math.degrees(math.atan2(forward[1], forward[0]))),
-            "elevation": np.float64(math.degrees(math.asin(np.clip(forward[2], -1.0, 1.0))))}
+    return {
+        "lookat": pos + forward * distance,
+        "distance": np.float64(distance),
+        "azimuth": np.float64(math.degrees(math.atan2(forward[1], forward[0]))),
+        "elevation": np.float64(math.degrees(math.asin(np.clip(forward[2], -1.0, 1.0)))),
+    }
 
 
 class BatchRenderer:
@@ -73,8 +77,11 @@ class BatchRenderer:
         self.context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self.scene = mujoco.MjvScene(self.model, maxgeom=max(1000, 2 * self.model.ngeom))
-        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION,
-                     mujoco.mjtRndFlag.mjRND_SKYBOX):
+        for flag in (
+            mujoco.mjtRndFlag.mjRND_SHADOW,
+            mujoco.mjtRndFlag.mjRND_REFLECTION,
+            mujoco.mjtRndFlag.mjRND_SKYBOX,
+        ):
             self.scene.flags[flag] = 0  # not visible at these sizes, and each costs a pass
         self.option = mujoco.MjvOption()
         self.option.geomgroup[:] = 0
@@ -86,9 +93,13 @@ class BatchRenderer:
         self.viewport = mujoco.MjrRect(0, 0, self.width, self.height)
         self._pixels = np.zeros((self.height, self.width, 3), np.uint8)
 
-    def render(self, qpos: np.ndarray, camera: dict[str, np.ndarray],
-               overrides: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
-               out: np.ndarray | None = None) -> np.ndarray:
+    def render(
+        self,
+        qpos: np.ndarray,
+        camera: dict[str, np.ndarray],
+        overrides: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+        out: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Images of ``len(qpos)`` simulations.
 
         Args:
@@ -101,8 +112,9 @@ class BatchRenderer:
         """
         m = len(qpos)
         out = np.empty((m, 3, self.height, self.width), np.uint8) if out is None else out
-        cam = {k: np.broadcast_to(np.asarray(v, np.float64), (m, 3) if k == "lookat" else (m,))
-               for k, v in camera.items()}
+        cam = {
+            k: np.broadcast_to(np.asarray(v, np.float64), (m, 3) if k == "lookat" else (m,)) for k, v in camera.items()
+        }
         overrides = overrides or {}
         fields = {name: getattr(self.model, name) for name in overrides}
         self.gl.make_current()
@@ -116,8 +128,9 @@ class BatchRenderer:
             self.camera.distance = cam["distance"][i]
             self.camera.azimuth = cam["azimuth"][i]
             self.camera.elevation = cam["elevation"][i]
-            mujoco.mjv_updateScene(self.model, self.data, self.option, self.perturb, self.camera,
-                                   mujoco.mjtCatBit.mjCAT_ALL, self.scene)
+            mujoco.mjv_updateScene(
+                self.model, self.data, self.option, self.perturb, self.camera, mujoco.mjtCatBit.mjCAT_ALL, self.scene
+            )
             mujoco.mjr_render(self.viewport, self.scene, self.context)
             mujoco.mjr_readPixels(self._pixels, None, self.viewport, self.context)
             out[i] = self._pixels[::-1].transpose(2, 0, 1)  # GL rows count from the bottom; channels first

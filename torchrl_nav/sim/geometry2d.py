@@ -6,6 +6,7 @@ sampler needs every candidate point's clearance; both come from ``signed_distanc
 a compiled kernel (numba) because these arrays are small and many: NumPy would spend
 its time dispatching tiny operations.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,6 +25,7 @@ class Shapes:
     ``half`` (S, 2) are a box's half extents (unused for circles), ``radius`` (S,) a circle's
     radius (unused for boxes), ``is_box`` (S,) picks the kind.
     """
+
     center: np.ndarray
     yaw: np.ndarray
     half: np.ndarray
@@ -38,13 +40,13 @@ class Shapes:
         """(S,): the radius of a circle around each shape (a box's half-diagonal)."""
         return self._bounding
 
-    def subset(self, ids) -> "Shapes":
+    def subset(self, ids) -> Shapes:
         """The same shapes for envs ``ids``."""
         out = object.__new__(Shapes)
         out.__dict__.update(self.__dict__, center=self.center[ids], yaw=self.yaw[ids])
         return out
 
-    def columns(self, cols: slice) -> "Shapes":
+    def columns(self, cols: slice) -> Shapes:
         """Only shapes ``cols`` (e.g. the walls)."""
         return Shapes(self.center[:, cols], self.yaw[:, cols], self.half[cols], self.radius[cols], self.is_box[cols])
 
@@ -58,7 +60,7 @@ def shape_distance(px, py, cx, cy, yaw, hx, hy, radius, is_box):
         inv = 1.0 / max(length, 1e-12)
         return length - radius, rx * inv, ry * inv
     c, s = math.cos(yaw), math.sin(yaw)
-    lx, ly = c * rx + s * ry, c * ry - s * rx          # in the box's frame
+    lx, ly = c * rx + s * ry, c * ry - s * rx  # in the box's frame
     sx = -1.0 if lx < 0 else 1.0
     sy = -1.0 if ly < 0 else 1.0
     ox, oy = abs(lx) - hx, abs(ly) - hy
@@ -66,7 +68,7 @@ def shape_distance(px, py, cx, cy, yaw, hx, hy, radius, is_box):
     out_len = math.hypot(mx, my)
     if out_len > 0:  # outside: toward the clamped point
         nx, ny, d = sx * mx / out_len, sy * my / out_len, out_len
-    elif ox >= oy:   # inside: through the nearest face
+    elif ox >= oy:  # inside: through the nearest face
         nx, ny, d = sx, 0.0, ox
     else:
         nx, ny, d = 0.0, sy, oy
@@ -79,8 +81,17 @@ def _signed_distance(points, center, yaw, half, radius, is_box, dist, normal):
     for i in range(n):
         for p in range(num_points):
             for k in range(num_shapes):
-                d, nx, ny = shape_distance(points[i, p, 0], points[i, p, 1], center[i, k, 0], center[i, k, 1],
-                                           yaw[i, k], half[k, 0], half[k, 1], radius[k], is_box[k])
+                d, nx, ny = shape_distance(
+                    points[i, p, 0],
+                    points[i, p, 1],
+                    center[i, k, 0],
+                    center[i, k, 1],
+                    yaw[i, k],
+                    half[k, 0],
+                    half[k, 1],
+                    radius[k],
+                    is_box[k],
+                )
                 dist[i, p, k] = d
                 normal[i, p, k, 0] = nx
                 normal[i, p, k, 1] = ny
@@ -95,8 +106,16 @@ def signed_distance(points: np.ndarray, shapes: Shapes, normals: bool = False):
     n, num_points = points.shape[:2]
     dist = np.empty((n, num_points, len(shapes.radius)))
     normal = np.empty((*dist.shape, 2))
-    _signed_distance(np.ascontiguousarray(points, np.float64), shapes.center, shapes.yaw, shapes.half,
-                     shapes.radius, shapes.is_box, dist, normal)
+    _signed_distance(
+        np.ascontiguousarray(points, np.float64),
+        shapes.center,
+        shapes.yaw,
+        shapes.half,
+        shapes.radius,
+        shapes.is_box,
+        dist,
+        normal,
+    )
     return (dist, normal) if normals else dist
 
 
@@ -114,8 +133,9 @@ def _clearance(points, center, yaw, half, radius, is_box, bounding, out):
                 dx, dy = px - center[i, k, 0], py - center[i, k, 1]
                 if reach <= 0.0 or dx * dx + dy * dy >= reach * reach:
                     continue
-                d = shape_distance(px, py, center[i, k, 0], center[i, k, 1], yaw[i, k], half[k, 0], half[k, 1],
-                                   radius[k], is_box[k])[0]
+                d = shape_distance(
+                    px, py, center[i, k, 0], center[i, k, 1], yaw[i, k], half[k, 0], half[k, 1], radius[k], is_box[k]
+                )[0]
                 best = min(best, d)
             out[i, p] = best
 
@@ -123,8 +143,16 @@ def _clearance(points, center, yaw, half, radius, is_box, bounding, out):
 def clearance(points: np.ndarray, shapes: Shapes) -> np.ndarray:
     """(n, P): each point's distance to the nearest shape (negative inside one)."""
     out = np.empty(points.shape[:2])
-    _clearance(np.ascontiguousarray(points, np.float64), shapes.center, shapes.yaw, shapes.half, shapes.radius,
-               shapes.is_box, shapes.bounding_radius, out)
+    _clearance(
+        np.ascontiguousarray(points, np.float64),
+        shapes.center,
+        shapes.yaw,
+        shapes.half,
+        shapes.radius,
+        shapes.is_box,
+        shapes.bounding_radius,
+        out,
+    )
     return out
 
 
@@ -151,14 +179,19 @@ def _place_greedy(i, cands, center, yaw, half, radius, is_box, clearance, spacin
             for j in range(count):
                 if not ok:
                     break
-                if j != k and not todo[i, j] and spacing[k] + spacing[j] > 0 and \
-                        math.hypot(x - out[i, j, 0], y - out[i, j, 1]) < spacing[k] + spacing[j]:
+                if (
+                    j != k
+                    and not todo[i, j]
+                    and spacing[k] + spacing[j] > 0
+                    and math.hypot(x - out[i, j, 0], y - out[i, j, 1]) < spacing[k] + spacing[j]
+                ):
                     ok = False
             for s in range(radius.shape[0]):
                 if not ok:
                     break
-                d, _, _ = shape_distance(x, y, center[i, s, 0], center[i, s, 1], yaw[i, s], half[s, 0], half[s, 1],
-                                         radius[s], is_box[s])
+                d, _, _ = shape_distance(
+                    x, y, center[i, s, 0], center[i, s, 1], yaw[i, s], half[s, 0], half[s, 1], radius[s], is_box[s]
+                )
                 if d < clearance[k]:
                     ok = False
             if ok:
@@ -168,8 +201,26 @@ def _place_greedy(i, cands, center, yaw, half, radius, is_box, clearance, spacin
 
 
 @numba.njit(cache=True)
-def _place_points(keys, counters, rows, inset, center, yaw, half, radius, is_box, clearance, spacing, anchors,
-                  anchor_min, candidates, rounds, restart_after, out, todo):
+def _place_points(
+    keys,
+    counters,
+    rows,
+    inset,
+    center,
+    yaw,
+    half,
+    radius,
+    is_box,
+    clearance,
+    spacing,
+    anchors,
+    anchor_min,
+    candidates,
+    rounds,
+    restart_after,
+    out,
+    todo,
+):
     """Per env i: up to ``rounds`` rounds of ``candidates`` uniform draws per point from its stream
     (key ``keys[i]``, counter ``counters[rows[i]]``) until every point is placed; after
     ``restart_after`` fruitless rounds the env starts over with all its points (greedy placement can
@@ -191,8 +242,9 @@ def _place_points(keys, counters, rows, inset, center, yaw, half, radius, is_box
                 for c in range(candidates):
                     for d in range(2):
                         cands[k, c, d] = (u[(k * candidates + c) * 2 + d] * 2.0 - 1.0) * inset[k, d]
-            _place_greedy(i, cands, center, yaw, half, radius, is_box, clearance, spacing, anchors, anchor_min,
-                          out, todo)
+            _place_greedy(
+                i, cands, center, yaw, half, radius, is_box, clearance, spacing, anchors, anchor_min, out, todo
+            )
 
 
 def _per_point(value, count: int) -> np.ndarray:
@@ -202,9 +254,21 @@ def _per_point(value, count: int) -> np.ndarray:
     return out
 
 
-def place_points(streams, stream: str, ids: np.ndarray, shapes: Shapes, room_half: np.ndarray, clearance,
-                 spacing=0.0, anchors=None, anchor_min: float = 0.0, count: int = 1, candidates: int = 16,
-                 rounds: int = 200, restart_after: int = 8):
+def place_points(
+    streams,
+    stream: str,
+    ids: np.ndarray,
+    shapes: Shapes,
+    room_half: np.ndarray,
+    clearance,
+    spacing=0.0,
+    anchors=None,
+    anchor_min: float = 0.0,
+    count: int = 1,
+    candidates: int = 16,
+    rounds: int = 200,
+    restart_after: int = 8,
+):
     """``count`` points per env of ``shapes`` (the shapes of envs ``ids``), (n, count, 2), uniform in
     the room inset by each point's clearance, placed greedily (see ``_place_greedy``) with draws
     from stream ``stream`` of ``streams`` (an EnvStreams).  Returns the points and a mask of those
@@ -212,11 +276,28 @@ def place_points(streams, stream: str, ids: np.ndarray, shapes: Shapes, room_hal
     n = shapes.center.shape[0]
     clearance, spacing = _per_point(clearance, count), _per_point(spacing, count)
     anchors = np.zeros((n, 0, 2)) if anchors is None else np.ascontiguousarray(anchors, np.float64).reshape(n, -1, 2)
-    inset = np.maximum(room_half[None, :] - clearance[:, None], 1e-6)               # (count, 2)
+    inset = np.maximum(room_half[None, :] - clearance[:, None], 1e-6)  # (count, 2)
     out = np.zeros((n, count, 2))
     todo = np.ones((n, count), bool)
     keys, counters = streams.kernel_state(stream, ids)
-    _place_points(keys, counters, np.asarray(ids, np.int64), inset, np.ascontiguousarray(shapes.center),
-                  np.ascontiguousarray(shapes.yaw), shapes.half, shapes.radius, shapes.is_box, clearance, spacing,
-                  anchors, float(anchor_min), candidates, rounds, restart_after, out, todo)
+    _place_points(
+        keys,
+        counters,
+        np.asarray(ids, np.int64),
+        inset,
+        np.ascontiguousarray(shapes.center),
+        np.ascontiguousarray(shapes.yaw),
+        shapes.half,
+        shapes.radius,
+        shapes.is_box,
+        clearance,
+        spacing,
+        anchors,
+        float(anchor_min),
+        candidates,
+        rounds,
+        restart_after,
+        out,
+        todo,
+    )
     return out, todo

@@ -6,6 +6,7 @@ sees: ``policy_beams`` sectors, each the nearest return in it (min-pooling keeps
 a thin obstacle that falls between the kept beams), clipped to the sensor's range
 and divided by the maximum range.
 """
+
 from __future__ import annotations
 
 import math
@@ -21,15 +22,19 @@ from torchrl_nav.schema import Choice, Int, Key, positive
 
 @dataclass
 class LidarParams:
-    beams: int = 360               # beams cast per scan (Turtlebot3 LDS-01: 360, one per degree)
-    range_min: float = 0.12        # m, returns nearer than this read as range_min
-    range_max: float = 3.5         # m, beyond this nothing is seen
-    fov: float = 2 * np.pi         # rad, centred on the heading (the maze's forward fan uses less)
-    policy_beams: int = 40         # sectors the policy sees (min over each sector's beams)
-    scale: str = "log"             # what the policy sees of a range d: log (log(d / range_min) / log(max / min),
-                                   # fine near obstacles where it matters) or linear (d / range_max)
-    limits: ClassVar[dict[str, Key]] = {"beams": Int(ge=1), "policy_beams": Int(ge=1), "scale": Choice("log", "linear"),
-                                        **positive("range_min", "range_max", "fov")}
+    beams: int = 360  # beams cast per scan (Turtlebot3 LDS-01: 360, one per degree)
+    range_min: float = 0.12  # m, returns nearer than this read as range_min
+    range_max: float = 3.5  # m, beyond this nothing is seen
+    fov: float = 2 * np.pi  # rad, centred on the heading (the maze's forward fan uses less)
+    policy_beams: int = 40  # sectors the policy sees (min over each sector's beams)
+    scale: str = "log"  # what the policy sees of a range d: log (log(d / range_min) / log(max / min),
+    # fine near obstacles where it matters) or linear (d / range_max)
+    limits: ClassVar[dict[str, Key]] = {
+        "beams": Int(ge=1),
+        "policy_beams": Int(ge=1),
+        "scale": Choice("log", "linear"),
+        **positive("range_min", "range_max", "fov"),
+    }
 
 
 @numba.njit(cache=True)
@@ -62,11 +67,19 @@ def scale_ranges(d, range_min: float, range_max: float, log: bool):
 
 
 class Lidar:
-    def __init__(self, params: LidarParams, batch, site_height: float, geomgroup: np.ndarray,
-                 exclude_body: int, key: str = "env.lidar"):
+    def __init__(
+        self,
+        params: LidarParams,
+        batch,
+        site_height: float,
+        geomgroup: np.ndarray,
+        exclude_body: int,
+        key: str = "env.lidar",
+    ):
         if params.beams < 1 or params.policy_beams < 1 or params.beams % params.policy_beams:
-            raise ConfigError(f"{key}.policy_beams", params.policy_beams,
-                              f"it must be >= 1 and divide {key}.beams = {params.beams}")
+            raise ConfigError(
+                f"{key}.policy_beams", params.policy_beams, f"it must be >= 1 and divide {key}.beams = {params.beams}"
+            )
         if not 0 < params.range_min < params.range_max:
             raise ConfigError(f"{key}.range_max", params.range_max, "it must exceed range_min > 0")
         if params.scale not in ("log", "linear"):
@@ -80,8 +93,11 @@ class Lidar:
         # a full circle has no end beam (and its first sector is centred on the heading);
         # a fan includes both edges
         per_sector = params.beams // params.policy_beams
-        self.angles = ((np.arange(params.beams) - (per_sector - 1) / 2) * (2 * np.pi / params.beams) if full
-                       else np.linspace(-params.fov / 2, params.fov / 2, params.beams))
+        self.angles = (
+            (np.arange(params.beams) - (per_sector - 1) / 2) * (2 * np.pi / params.beams)
+            if full
+            else np.linspace(-params.fov / 2, params.fov / 2, params.beams)
+        )
         self._cos, self._sin = np.cos(self.angles), np.sin(self.angles)
         self._pnt = np.zeros((batch.nsim, params.beams, 3))
         self._pnt[:, :, 2] = site_height
@@ -92,8 +108,14 @@ class Lidar:
         distances (m, beams) with inf for no return within range_max, and the geom ids hit (-1 for none)."""
         m = len(origin)
         pnt, vec = self._pnt[:m], self._vec[:m]
-        _beams(np.ascontiguousarray(origin, np.float64), np.ascontiguousarray(heading, np.float64),
-               self._cos, self._sin, pnt, vec)
+        _beams(
+            np.ascontiguousarray(origin, np.float64),
+            np.ascontiguousarray(heading, np.float64),
+            self._cos,
+            self._sin,
+            pnt,
+            vec,
+        )
         dist, geom = self.batch.ray(pnt, vec, geomgroup=self.geomgroup, bodyexclude=self.exclude, ids=ids)
         _out_of_range(dist, geom, self.p.range_max)
         return dist, geom
@@ -101,5 +123,9 @@ class Lidar:
     def observe(self, dist: np.ndarray) -> np.ndarray:
         """(n, policy_beams) in [0, 1]: each sector's nearest return, scaled by ``scale``."""
         sectors = dist.reshape(dist.shape[0], self.p.policy_beams, -1).min(axis=2)
-        return scale_ranges(np.clip(sectors, self.p.range_min, self.p.range_max), self.p.range_min,
-                            self.p.range_max, self.p.scale == "log")
+        return scale_ranges(
+            np.clip(sectors, self.p.range_min, self.p.range_max),
+            self.p.range_min,
+            self.p.range_max,
+            self.p.scale == "log",
+        )

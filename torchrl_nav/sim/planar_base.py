@@ -3,6 +3,7 @@
 The base's origin is the axle's midpoint; the tasks reason about the footprint's centre, where the
 LiDAR sits, ``_lidar_offset`` metres along the heading from the axle (negative: behind it).
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -25,6 +25,7 @@ stop tries the command, then smaller forward speeds, then smaller turns, and kee
 one.  The scan is a step old and people move: the stop covers the robot's own motion, not a person
 walking into it.
 """
+
 from __future__ import annotations
 
 import math
@@ -44,15 +45,22 @@ _FALLBACKS = np.array([(1.0, 1.0), (0.5, 1.0), (0.25, 1.0), (0.0, 1.0), (0.0, 0.
 @dataclass
 class SafetyStopParams:
     enabled: bool = False
-    margin: float = 0.02          # m added to the field's radius
-    response_time: float = 0.1    # s, the servos' time constant
-    penalty: float = 0.0          # safety reward per step whose command the stop shortened (<= 0)
+    margin: float = 0.02  # m added to the field's radius
+    response_time: float = 0.1  # s, the servos' time constant
+    penalty: float = 0.0  # safety reward per step whose command the stop shortened (<= 0)
     limits: ClassVar[dict[str, Key]] = {"margin": Float(ge=0), "response_time": Float(ge=0), "penalty": Float(le=0)}
 
 
 class SafetyStop:
-    def __init__(self, params: SafetyStopParams, beam_angles: np.ndarray, radius: float, axle_offset: float,
-                 ctrl_dt: float, key: str = "env.safety_stop"):
+    def __init__(
+        self,
+        params: SafetyStopParams,
+        beam_angles: np.ndarray,
+        radius: float,
+        axle_offset: float,
+        ctrl_dt: float,
+        key: str = "env.safety_stop",
+    ):
         for name in ("margin", "response_time"):
             if not getattr(params, name) >= 0:
                 raise ConfigError(f"{key}.{name}", getattr(params, name), "it must be >= 0")
@@ -68,9 +76,19 @@ class SafetyStop:
     def cap(self, commands: np.ndarray, scan: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """(n, 2) the first safe command of ``commands`` (n, 2) scaled by the fallbacks ((0, 0) if none is)."""
         out = np.empty_like(commands, dtype=np.float64)
-        _cap(np.ascontiguousarray(commands, np.float64), np.ascontiguousarray(scan, np.float64),
-             np.ascontiguousarray(velocity, np.float64), self._cos, self._sin, self.field, self.axle, self.tau,
-             self.ctrl_dt, _FALLBACKS, out)
+        _cap(
+            np.ascontiguousarray(commands, np.float64),
+            np.ascontiguousarray(scan, np.float64),
+            np.ascontiguousarray(velocity, np.float64),
+            self._cos,
+            self._sin,
+            self.field,
+            self.axle,
+            self.tau,
+            self.ctrl_dt,
+            _FALLBACKS,
+            out,
+        )
         return out
 
 

@@ -4,6 +4,7 @@ torchrl_nav (or building one task) never loads the others or their compiled kern
 Each entry names the task class as "module:Class" and its Gymnasium id.  ``register_task`` adds a
 task of your own (docs/add_a_task.md); every entry point then accepts ``env.name=<your task>``.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -25,8 +26,7 @@ TASKS: dict[str, TaskEntry] = {
     "kuka_grasp": TaskEntry("torchrl_nav.tasks.kuka_grasp.task:KukaGraspTask", "torchrl_nav/KukaGrasp-v0"),
     "maze": TaskEntry("torchrl_nav.tasks.maze.task:MazeTask", "torchrl_nav/Maze-v0"),
     "social_nav": TaskEntry("torchrl_nav.tasks.social_nav.task:SocialNavTask", "torchrl_nav/SocialNav-v0"),
-    "target_follow": TaskEntry("torchrl_nav.tasks.target_follow.task:TargetFollowTask",
-                               "torchrl_nav/TargetFollow-v0"),
+    "target_follow": TaskEntry("torchrl_nav.tasks.target_follow.task:TargetFollowTask", "torchrl_nav/TargetFollow-v0"),
 }
 
 

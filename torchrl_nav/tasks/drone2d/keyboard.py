@@ -46,6 +46,7 @@ repeat while a key is held) but never releases, so a press acts for
 same key (a tap, or auto repeat) extends the hold to ``hold_seconds`` after
 that press.  Times are plain seconds of any clock the caller uses throughout.
 """
+
 from __future__ import annotations
 
 import threading
@@ -59,8 +60,16 @@ from torchrl_nav.tasks.drone2d.task import PAPER_HOVER
 KEY_RIGHT, KEY_LEFT, KEY_DOWN, KEY_UP = 262, 263, 264, 265
 KEY_A, KEY_D, KEY_S, KEY_W = 65, 68, 83, 87
 
-KEYMAP = {KEY_UP: "up", KEY_W: "up", KEY_DOWN: "down", KEY_S: "down",
-          KEY_LEFT: "left", KEY_A: "left", KEY_RIGHT: "right", KEY_D: "right"}
+KEYMAP = {
+    KEY_UP: "up",
+    KEY_W: "up",
+    KEY_DOWN: "down",
+    KEY_S: "down",
+    KEY_LEFT: "left",
+    KEY_A: "left",
+    KEY_RIGHT: "right",
+    KEY_D: "right",
+}
 OPPOSITE = {"up": "down", "down": "up", "left": "right", "right": "left"}
 COMMANDS = ("up", "down", "left", "right")
 # the paper's DQN tilt actions (0.0406, 0.0394) differ by 2 x 0.0006: the same turn from one rotor
@@ -79,8 +88,9 @@ class KeyboardPilot:
     3 %; at most 2 d / 0.04).
     """
 
-    def __init__(self, differential: float = 0.003, hold_seconds: float = 0.25, climb: float = 1.0,
-                 drop: float = DQN_TILT_DROP):
+    def __init__(
+        self, differential: float = 0.003, hold_seconds: float = 0.25, climb: float = 1.0, drop: float = DQN_TILT_DROP
+    ):
         if not differential > 0:
             raise ConfigError("env.differential", differential, "the keyboard pilot needs d > 0")
         if not hold_seconds > 0:
@@ -90,8 +100,12 @@ class KeyboardPilot:
         self.k = differential / PAPER_HOVER
         max_drop = 2.0 * self.k
         if not 0 < drop <= max_drop + 1e-12:
-            raise ConfigError("drop", drop, f"it must lie in (0, {max_drop:.4g}]: with d = {differential:g}, "
-                              f"|a1| <= 1 lets one rotor alone drop by at most 2 d / 0.04 of hover")
+            raise ConfigError(
+                "drop",
+                drop,
+                f"it must lie in (0, {max_drop:.4g}]: with d = {differential:g}, "
+                f"|a1| <= 1 lets one rotor alone drop by at most 2 d / 0.04 of hover",
+            )
         self.hold_seconds = float(hold_seconds)
         self.climb = float(climb)
         self.drop = float(drop)

@@ -58,26 +58,27 @@ paper's a1 for d = 0.003; for another d it is rescaled by 0.003 / d (then
 clamped to +-1) so that the same command gives the same thrust difference; with
 d = 0.0006 it saturates five times sooner and scores 39.2 balloons per game.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from collections.abc import Mapping
 
 import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
 
 # the observation's scales (torchrl_nav/tasks/drone2d/task.py)
-OBS_POS_SCALE = 6.81   # m, balloon offset
-OBS_VEL_SCALE = 5.0    # m/s, linear velocity
-OBS_RATE_SCALE = 5.0   # rad/s, pitch rate
+OBS_POS_SCALE = 6.81  # m, balloon offset
+OBS_VEL_SCALE = 5.0  # m/s, linear velocity
+OBS_RATE_SCALE = 5.0  # rad/s, pitch rate
 PAPER_DIFFERENTIAL = 0.003  # the d the paper's PID was tuned with
 
 PAPER_GAINS: dict[str, dict[str, float]] = {
-    "x": {"kp": 0.2, "kd": 0.2, "limit": 25.0},        # px -> target angle, deg
-    "angle": {"kp": 0.02, "kd": 0.01, "limit": 1.0},   # deg -> a1
-    "y": {"kp": 2.5, "kd": 1.5, "limit": 100.0},       # px -> target vertical speed, px/s
-    "vy": {"kp": 1.0, "kd": 0.0, "limit": 1.0},        # px/s -> a0
+    "x": {"kp": 0.2, "kd": 0.2, "limit": 25.0},  # px -> target angle, deg
+    "angle": {"kp": 0.02, "kd": 0.01, "limit": 1.0},  # deg -> a1
+    "y": {"kp": 2.5, "kd": 1.5, "limit": 100.0},  # px -> target vertical speed, px/s
+    "vy": {"kp": 1.0, "kd": 0.0, "limit": 1.0},  # px/s -> a0
 }
 
 DEFAULT_GAINS: dict[str, dict[str, float]] = {
@@ -107,8 +108,12 @@ class Drone2DPID(nn.Module):
     ``{"x": {"limit": 25.0}}``; pass ``PAPER_GAINS`` for the paper's values.
     """
 
-    def __init__(self, differential: float = PAPER_DIFFERENTIAL, px_per_m: float = 29.358,
-                 gains: Mapping[str, Mapping[str, float]] | None = None):
+    def __init__(
+        self,
+        differential: float = PAPER_DIFFERENTIAL,
+        px_per_m: float = 29.358,
+        gains: Mapping[str, Mapping[str, float]] | None = None,
+    ):
         super().__init__()
         if differential <= 0:
             raise ValueError(f"differential must be > 0, got {differential}")
@@ -125,8 +130,8 @@ class Drone2DPID(nn.Module):
         obs = observation
         px = self.px_per_m
         # paper units: px, px/s, deg, deg/s; screen y down
-        ex = obs[..., 0] * (OBS_POS_SCALE * px)          # balloon x - drone x
-        ey = -obs[..., 1] * (OBS_POS_SCALE * px)         # balloon y - drone y (y down)
+        ex = obs[..., 0] * (OBS_POS_SCALE * px)  # balloon x - drone x
+        ey = -obs[..., 1] * (OBS_POS_SCALE * px)  # balloon y - drone y (y down)
         vx = obs[..., 4] * (OBS_VEL_SCALE * px)
         vy = -obs[..., 5] * (OBS_VEL_SCALE * px)
         angle = torch.rad2deg(torch.atan2(obs[..., 6], obs[..., 7]))
@@ -143,8 +148,10 @@ class Drone2DPID(nn.Module):
         return torch.stack([a0, a1.clamp(-1.0, 1.0)], dim=-1)
 
 
-def pid_policy(differential: float = PAPER_DIFFERENTIAL, px_per_m: float = 29.358,
-               gains: Mapping[str, Mapping[str, float]] | None = None) -> TensorDictModule:
+def pid_policy(
+    differential: float = PAPER_DIFFERENTIAL,
+    px_per_m: float = 29.358,
+    gains: Mapping[str, Mapping[str, float]] | None = None,
+) -> TensorDictModule:
     """The PID as a TensorDict policy: reads "observation", writes "action"."""
-    return TensorDictModule(Drone2DPID(differential, px_per_m, gains),
-                            in_keys=["observation"], out_keys=["action"])
+    return TensorDictModule(Drone2DPID(differential, px_per_m, gains), in_keys=["observation"], out_keys=["action"])

@@ -5,6 +5,7 @@ envs, NumPy would spend most of that time dispatching tiny (n, 5) array
 operations.  The rules themselves (what a hit and a crash are, each reward term)
 are documented in drone2d.py; this module only evaluates them.
 """
+
 from __future__ import annotations
 
 import math

@@ -17,6 +17,7 @@ Observation (a cleaner equivalent of the paper's 7 values): balloon offset in
 the world frame and in the body frame (/ 6.81 m), velocity (/ 5 m/s),
 sin and cos of the pitch angle, pitch rate (/ 5 rad/s).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -43,32 +44,37 @@ DISCRETE_SETS = {
 
 @dataclass
 class Drone2DParams:
-    mode: str = "train"              # train | game
-    episode_seconds: float = 20.0    # paper: 20-s training episodes
-    game_seconds: float = 100.0      # paper: the 100-s balloon game
-    respawn_seconds: float = 3.0     # paper: out for 3 s after a crash
-    frame_skip: int = 5              # paper: each action held for 5 frames of 1/60 s
-    differential: float = 0.003      # paper's d (hover = 0.04): 0.0006 (SAC run 2) or 0.003 (SAC_2)
+    mode: str = "train"  # train | game
+    episode_seconds: float = 20.0  # paper: 20-s training episodes
+    game_seconds: float = 100.0  # paper: the 100-s balloon game
+    respawn_seconds: float = 3.0  # paper: out for 3 s after a crash
+    frame_skip: int = 5  # paper: each action held for 5 frames of 1/60 s
+    differential: float = 0.003  # paper's d (hover = 0.04): 0.0006 (SAC run 2) or 0.003 (SAC_2)
     discrete_differential: float = 0.0006  # the DQN tilt actions (0.0406, 0.0394)
-    discrete_set: str = "paper"      # the discrete actions: paper (5) or grid5 (25, see DISCRETE_SETS)
-    gravity: float = 9.81            # m/s^2 (0.08 px/frame^2)
-    px_per_m: float = 29.358         # the length scale, for the pixel-based reward
-    hit_radius: float = 1.703        # 50 px
-    crash_distance: float = 34.06    # 1000 px from the balloon
+    discrete_set: str = "paper"  # the discrete actions: paper (5) or grid5 (25, see DISCRETE_SETS)
+    gravity: float = 9.81  # m/s^2 (0.08 px/frame^2)
+    px_per_m: float = 29.358  # the length scale, for the pixel-based reward
+    hit_radius: float = 1.703  # 50 px
+    crash_distance: float = 34.06  # 1000 px from the balloon
     balloon_half_extent: float = 6.81  # balloons uniform in [200, 600) px = +-200 px around the start
-    reward: dict = field(default_factory=lambda: {
-        "alive": 1.0 / 60.0,            # per frame alive
-        "distance": -1.0 / (100 * 60),  # per frame per px of distance to the balloon
-        "balloon": 100.0,               # per balloon
-        "crash": -1000.0,               # on a crash (ends a training episode)
-    })
+    reward: dict = field(
+        default_factory=lambda: {
+            "alive": 1.0 / 60.0,  # per frame alive
+            "distance": -1.0 / (100 * 60),  # per frame per px of distance to the balloon
+            "balloon": 100.0,  # per balloon
+            "crash": -1000.0,  # on a crash (ends a training episode)
+        }
+    )
     # ranges beyond the field types (registry.task_params checks both before the task is built)
     limits: ClassVar[dict[str, Key]] = {
         **positive("episode_seconds", "game_seconds", "gravity", "px_per_m", "hit_radius", "crash_distance"),
-        **non_negative("respawn_seconds", "balloon_half_extent"), "frame_skip": Int(ge=1),
+        **non_negative("respawn_seconds", "balloon_half_extent"),
+        "frame_skip": Int(ge=1),
         # d beyond hover (0.04) would ask one rotor for negative thrust
-        "differential": Float(gt=0, le=0.04), "discrete_differential": Float(gt=0, le=0.04),
-        "mode": Choice("train", "game"), "discrete_set": Choice("paper", "grid5"),
+        "differential": Float(gt=0, le=0.04),
+        "discrete_differential": Float(gt=0, le=0.04),
+        "mode": Choice("train", "game"),
+        "discrete_set": Choice("paper", "grid5"),
     }
 
 
@@ -80,8 +86,16 @@ class Drone2DTask(MujocoTask):
     discrete_actions = DISCRETE_SETS["paper"]  # env.discrete_set picks the instance's
     forward_on_reset = False  # observations read qpos/qvel only
     stage_params = ("balloon_half_extent",)  # how far balloons appear (a curriculum can start them close)
-    info_keys = {"reward/alive": float, "reward/distance": float, "reward/balloon": float, "reward/crash": float,
-                 "hits": int, "crashed": bool, "score": int, "out": bool}
+    info_keys = {
+        "reward/alive": float,
+        "reward/distance": float,
+        "reward/balloon": float,
+        "reward/crash": float,
+        "hits": int,
+        "crashed": bool,
+        "score": int,
+        "out": bool,
+    }
 
     def check_params(self, p: Drone2DParams) -> None:
         if p.mode not in ("train", "game"):
@@ -94,9 +108,17 @@ class Drone2DTask(MujocoTask):
         if p.discrete_set not in DISCRETE_SETS:
             raise ConfigError("env.discrete_set", p.discrete_set, f"choose {' or '.join(DISCRETE_SETS)}")
 
-    def __init__(self, params: Drone2DParams, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "drone2d.xml",
-                 env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        params: Drone2DParams,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        mjcf: str = "drone2d.xml",
+        env_ids: np.ndarray | None = None,
+    ):
         self.check_params(params)
         self.discrete_actions = DISCRETE_SETS[params.discrete_set]
         model = load_mjcf(mjcf)
@@ -109,8 +131,11 @@ class Drone2DTask(MujocoTask):
         super().__init__(model, num_envs, seed, nthread, env_offset, action_mode, env_ids)
         mass = float(model.body("drone").mass[0])
         self.hover_force = mass * params.gravity / 2.0
-        d = params.discrete_differential if action_mode == "discrete" and params.discrete_set == "paper" \
+        d = (
+            params.discrete_differential
+            if action_mode == "discrete" and params.discrete_set == "paper"
             else params.differential
+        )
         self.diff_force = self.hover_force * d / PAPER_HOVER
         self.mocap_pos = self.batch.bind("mocap_pos")
         n = self.num_envs
@@ -176,10 +201,12 @@ class Drone2DTask(MujocoTask):
         frame_totals(dist, in_game, self.p.crash_distance, crashed, alive_frames, dist_sum)
         self._after_crash(crashed, ~in_game)
         self.score += hits
-        terms = {"alive": self.rw["alive"] * alive_frames,
-                 "distance": self.rw["distance"] * self.p.px_per_m * dist_sum,
-                 "balloon": self.rw["balloon"] * hits,
-                 "crash": self.rw["crash"] * crashed}
+        terms = {
+            "alive": self.rw["alive"] * alive_frames,
+            "distance": self.rw["distance"] * self.p.px_per_m * dist_sum,
+            "balloon": self.rw["balloon"] * hits,
+            "crash": self.rw["crash"] * crashed,
+        }
         reward = terms["alive"] + terms["distance"] + terms["balloon"] + terms["crash"]
         terminated = crashed if self.p.mode == "train" else np.zeros(self.num_envs, bool)
         info = {f"reward/{k}": v for k, v in terms.items()}
@@ -215,9 +242,14 @@ class Drone2DTask(MujocoTask):
     # ---- scene -----------------------------------------------------------
     def scene_state(self) -> dict[str, np.ndarray]:
         """World-frame state for the Rerun scene recorder and the viewer."""
-        return {"drone_pos": self.qpos[:, :2].copy(), "drone_angle": self.qpos[:, 2].copy(),
-                "thrust": np.asarray(self.ctrl).copy(), "balloon_pos": self.balloon.copy(),
-                "score": self.score.copy(), "out": self.out_steps > 0}
+        return {
+            "drone_pos": self.qpos[:, :2].copy(),
+            "drone_angle": self.qpos[:, 2].copy(),
+            "thrust": np.asarray(self.ctrl).copy(),
+            "balloon_pos": self.balloon.copy(),
+            "score": self.score.copy(),
+            "out": self.out_steps > 0,
+        }
 
     @classmethod
     def scene_blueprint(cls):

@@ -12,6 +12,7 @@ gives the success a policy could reach; it is not an image-based policy.
 
     python -m torchrl_nav.tasks.kuka_grasp.grasp_oracle --episodes 256   # oracle and random success, both splits
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,19 +23,24 @@ CROWD_RADIUS = 0.06  # m: another object this near the chosen one's centre may b
 def _rotations(quat: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotation matrices of (..., 4) unit quaternions (w, x, y, z)."""
     w, x, y, z = np.moveaxis(quat, -1, 0)
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
 
 
 def thinnest_yaw(quat: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     """(...,) the wrist yaw in [-pi/2, pi/2] whose jaw closing direction (kuka_ik.jaw_direction:
     (-sin yaw, cos yaw)) is the object's thinnest horizontal direction."""
-    spread = 0.5 * inertia.sum(-1, keepdims=True) - inertia          # principal second moments of mass
+    spread = 0.5 * inertia.sum(-1, keepdims=True) - inertia  # principal second moments of mass
     rot = _rotations(quat)
-    world = rot @ (spread[..., :, None] * np.swapaxes(rot, -1, -2))   # R diag(spread) R^T
+    world = rot @ (spread[..., :, None] * np.swapaxes(rot, -1, -2))  # R diag(spread) R^T
     vals, vecs = np.linalg.eigh(world[..., :2, :2])
-    u = vecs[..., :, 0]                                                # the least-spread horizontal axis
+    u = vecs[..., :, 0]  # the least-spread horizontal axis
     yaw = np.arctan2(-u[..., 0], u[..., 1])
     return (yaw + np.pi / 2) % np.pi - np.pi / 2
 
@@ -52,15 +58,16 @@ class GraspOracle:
             self.chosen[slice(None) if rows is None else rows] = -1
 
     def _choose(self, state: dict, rows: np.ndarray) -> np.ndarray:
-        pos = state["object_pos"][rows]                                      # (m, k, 3)
+        pos = state["object_pos"][rows]  # (m, k, 3)
         center = state["tray_center"][rows][:, None]
-        lying = (np.abs(pos[..., :2] - center).max(-1) < self.tray_half) & \
-                (pos[..., 2] - state["floor_z"][rows, None] < 0.1)
+        lying = (np.abs(pos[..., :2] - center).max(-1) < self.tray_half) & (
+            pos[..., 2] - state["floor_z"][rows, None] < 0.1
+        )
         gap = np.linalg.norm(pos[:, :, None, :2] - pos[:, None, :, :2], axis=-1)
         gap[:, np.arange(pos.shape[1]), np.arange(pos.shape[1])] = np.inf
         crowded = (gap < CROWD_RADIUS).any(-1)
         reach = np.linalg.norm(pos[..., :2] - state["ee_target"][rows, None, :2], axis=-1)
-        score = reach + 1.0 * crowded + 10.0 * ~lying   # lying in the tray first, then alone, then near
+        score = reach + 1.0 * crowded + 10.0 * ~lying  # lying in the tray first, then alone, then near
         return score.argmin(-1)
 
     def act(self, state: dict) -> np.ndarray:
@@ -80,8 +87,9 @@ class GraspOracle:
         return np.clip(out, -1.0, 1.0)
 
 
-def success_rate(policy: str, episodes: int = 256, num_envs: int = 64, seed: int = 0, nthread: int = 0,
-                 **params) -> dict:
+def success_rate(
+    policy: str, episodes: int = 256, num_envs: int = 64, seed: int = 0, nthread: int = 0, **params
+) -> dict:
     """Success of ``policy`` (oracle | random) over ``episodes`` kuka_grasp episodes (one per env
     and batch, batches of ``num_envs``), with a 95% Wilson interval."""
     from torchrl_nav.envs.builder import (
@@ -112,8 +120,14 @@ def success_rate(policy: str, episodes: int = 256, num_envs: int = 64, seed: int
     p, z = k / n, 1.96
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     center = (p + z * z / (2 * n)) / (1 + z * z / n)
-    return {"policy": policy, "split": task.p.object_split, "episodes": n, "successes": k, "success": p,
-            "ci95": (center - half, center + half)}
+    return {
+        "policy": policy,
+        "split": task.p.object_split,
+        "episodes": n,
+        "successes": k,
+        "success": p,
+        "ci95": (center - half, center + half),
+    }
 
 
 if __name__ == "__main__":
@@ -129,5 +143,7 @@ if __name__ == "__main__":
         for name in ("oracle", "random"):
             out = success_rate(name, args.episodes, args.num_envs, args.seed, object_split=split)
             lo, hi = out["ci95"]
-            print(f"{name:6s} {split:5s}: {out['successes']}/{out['episodes']} = {out['success']:.3f} "
-                  f"(95% CI {lo:.3f}-{hi:.3f})")
+            print(
+                f"{name:6s} {split:5s}: {out['successes']}/{out['episodes']} = {out['success']:.3f} "
+                f"(95% CI {lo:.3f}-{hi:.3f})"
+            )

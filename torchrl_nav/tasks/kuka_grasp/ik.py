@@ -8,6 +8,7 @@ takes a damped least-squares step on the 6-D pose error.  The arm has 7 joints f
 6-D task; the spare degree of freedom is pulled towards a rest posture in the
 Jacobian's null space, which keeps the elbow up and the solution smooth from step to step.
 """
+
 from __future__ import annotations
 
 import mujoco
@@ -41,9 +42,19 @@ def rotation_error(rot: np.ndarray, target: np.ndarray) -> np.ndarray:
 class ArmIK:
     """Damped least squares IK for the first ``ARM_JOINTS`` joints of ``model``, ``nsim`` rows at a time."""
 
-    def __init__(self, model: mujoco.MjModel, nsim: int, site: str = "ee", nthread: int = 1,
-                 damping: float = 0.02, iterations: int = 30, tolerance: float = 2e-4,
-                 rest: np.ndarray | None = None, null_gain: float = 0.3, rot_weight: float = 0.5):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        nsim: int,
+        site: str = "ee",
+        nthread: int = 1,
+        damping: float = 0.02,
+        iterations: int = 30,
+        tolerance: float = 2e-4,
+        rest: np.ndarray | None = None,
+        null_gain: float = 0.3,
+        rot_weight: float = 0.5,
+    ):
         kin = model.__copy__()
         kin.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
         self.batch = mujoco.batch.Batch(kin, nsim=int(nsim), nthread=int(nthread))
@@ -72,7 +83,7 @@ class ArmIK:
         q = np.array(q, np.float64)
         target = down_rotation(np.asarray(yaw, np.float64))
         ids = np.arange(len(q))
-        eye6 = np.eye(6) * self.damping ** 2
+        eye6 = np.eye(6) * self.damping**2
         eye7 = np.eye(ARM_JOINTS)
         err_pos = np.full(len(q), np.inf)
         for _ in range(self.iterations):
@@ -85,7 +96,7 @@ class ArmIK:
             jac = np.concatenate([jacp[:, :, self.dof], self.rot_weight * jacr[:, :, self.dof]], axis=1)
             jt = jac.transpose(0, 2, 1)
             jjt = jac @ jt
-            pinv = jt @ np.linalg.inv(jjt + eye6)                  # (m, 7, 6), damped: the task step
+            pinv = jt @ np.linalg.inv(jjt + eye6)  # (m, 7, 6), damped: the task step
             dq = (pinv @ e[:, :, None])[:, :, 0]
             # the posture pull through an (almost) exact null-space projector, so that it leaves
             # the pose alone (a damped projector leaks, and the error would stall at ~1 mm)

@@ -21,6 +21,7 @@ How the fields are made right:
   bounds we write.  Bodies have at most 3 geoms, so this costs nothing.
 A test compares a slot-swapped simulation with one compiled directly with those shapes.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -36,18 +37,33 @@ from torchrl_nav.tasks.kuka_grasp.objects import (
     part_volume,
 )
 
-SLOTS = 5              # objects per episode (paper)
-PARTS = 3              # geoms per slot: the most parts a shape has
-OBJECT_GROUP = 2       # geom group of the objects (static scene 0, arm 1)
-HIDDEN_GROUP = 5       # inert slot geoms live here (never rendered)
-INERT_SIZE = 1e-4      # m, an inert geom's size
+SLOTS = 5  # objects per episode (paper)
+PARTS = 3  # geoms per slot: the most parts a shape has
+OBJECT_GROUP = 2  # geom group of the objects (static scene 0, arm 1)
+HIDDEN_GROUP = 5  # inert slot geoms live here (never rendered)
+INERT_SIZE = 1e-4  # m, an inert geom's size
 
-_GEOM_TYPES = {"box": mujoco.mjtGeom.mjGEOM_BOX, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
-               "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
-               "mesh": mujoco.mjtGeom.mjGEOM_MESH}
+_GEOM_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "mesh": mujoco.mjtGeom.mjGEOM_MESH,
+}
 # the per-geom model fields a slot takes from its shape (all per-simulation, via Batch.expand)
-GEOM_FIELDS = ("geom_type", "geom_dataid", "geom_size", "geom_pos", "geom_quat", "geom_rbound", "geom_aabb",
-               "geom_contype", "geom_conaffinity", "geom_rgba", "geom_group")
+GEOM_FIELDS = (
+    "geom_type",
+    "geom_dataid",
+    "geom_size",
+    "geom_pos",
+    "geom_quat",
+    "geom_rbound",
+    "geom_aabb",
+    "geom_contype",
+    "geom_conaffinity",
+    "geom_rgba",
+    "geom_group",
+)
 
 
 def _mesh_name(shape: ObjectShape, part: int) -> str:
@@ -63,11 +79,19 @@ def _add_meshes(spec: mujoco.MjSpec, shapes: list[ObjectShape]) -> None:
 
 def _add_parts(body, shape: ObjectShape) -> None:
     volumes = [1.0 if p.kind == "mesh" else part_volume(p) for p in shape.parts]
-    for j, (part, vol) in enumerate(zip(shape.parts, volumes)):
-        extra = ({"meshname": _mesh_name(shape, j)} if part.kind == "mesh"
-                 else {"size": list(part.size) + [0.0] * (3 - len(part.size))})
-        body.add_geom(type=_GEOM_TYPES[part.kind], pos=list(part.pos), quat=list(part.quat),
-                      mass=MASS * vol / sum(volumes), **extra)
+    for j, (part, vol) in enumerate(zip(shape.parts, volumes, strict=True)):
+        extra = (
+            {"meshname": _mesh_name(shape, j)}
+            if part.kind == "mesh"
+            else {"size": list(part.size) + [0.0] * (3 - len(part.size))}
+        )
+        body.add_geom(
+            type=_GEOM_TYPES[part.kind],
+            pos=list(part.pos),
+            quat=list(part.quat),
+            mass=MASS * vol / sum(volumes),
+            **extra,
+        )
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -79,31 +103,34 @@ def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 @dataclass
 class ShapeLibrary:
     """Compiled, slot-ready fields of every shape of a split: ``geom[field]`` is (num_shapes, PARTS, ...)."""
+
     shapes: list[ObjectShape]
     geom: dict[str, np.ndarray]
-    inertia: np.ndarray            # (num_shapes, 3) principal moments, kg m^2
-    half_height: np.ndarray        # (num_shapes,) m, the largest |z| of the shape in its slot frame
-    radius: np.ndarray             # (num_shapes,) m, bounding radius about the centre of mass
+    inertia: np.ndarray  # (num_shapes, 3) principal moments, kg m^2
+    half_height: np.ndarray  # (num_shapes,) m, the largest |z| of the shape in its slot frame
+    radius: np.ndarray  # (num_shapes,) m, bounding radius about the centre of mass
 
     @classmethod
-    def build(cls, shapes: list[ObjectShape]) -> "ShapeLibrary":
+    def build(cls, shapes: list[ObjectShape]) -> ShapeLibrary:
         spec = mujoco.MjSpec()
         _add_meshes(spec, shapes)
         for k, shape in enumerate(shapes):
             _add_parts(spec.worldbody.add_body(name=f"shape{k}", pos=[k * 0.2, 0.0, 0.0]), shape)
         m = spec.compile()
         n = len(shapes)
-        geom = {"geom_type": np.full((n, PARTS), int(mujoco.mjtGeom.mjGEOM_SPHERE), np.int32),
-                "geom_dataid": np.full((n, PARTS), -1, np.int32),
-                "geom_size": np.zeros((n, PARTS, 3)) + [INERT_SIZE, 0.0, 0.0],
-                "geom_pos": np.zeros((n, PARTS, 3)),
-                "geom_quat": np.zeros((n, PARTS, 4)) + [1.0, 0.0, 0.0, 0.0],
-                "geom_rbound": np.full((n, PARTS), INERT_SIZE),
-                "geom_aabb": np.zeros((n, PARTS, 6)) + [0, 0, 0, INERT_SIZE, INERT_SIZE, INERT_SIZE],
-                "geom_contype": np.zeros((n, PARTS), np.int32),
-                "geom_conaffinity": np.zeros((n, PARTS), np.int32),
-                "geom_rgba": np.zeros((n, PARTS, 4)),
-                "geom_group": np.full((n, PARTS), HIDDEN_GROUP, np.int32)}
+        geom = {
+            "geom_type": np.full((n, PARTS), int(mujoco.mjtGeom.mjGEOM_SPHERE), np.int32),
+            "geom_dataid": np.full((n, PARTS), -1, np.int32),
+            "geom_size": np.zeros((n, PARTS, 3)) + [INERT_SIZE, 0.0, 0.0],
+            "geom_pos": np.zeros((n, PARTS, 3)),
+            "geom_quat": np.zeros((n, PARTS, 4)) + [1.0, 0.0, 0.0, 0.0],
+            "geom_rbound": np.full((n, PARTS), INERT_SIZE),
+            "geom_aabb": np.zeros((n, PARTS, 6)) + [0, 0, 0, INERT_SIZE, INERT_SIZE, INERT_SIZE],
+            "geom_contype": np.zeros((n, PARTS), np.int32),
+            "geom_conaffinity": np.zeros((n, PARTS), np.int32),
+            "geom_rgba": np.zeros((n, PARTS, 4)),
+            "geom_group": np.full((n, PARTS), HIDDEN_GROUP, np.int32),
+        }
         inertia, half_height, radius = np.zeros((n, 3)), np.zeros(n), np.zeros(n)
         for k, shape in enumerate(shapes):
             b = m.body(f"shape{k}").id
@@ -153,16 +180,29 @@ def build_grasp_model(arm_mjcf: str | Path, library: ShapeLibrary, slots: int = 
     for s in range(slots):
         # parked apart under the table until an episode drops it into the tray
         # (ipos and iquat must be given: MjSpec otherwise takes the body's pos as ipos)
-        body = spec.worldbody.add_body(name=f"object{s}", pos=[0.3 + 0.1 * s, 0.0, -0.3], explicitinertial=True,
-                                       mass=MASS, inertia=[1e-5, 1e-5, 1e-5], ipos=[0.0, 0.0, 0.0],
-                                       iquat=[1.0, 0.0, 0.0, 0.0])
+        body = spec.worldbody.add_body(
+            name=f"object{s}",
+            pos=[0.3 + 0.1 * s, 0.0, -0.3],
+            explicitinertial=True,
+            mass=MASS,
+            inertia=[1e-5, 1e-5, 1e-5],
+            ipos=[0.0, 0.0, 0.0],
+            iquat=[1.0, 0.0, 0.0, 0.0],
+        )
         body.add_freejoint(name=f"object{s}")
         for j in range(PARTS):
-            body.add_geom(name=f"object{s}_{j}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0],
-                          friction=[FRICTION, 0.005, 0.0001], condim=3, group=OBJECT_GROUP)
+            body.add_geom(
+                name=f"object{s}_{j}",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[0.01, 0, 0],
+                friction=[FRICTION, 0.005, 0.0001],
+                condim=3,
+                group=OBJECT_GROUP,
+            )
     m = spec.compile()
-    mesh_ids = [m.mesh(_mesh_name(sh, j)).id for sh in library.shapes for j, p in enumerate(sh.parts)
-                if p.kind == "mesh"]
+    mesh_ids = [
+        m.mesh(_mesh_name(sh, j)).id for sh in library.shapes for j, p in enumerate(sh.parts) if p.kind == "mesh"
+    ]
     if mesh_ids != list(range(len(mesh_ids))):  # the library's mesh ids must be the model's
         raise RuntimeError("kuka_scene: the model's mesh order differs from the shape library's")
     return m
@@ -177,16 +217,26 @@ def slot_bodies(m: mujoco.MjModel, slots: int = SLOTS) -> np.ndarray:
     return np.array([m.body(f"object{s}").id for s in range(slots)])
 
 
-def write_shapes(batch, fields: dict[str, np.ndarray], inertia: np.ndarray, library: ShapeLibrary,
-                 geoms: np.ndarray, bodies: np.ndarray, rows: np.ndarray, shapes: np.ndarray) -> None:
+def write_shapes(
+    batch,
+    fields: dict[str, np.ndarray],
+    inertia: np.ndarray,
+    library: ShapeLibrary,
+    geoms: np.ndarray,
+    bodies: np.ndarray,
+    rows: np.ndarray,
+    shapes: np.ndarray,
+) -> None:
     """Give slot s of simulation rows[i] the shape shapes[i, s]: write the expanded fields of ``batch``
     (``fields``: GEOM_FIELDS -> expanded array, ``inertia``: the expanded body_inertia), then
     ``set_const`` for the constants derived from the inertia.  set_const also recomputes the
     geoms' bounding spheres and boxes from their sizes (wrongly for a mesh, which it leaves at
     the compiled slot's), so the geom fields are written again after it."""
+
     def write():
         for name, value in fields.items():
             value[rows[:, None, None], geoms[None]] = library.geom[name][shapes]
+
     write()
     inertia[rows[:, None], bodies[None]] = library.inertia[shapes]
     batch.set_const(ids=rows)

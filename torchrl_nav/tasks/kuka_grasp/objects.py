@@ -10,24 +10,26 @@ As in PyBullet's KukaDiverseObjectEnv, objects weigh 0.1 kg and have friction 1.
 The split is fixed by index: shapes ``0 .. num_shapes - test_shapes - 1`` are for
 training and the last ``test_shapes`` for testing, so a test shape is never trained on.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-MASS = 0.1            # kg per object (paper)
-FRICTION = 1.0        # sliding friction (paper)
-MAX_RADIUS = 0.045    # m, bounding radius about the object's centre
-MIN_EXTENT = 0.02     # m, the least thickness of a hull (compounds' parts are at least 0.016 m thick)
+MASS = 0.1  # kg per object (paper)
+FRICTION = 1.0  # sliding friction (paper)
+MAX_RADIUS = 0.045  # m, bounding radius about the object's centre
+MIN_EXTENT = 0.02  # m, the least thickness of a hull (compounds' parts are at least 0.016 m thick)
 PRIMITIVES = ("box", "capsule", "cylinder", "sphere")
 
 
 @dataclass(frozen=True)
 class Part:
     """One geom of an object, in the object's frame: a primitive (MuJoCo size semantics) or a mesh."""
-    kind: str                      # box | capsule | cylinder | sphere | mesh
-    size: tuple                    # MuJoCo geom size (half extents, radius, half length); () for a mesh
+
+    kind: str  # box | capsule | cylinder | sphere | mesh
+    size: tuple  # MuJoCo geom size (half extents, radius, half length); () for a mesh
     pos: tuple = (0.0, 0.0, 0.0)
     quat: tuple = (1.0, 0.0, 0.0, 0.0)
     vertices: np.ndarray | None = None  # (k, 3) for a mesh (MuJoCo takes their convex hull)
@@ -36,9 +38,9 @@ class Part:
 @dataclass(frozen=True)
 class ObjectShape:
     index: int
-    family: str                    # hull | compound
+    family: str  # hull | compound
     parts: tuple[Part, ...]
-    rgba: tuple                    # (bounds in the simulated frame: kuka_scene.ShapeLibrary)
+    rgba: tuple  # (bounds in the simulated frame: kuka_scene.ShapeLibrary)
 
 
 def split_indices(split: str, num_shapes: int = 1000, test_shapes: int = 100) -> np.ndarray:
@@ -54,9 +56,13 @@ def _random_quat(rng: np.random.Generator) -> np.ndarray:
 
 def _quat_to_mat(q: np.ndarray) -> np.ndarray:
     w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _surface_points(kind: str, size: np.ndarray, pos: np.ndarray, quat: np.ndarray, k: int = 64) -> np.ndarray:
@@ -118,9 +124,13 @@ def _compound(rng: np.random.Generator) -> tuple[list[Part], np.ndarray]:
         pos.append(anchor + d / np.linalg.norm(d) * rng.uniform(0.01, 0.025))
     pos = np.array(pos) - np.mean(pos, axis=0)
     quats = [_random_quat(rng) for _ in range(nparts)]
-    parts = [Part(str(k), tuple(float(v) for v in s), tuple(p), tuple(q))
-             for k, s, p, q in zip(kinds, sizes, pos, quats)]
-    pts = np.concatenate([_surface_points(str(k), s, p, q) for k, s, p, q in zip(kinds, sizes, pos, quats)])
+    parts = [
+        Part(str(k), tuple(float(v) for v in s), tuple(p), tuple(q))
+        for k, s, p, q in zip(kinds, sizes, pos, quats, strict=True)
+    ]
+    pts = np.concatenate(
+        [_surface_points(str(k), s, p, q) for k, s, p, q in zip(kinds, sizes, pos, quats, strict=True)]
+    )
     return parts, pts
 
 

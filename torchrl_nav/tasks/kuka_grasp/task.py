@@ -28,6 +28,7 @@ Simplified against PyBullet's env: heights are measured from the tray floor (PyB
 from our own generator, the gripper's start pose is fixed, and the camera's per-episode
 perturbation (``camera_jitter``) is off by default.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -65,44 +66,62 @@ FINGER_GEOMS = ("finger_left", "finger_right")  # the jaw's two box pads
 
 class ArmPose(NamedTuple):
     """The arm and the jaw of m sims in the world frame (MuJoCo's conventions)."""
-    chain: np.ndarray        # (m, len(ARM_BODIES) + 1, 3) body origins base to flange, then the end effector
-    finger_pos: np.ndarray   # (m, 2, 3) finger box centres
+
+    chain: np.ndarray  # (m, len(ARM_BODIES) + 1, 3) body origins base to flange, then the end effector
+    finger_pos: np.ndarray  # (m, 2, 3) finger box centres
     finger_quat: np.ndarray  # (m, 2, 4) their orientations, quaternions wxyz
     finger_half: np.ndarray  # (2, 3) their half-sizes
 
 
 @dataclass
 class KukaGraspParams:
-    object_split: str = "train"       # train | test: which shapes the episodes draw (disjoint by index)
-    num_shapes: int = 1000            # shapes of the family (paper: 1000)
-    test_shapes: int = 100            # the last ones are held out for testing (paper: 100)
-    shape_seed: int = 0               # the family: shape i is a pure function of (shape_seed, i)
-    max_steps: int = 8                # paper: at most 8 steps
-    ctrl_dt: float = 1.0 / 3.0        # s per action (paper: 80 substeps of 1/240 s)
-    move_step: float = 0.06           # m of end-effector motion per unit action (paper: 0.06)
-    rotate_step: float = 0.25         # rad of wrist rotation per unit action (paper: 0.25)
-    descent: float = 0.06             # m the end effector descends by itself each step (paper: 0.06)
-    start_height: float = 0.58        # m of the end effector above the tray floor at the start
-    grasp_height: float = 0.1         # m: at or below this the gripper closes and lifts (paper: 0.1)
-    lift_height: float = 0.2          # m: an object's centre above this after the lift = success (paper: 0.2)
-    lift_to: float = 0.45             # m: the end effector rises to this height in the scripted lift
-    close_seconds: float = 0.3        # s to close the fingers
-    lift_seconds: float = 0.6         # s to lift, then 0.2 s of holding before the check
-    workspace_half: float = 0.12      # m: the end effector stays within +-this of the tray centre
-    max_yaw: float = 1.5708           # rad: the wrist angle stays within +-this (the jaw is symmetric)
-    drop_half: float = 0.08           # m: objects are dropped within +-this of the tray centre (random
-                                      # actions then succeed in ~22% of episodes; the paper's env: 20-30%)
-    drop_spacing: float = 0.02        # m of air between the bounding spheres of objects stacked for the drop
-    settle_seconds: float = 0.8       # s of physics after the drop
-    image_size: int = 48              # px, square (paper: 48; PPOv1 and later: 84)
-    grayscale: bool = False           # one luma channel (the paper's DQN)
-    camera_jitter: float = 0.0        # m, per-episode random offset of the camera's look-at point (0: fixed)
-    camera_jitter_deg: float = 0.0    # deg, per-episode random change of azimuth and elevation
+    object_split: str = "train"  # train | test: which shapes the episodes draw (disjoint by index)
+    num_shapes: int = 1000  # shapes of the family (paper: 1000)
+    test_shapes: int = 100  # the last ones are held out for testing (paper: 100)
+    shape_seed: int = 0  # the family: shape i is a pure function of (shape_seed, i)
+    max_steps: int = 8  # paper: at most 8 steps
+    ctrl_dt: float = 1.0 / 3.0  # s per action (paper: 80 substeps of 1/240 s)
+    move_step: float = 0.06  # m of end-effector motion per unit action (paper: 0.06)
+    rotate_step: float = 0.25  # rad of wrist rotation per unit action (paper: 0.25)
+    descent: float = 0.06  # m the end effector descends by itself each step (paper: 0.06)
+    start_height: float = 0.58  # m of the end effector above the tray floor at the start
+    grasp_height: float = 0.1  # m: at or below this the gripper closes and lifts (paper: 0.1)
+    lift_height: float = 0.2  # m: an object's centre above this after the lift = success (paper: 0.2)
+    lift_to: float = 0.45  # m: the end effector rises to this height in the scripted lift
+    close_seconds: float = 0.3  # s to close the fingers
+    lift_seconds: float = 0.6  # s to lift, then 0.2 s of holding before the check
+    workspace_half: float = 0.12  # m: the end effector stays within +-this of the tray centre
+    max_yaw: float = 1.5708  # rad: the wrist angle stays within +-this (the jaw is symmetric)
+    drop_half: float = 0.08  # m: objects are dropped within +-this of the tray centre (random
+    # actions then succeed in ~22% of episodes; the paper's env: 20-30%)
+    drop_spacing: float = 0.02  # m of air between the bounding spheres of objects stacked for the drop
+    settle_seconds: float = 0.8  # s of physics after the drop
+    image_size: int = 48  # px, square (paper: 48; PPOv1 and later: 84)
+    grayscale: bool = False  # one luma channel (the paper's DQN)
+    camera_jitter: float = 0.0  # m, per-episode random offset of the camera's look-at point (0: fixed)
+    camera_jitter_deg: float = 0.0  # deg, per-episode random change of azimuth and elevation
     limits: ClassVar[dict[str, Key]] = {
-        "num_shapes": Int(ge=2), "test_shapes": Int(ge=1), "shape_seed": Int(ge=0), "max_steps": Int(ge=1),
-        "image_size": Int(ge=8), "object_split": Choice("train", "test"),
-        **positive("ctrl_dt", "move_step", "rotate_step", "descent", "start_height", "grasp_height", "lift_height",
-                   "lift_to", "close_seconds", "lift_seconds", "workspace_half", "max_yaw", "settle_seconds"),
+        "num_shapes": Int(ge=2),
+        "test_shapes": Int(ge=1),
+        "shape_seed": Int(ge=0),
+        "max_steps": Int(ge=1),
+        "image_size": Int(ge=8),
+        "object_split": Choice("train", "test"),
+        **positive(
+            "ctrl_dt",
+            "move_step",
+            "rotate_step",
+            "descent",
+            "start_height",
+            "grasp_height",
+            "lift_height",
+            "lift_to",
+            "close_seconds",
+            "lift_seconds",
+            "workspace_half",
+            "max_yaw",
+            "settle_seconds",
+        ),
         **non_negative("drop_half", "drop_spacing", "camera_jitter", "camera_jitter_deg"),
     }
 
@@ -119,14 +138,24 @@ def check_kuka_params(p: KukaGraspParams) -> None:
     if p.object_split not in ("train", "test"):
         raise ConfigError("env.object_split", p.object_split, "choose train or test")
     if not (isinstance(p.num_shapes, int) and isinstance(p.test_shapes, int) and 1 <= p.test_shapes < p.num_shapes):
-        raise ConfigError("env.test_shapes", p.test_shapes,
-                          f"it must be an integer in [1, num_shapes = {p.num_shapes})")
+        raise ConfigError(
+            "env.test_shapes", p.test_shapes, f"it must be an integer in [1, num_shapes = {p.num_shapes})"
+        )
     if isinstance(p.image_size, bool) or not isinstance(p.image_size, int) or not 16 <= p.image_size <= 256:
         raise ConfigError("env.image_size", p.image_size, "it must be an integer number of pixels in [16, 256]")
     if isinstance(p.max_steps, bool) or not isinstance(p.max_steps, int) or p.max_steps < 1:
         raise ConfigError("env.max_steps", p.max_steps, "it must be an integer >= 1")
-    positive = ("ctrl_dt", "move_step", "rotate_step", "close_seconds", "lift_seconds", "workspace_half",
-                "max_yaw", "settle_seconds", "drop_spacing")
+    positive = (
+        "ctrl_dt",
+        "move_step",
+        "rotate_step",
+        "close_seconds",
+        "lift_seconds",
+        "workspace_half",
+        "max_yaw",
+        "settle_seconds",
+        "drop_spacing",
+    )
     for key in positive:
         if not getattr(p, key) > 0:
             raise ConfigError(f"env.{key}", getattr(p, key), "it must be a number > 0")
@@ -134,11 +163,15 @@ def check_kuka_params(p: KukaGraspParams) -> None:
         key = next(k for k in ("descent", "camera_jitter", "camera_jitter_deg", "drop_half") if getattr(p, k) < 0)
         raise ConfigError(f"env.{key}", getattr(p, key), "it must be a number >= 0")
     if not 0 < p.grasp_height < p.start_height <= 0.6:
-        raise ConfigError("env.start_height", p.start_height, f"it must exceed grasp_height = {p.grasp_height} > 0 "
-                          "and be at most 0.6 m (the arm's reach over the tray)")
+        raise ConfigError(
+            "env.start_height",
+            p.start_height,
+            f"it must exceed grasp_height = {p.grasp_height} > 0 and be at most 0.6 m (the arm's reach over the tray)",
+        )
     if not p.lift_height < p.lift_to <= 0.6:
-        raise ConfigError("env.lift_to", p.lift_to,
-                          f"it must exceed lift_height = {p.lift_height} and be at most 0.6 m")
+        raise ConfigError(
+            "env.lift_to", p.lift_to, f"it must exceed lift_height = {p.lift_height} and be at most 0.6 m"
+        )
     for key, limit in (("workspace_half", 0.14), ("drop_half", 0.12)):
         if getattr(p, key) > limit:
             raise ConfigError(f"env.{key}", getattr(p, key), f"it must keep inside the tray (at most {limit} m)")
@@ -169,8 +202,8 @@ def _drop_heights(xy: np.ndarray, radius: np.ndarray, floor: float, gap: float) 
     Low drops keep impacts slow (a thin object falling fast can tunnel through the floor)."""
     z = floor + radius.copy()
     for k in range(1, xy.shape[1]):
-        reach = np.linalg.norm(xy[:, :k] - xy[:, k:k + 1], axis=-1) < radius[:, :k] + radius[:, k:k + 1] + gap
-        above = np.where(reach, z[:, :k] + radius[:, :k] + radius[:, k:k + 1] + gap, 0.0)
+        reach = np.linalg.norm(xy[:, :k] - xy[:, k : k + 1], axis=-1) < radius[:, :k] + radius[:, k : k + 1] + gap
+        above = np.where(reach, z[:, :k] + radius[:, :k] + radius[:, k : k + 1] + gap, 0.0)
         z[:, k] = np.maximum(z[:, k], above.max(axis=1))
     return z
 
@@ -180,8 +213,9 @@ class KukaGraspTask(MujocoTask):
     params_cls = KukaGraspParams
     action_dim = 3
     # the paper's discrete set: no-op, +-dx, +-dy, +-d_angle (unit steps of the continuous action)
-    discrete_actions = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
-                                np.float64)
+    discrete_actions = np.array(
+        [[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], np.float64
+    )
     forward_on_reset = False  # the reset settles the objects itself; images are rendered from qpos
     info_keys = {"success": bool, "grasp_attempt": bool, "object_height": float, "ee_error": float}
     headline_metric = "success"
@@ -190,18 +224,26 @@ class KukaGraspTask(MujocoTask):
     def check_params(self, p: KukaGraspParams) -> None:
         check_kuka_params(p)
 
-    def __init__(self, params: KukaGraspParams, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "kuka_iiwa.xml",
-                 env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        params: KukaGraspParams,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        mjcf: str = "kuka_iiwa.xml",
+        env_ids: np.ndarray | None = None,
+    ):
         self.check_params(params)
         self.p = p = params
         arm = load_mjcf(mjcf)  # a clear error for a missing or malformed file
         self.library = _library(p)
         self.mjcf_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
         model = build_grasp_model(self.mjcf_path, self.library)
-        self.slot_geom = slot_geoms(model)                 # (5, PARTS)
-        self.slot_body = slot_bodies(model)                # (5,)
-        model.geom_sameframe[self.slot_geom.ravel()] = 0   # slot geoms take any pose: never assume one
+        self.slot_geom = slot_geoms(model)  # (5, PARTS)
+        self.slot_body = slot_bodies(model)  # (5,)
+        model.geom_sameframe[self.slot_geom.ravel()] = 0  # slot geoms take any pose: never assume one
         self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
         self.max_steps = p.max_steps
         channels = 1 if p.grayscale else 3
@@ -233,13 +275,15 @@ class KukaGraspTask(MujocoTask):
         self.shape_ids = np.zeros((n, SLOTS), np.int64)
         self.target_xy = np.tile(self.center, (n, 1))
         self.target_yaw = np.zeros(n)
-        self.target_z = np.full(n, p.start_height)       # height of ee above the tray floor
+        self.target_z = np.full(n, p.start_height)  # height of ee above the tray floor
         self.q_cmd = np.tile(self.q_start, (n, 1))
         # the MJCF's camera as a free camera turning about the point of its axis nearest the tray centre
         cam = free_camera_of(model, "tray_cam", towards=np.array([*self.center, self.floor_z]))
         self.camera_nominal = cam
-        self.camera = {k: np.tile(np.asarray(v, np.float64), (n, 1) if k == "lookat" else n).astype(np.float64)
-                       for k, v in cam.items()}
+        self.camera = {
+            k: np.tile(np.asarray(v, np.float64), (n, 1) if k == "lookat" else n).astype(np.float64)
+            for k, v in cam.items()
+        }
         self.renderer: BatchRenderer | None = None  # made at the first image: a GL context per process that renders
         self._rgb = np.zeros((n, 3, p.image_size, p.image_size), np.uint8)
         self._image = np.zeros((n, *self.obs_shape), np.uint8)
@@ -250,16 +294,17 @@ class KukaGraspTask(MujocoTask):
         for stream in ("objects", "camera"):  # episode k of env i sees the same draws whatever came before
             self.streams.restart(stream, ids, self.episodes[ids])
         draws = self.streams.uniform("objects", ids, SLOTS * (4 + 2 * DROP_CANDIDATES))
-        shapes = np.minimum((draws[:, :SLOTS] * len(self.library.shapes)).astype(np.int64),
-                            len(self.library.shapes) - 1)
+        shapes = np.minimum(
+            (draws[:, :SLOTS] * len(self.library.shapes)).astype(np.int64), len(self.library.shapes) - 1
+        )
         self.set_object_shapes(ids, shapes)
-        quat = _random_quats(draws[:, SLOTS:4 * SLOTS].reshape(m, SLOTS, 3))
-        candidates = self.center + (draws[:, 4 * SLOTS:].reshape(m, SLOTS, DROP_CANDIDATES, 2) * 2 - 1) * p.drop_half
+        quat = _random_quats(draws[:, SLOTS : 4 * SLOTS].reshape(m, SLOTS, 3))
+        candidates = self.center + (draws[:, 4 * SLOTS :].reshape(m, SLOTS, DROP_CANDIDATES, 2) * 2 - 1) * p.drop_half
         radius = self.library.radius[shapes]
         xy = _spread(candidates, radius)
         z = _drop_heights(xy, radius, self.floor_z + 0.005, p.drop_spacing)
         self.qpos[ids, :ARM_JOINTS] = self.q_start
-        self.qpos[ids, ARM_JOINTS:ARM_JOINTS + 2] = FINGER_OPEN
+        self.qpos[ids, ARM_JOINTS : ARM_JOINTS + 2] = FINGER_OPEN
         self.place_objects(ids, np.concatenate([xy, z[:, :, None]], axis=2), quat)
         self.ctrl[ids] = np.concatenate([np.tile(self.q_start, (m, 1)), np.full((m, 2), FINGER_OPEN)], axis=1)
         self.target_xy[ids] = self.center
@@ -302,8 +347,9 @@ class KukaGraspTask(MujocoTask):
         ids = self._all if ids is None else ids
         return np.concatenate([self.target_xy[ids], self.floor_z + self.target_z[ids, None]], axis=1)
 
-    def _control(self, q_from: np.ndarray, q_to: np.ndarray, fingers_from: float, fingers_to: float,
-                 ramp: int, total: int) -> np.ndarray:
+    def _control(
+        self, q_from: np.ndarray, q_to: np.ndarray, fingers_from: float, fingers_to: float, ramp: int, total: int
+    ) -> np.ndarray:
         """(m, total, nu) servo targets: a linear ramp over ``ramp`` substeps, then held."""
         t = np.minimum(np.arange(1, total + 1) / ramp, 1.0)[None, :, None]
         arm = q_from[:, None] + (q_to - q_from)[:, None] * t
@@ -318,8 +364,9 @@ class KukaGraspTask(MujocoTask):
 
     def _simulate(self, action: np.ndarray):
         p = self.p
-        self.target_xy = np.clip(self.target_xy + p.move_step * action[:, :2],
-                                 self.center - p.workspace_half, self.center + p.workspace_half)
+        self.target_xy = np.clip(
+            self.target_xy + p.move_step * action[:, :2], self.center - p.workspace_half, self.center + p.workspace_half
+        )
         self.target_yaw = np.clip(self.target_yaw + p.rotate_step * action[:, 2], -p.max_yaw, p.max_yaw)
         self.target_z = np.maximum(self.target_z - p.descent, p.grasp_height)
         q_new, _ = self.ik.solve(self.ee_world(), self.target_yaw, self.q_cmd)
@@ -358,12 +405,14 @@ class KukaGraspTask(MujocoTask):
     # ---- observation ----------------------------------------------------------
     def _render(self, ids: np.ndarray) -> None:
         flat = self.slot_geom.ravel()
-        overrides = {f: (flat, self.batch.expanded(f)[ids][:, flat]) for f in
-                     ("geom_type", "geom_dataid", "geom_size", "geom_pos", "geom_quat", "geom_rgba", "geom_group")}
+        overrides = {
+            f: (flat, self.batch.expanded(f)[ids][:, flat])
+            for f in ("geom_type", "geom_dataid", "geom_size", "geom_pos", "geom_quat", "geom_rgba", "geom_group")
+        }
         cam = {k: v[ids] for k, v in self.camera.items()}
         if self.renderer is None:
             self.renderer = BatchRenderer(self.model, self.p.image_size, self.p.image_size)
-        rgb = self.renderer.render(self.qpos[ids], cam, overrides, out=self._rgb[:len(ids)])
+        rgb = self.renderer.render(self.qpos[ids], cam, overrides, out=self._rgb[: len(ids)])
         if self.p.grayscale:
             self._image[ids, 0] = np.tensordot(GRAY, rgb, axes=([0], [1])).round().astype(np.uint8)
         else:
@@ -394,10 +443,15 @@ class KukaGraspTask(MujocoTask):
         return self.qpos[:, self.object_qpos[:, None] + np.arange(3, 7)]
 
     def scene_state(self) -> dict[str, np.ndarray]:
-        return {"object_pos": self.object_pos().copy(), "object_quat": self.object_quat().copy(),
-                "object_inertia": self.library.inertia[self.shape_ids], "ee_target": self.ee_world(),
-                "target_yaw": self.target_yaw.copy(), "tray_center": np.tile(self.center, (self.num_envs, 1)),
-                "floor_z": np.full(self.num_envs, self.floor_z)}
+        return {
+            "object_pos": self.object_pos().copy(),
+            "object_quat": self.object_quat().copy(),
+            "object_inertia": self.library.inertia[self.shape_ids],
+            "ee_target": self.ee_world(),
+            "target_yaw": self.target_yaw.copy(),
+            "tray_center": np.tile(self.center, (self.num_envs, 1)),
+            "floor_z": np.full(self.num_envs, self.floor_z),
+        }
 
     def arm_pose(self, rows: np.ndarray) -> ArmPose:
         """The arm and the jaw of sims ``rows`` at their current joint positions."""
@@ -409,10 +463,14 @@ class KukaGraspTask(MujocoTask):
         chain = np.concatenate([xpos[rows][:, self._arm_bodies], self.site_xpos[rows][:, self._ee_site, None]], axis=1)
         finger_mat = geom_xmat[rows][:, self._finger_geoms].reshape(-1, 9)
         finger_quat = np.zeros((len(finger_mat), 4))
-        for quat, mat in zip(finger_quat, finger_mat):
+        for quat, mat in zip(finger_quat, finger_mat, strict=True):
             mujoco.mju_mat2Quat(quat, mat)
-        return ArmPose(chain, geom_xpos[rows][:, self._finger_geoms], finger_quat.reshape(len(rows), -1, 4),
-                       self.model.geom_size[self._finger_geoms].copy())
+        return ArmPose(
+            chain,
+            geom_xpos[rows][:, self._finger_geoms],
+            finger_quat.reshape(len(rows), -1, 4),
+            self.model.geom_size[self._finger_geoms].copy(),
+        )
 
     def log_scene(self, recorder, rows, agents=None) -> None:
         from torchrl_nav.tasks.kuka_grasp.scene import (
@@ -425,8 +483,16 @@ class KukaGraspTask(MujocoTask):
         if info is not None:
             ended = info["grasp_attempt"][rows]
             outcome[ended] = info["success"][rows][ended]
-        log_kuka_scene(recorder, agents, rows, self._image[rows], self.object_pos()[rows], self.ee_world()[rows],
-                       outcome, self.arm_pose(rows))
+        log_kuka_scene(
+            recorder,
+            agents,
+            rows,
+            self._image[rows],
+            self.object_pos()[rows],
+            self.ee_world()[rows],
+            outcome,
+            self.arm_pose(rows),
+        )
 
     @classmethod
     def scene_blueprint(cls):

@@ -1,1 +1,2 @@
-"""maze: a student robot follows a right-hand-rule expert, then exits unseen mazes alone (task.py); generator, expert, tabular-Q baseline, Rerun scene."""
+"""maze: a student robot follows a right-hand-rule expert, then exits unseen mazes alone (task.py); the maze
+generator, the expert, the tabular-Q baseline and the Rerun scene."""

@@ -48,6 +48,7 @@ beyond any LiDAR range.  A post with no wall left around it (loops) disappears w
 block grid says so too, so the expert, the collision checks and the LiDAR see the same walls.  A
 text maze is the same every episode: its walls are static boxes (runs of ``#`` merged per row).
 """
+
 from __future__ import annotations
 
 import functools
@@ -64,7 +65,7 @@ from torchrl_nav.paths import REPO_ROOT
 from torchrl_nav.tasks.maze.right_hand import max_path_blocks, right_hand_path, walk
 
 REPO = REPO_ROOT
-PARK = 100.0                                      # parked wall slots wait this far away
+PARK = 100.0  # parked wall slots wait this far away
 LIDAR_GROUPS = np.array([1, 0, 0, 0, 0, 0], np.uint8)  # the LiDAR sees walls (group 0) only
 PARKED_GROUP = 4  # a parked slot's group: hidden from the LiDAR, so a ray does not even test it
 FREE_CHARS = " ."
@@ -84,6 +85,7 @@ def uniforms_needed(rows: int, cols: int) -> int:
 
 
 # ---- the generator (compiled) ------------------------------------------------------------
+
 
 @numba.njit(cache=True)
 def _carve(u, rows, cols, h_wall, v_wall):
@@ -225,8 +227,7 @@ def _passage_distance(h_wall, v_wall, rows, cols, er, ec):
 
 
 @numba.njit(cache=True)
-def _generate(u, rows, cols, loops, start_distance, h_wall, v_wall, block, start, heading, exit_block,
-              path, count):
+def _generate(u, rows, cols, loops, start_distance, h_wall, v_wall, block, start, heading, exit_block, path, count):
     """One maze per row of u (m, K): walls, block grid, start block and heading, exit block, and the
     right-hand walk (its length in ``count``; negative if no start was found, which cannot happen)."""
     for i in range(u.shape[0]):
@@ -283,23 +284,27 @@ def _generate(u, rows, cols, loops, start_distance, h_wall, v_wall, block, start
 @dataclass
 class EdgeMazes:
     """A batch of generated mazes of one grid size, as arrays (see ``_generate``)."""
+
     rows: int
     cols: int
-    seeds: np.ndarray       # (m,)
-    h_wall: np.ndarray      # (m, rows + 1, cols)
-    v_wall: np.ndarray      # (m, rows, cols + 1)
-    block: np.ndarray       # (m, 2 rows + 1, 2 cols + 1)
-    start: np.ndarray       # (m, 2) block
-    heading: np.ndarray     # (m,) the expert's starting heading (0 E, 1 N, 2 W, 3 S)
-    exit: np.ndarray        # (m, 2) block
-    path: np.ndarray        # (m, L, 2) the right-hand walk's blocks
-    count: np.ndarray       # (m,) its length
+    seeds: np.ndarray  # (m,)
+    h_wall: np.ndarray  # (m, rows + 1, cols)
+    v_wall: np.ndarray  # (m, rows, cols + 1)
+    block: np.ndarray  # (m, 2 rows + 1, 2 cols + 1)
+    start: np.ndarray  # (m, 2) block
+    heading: np.ndarray  # (m,) the expert's starting heading (0 E, 1 N, 2 W, 3 S)
+    exit: np.ndarray  # (m, 2) block
+    path: np.ndarray  # (m, L, 2) the right-hand walk's blocks
+    count: np.ndarray  # (m,) its length
 
 
 def check_grid(cells, key: str = "env.cells") -> tuple[int, int]:
     """[columns, rows] of a grid, both integers >= 2."""
-    ok = isinstance(cells, (list, tuple)) and len(cells) == 2 and all(
-        isinstance(v, int) and not isinstance(v, bool) and v >= 2 for v in cells)
+    ok = (
+        isinstance(cells, (list, tuple))
+        and len(cells) == 2
+        and all(isinstance(v, int) and not isinstance(v, bool) and v >= 2 for v in cells)
+    )
     if not ok:
         raise ConfigError(key, cells, "expected [columns, rows], integers >= 2")
     return int(cells[0]), int(cells[1])
@@ -317,33 +322,57 @@ def generate_mazes(seeds, cells, loops: float = 0.0, start_distance: float = 0.5
     streams = EnvStreams(0, m, env_ids=seeds.astype(np.uint64))
     u = streams.uniform("maze", np.arange(m), uniforms_needed(rows, cols))
     h, w = 2 * rows + 1, 2 * cols + 1
-    out = EdgeMazes(rows, cols, seeds, np.zeros((m, rows + 1, cols), np.bool_), np.zeros((m, rows, cols + 1), np.bool_),
-                    np.zeros((m, h, w), np.bool_), np.zeros((m, 2), np.int64), np.zeros(m, np.int64),
-                    np.zeros((m, 2), np.int64), np.zeros((m, max_path_blocks(h, w), 2), np.int64),
-                    np.zeros(m, np.int64))
-    _generate(u, rows, cols, float(loops), float(start_distance), out.h_wall, out.v_wall, out.block, out.start,
-              out.heading, out.exit, out.path, out.count)
+    out = EdgeMazes(
+        rows,
+        cols,
+        seeds,
+        np.zeros((m, rows + 1, cols), np.bool_),
+        np.zeros((m, rows, cols + 1), np.bool_),
+        np.zeros((m, h, w), np.bool_),
+        np.zeros((m, 2), np.int64),
+        np.zeros(m, np.int64),
+        np.zeros((m, 2), np.int64),
+        np.zeros((m, max_path_blocks(h, w), 2), np.int64),
+        np.zeros(m, np.int64),
+    )
+    _generate(
+        u,
+        rows,
+        cols,
+        float(loops),
+        float(start_distance),
+        out.h_wall,
+        out.v_wall,
+        out.block,
+        out.start,
+        out.heading,
+        out.exit,
+        out.path,
+        out.count,
+    )
     if (out.count <= 0).any():  # a walk from the cell next to the exit always gets out; kept as a guard
         bad = int(seeds[np.argmax(out.count <= 0)])
-        raise ConfigError("env.cells", list(cells), f"maze seed {bad} has no start from which the right-hand "
-                          f"rule reaches the exit")
+        raise ConfigError(
+            "env.cells", list(cells), f"maze seed {bad} has no start from which the right-hand rule reaches the exit"
+        )
     return out
 
 
 # ---- one maze -------------------------------------------------------------------------------
 
+
 @dataclass
 class Maze:
-    wall: np.ndarray        # (H, W) bool blocks, row 0 north
-    row_size: np.ndarray    # (H,) m
-    col_size: np.ndarray    # (W,) m
-    start: tuple            # block (row, column)
-    heading: int            # the expert's starting heading (0 E, 1 N, 2 W, 3 S)
-    exit: tuple             # block on the outer ring
-    path: np.ndarray        # (k, 2) the right-hand walk's blocks, start to exit
-    corridor: float         # corridor width (m)
-    pitch: float            # m from one cell's centre to the next
-    seed: int = -1          # generated mazes: their seed
+    wall: np.ndarray  # (H, W) bool blocks, row 0 north
+    row_size: np.ndarray  # (H,) m
+    col_size: np.ndarray  # (W,) m
+    start: tuple  # block (row, column)
+    heading: int  # the expert's starting heading (0 E, 1 N, 2 W, 3 S)
+    exit: tuple  # block on the outer ring
+    path: np.ndarray  # (k, 2) the right-hand walk's blocks, start to exit
+    corridor: float  # corridor width (m)
+    pitch: float  # m from one cell's centre to the next
+    seed: int = -1  # generated mazes: their seed
 
     @property
     def size(self) -> tuple[float, float]:
@@ -397,21 +426,38 @@ def block_centers(row_size: np.ndarray, col_size: np.ndarray) -> tuple[np.ndarra
 
 def edge_sizes(rows: int, cols: int, corridor: float, thickness: float) -> tuple[np.ndarray, np.ndarray]:
     """Row and column sizes of a generated maze's blocks: walls at even indices, cells at odd ones."""
+
     def sizes(k):
         out = np.full(2 * k + 1, float(thickness))
         out[1::2] = corridor
         return out
+
     return sizes(rows), sizes(cols)
 
 
-def generate_maze(seed: int, cells=(5, 5), corridor: float = 1.0, thickness: float = 0.1, loops: float = 0.0,
-                  start_distance: float = 0.5) -> Maze:
+def generate_maze(
+    seed: int,
+    cells=(5, 5),
+    corridor: float = 1.0,
+    thickness: float = 0.1,
+    loops: float = 0.0,
+    start_distance: float = 0.5,
+) -> Maze:
     """The generated maze of one seed, as a ``Maze``."""
     batch = generate_mazes([seed], list(cells), loops, start_distance)
     rows, cols = edge_sizes(batch.rows, batch.cols, corridor, thickness)
-    return Maze(batch.block[0].copy(), rows, cols, tuple(int(v) for v in batch.start[0]), int(batch.heading[0]),
-                tuple(int(v) for v in batch.exit[0]), batch.path[0, :batch.count[0]].copy(), float(corridor),
-                float(corridor + thickness), int(seed))
+    return Maze(
+        batch.block[0].copy(),
+        rows,
+        cols,
+        tuple(int(v) for v in batch.start[0]),
+        int(batch.heading[0]),
+        tuple(int(v) for v in batch.exit[0]),
+        batch.path[0, : batch.count[0]].copy(),
+        float(corridor),
+        float(corridor + thickness),
+        int(seed),
+    )
 
 
 def ring_side(block, shape) -> int:
@@ -431,6 +477,7 @@ def ring_side(block, shape) -> int:
 
 # ---- text mazes -----------------------------------------------------------------------------
 
+
 def _text_error(path: str, allowed: str) -> ConfigError:
     return ConfigError(TEXT_KEY, path, allowed)
 
@@ -443,18 +490,24 @@ def parse_maze_text(text: str, cell_size: float, source: str = "<text>") -> Maze
     while lines and not lines[0].strip():
         lines.pop(0)
     if not lines:
-        raise _text_error(source, "the file is empty; draw the maze with # (wall), S (start), E (exit), "
-                                  "space or . (free)")
+        raise _text_error(
+            source, "the file is empty; draw the maze with # (wall), S (start), E (exit), space or . (free)"
+        )
     for i, line in enumerate(lines):
         for j, ch in enumerate(line):
             if ch not in "#SE" + FREE_CHARS:
-                raise _text_error(source, f"line {i + 1}, column {j + 1} holds {ch!r}; use # (wall), S (start), "
-                                          f"E (exit), space or . (free)")
+                raise _text_error(
+                    source,
+                    f"line {i + 1}, column {j + 1} holds {ch!r}; use # (wall), S (start), E (exit), space or . (free)",
+                )
     width = len(lines[0])
     for i, line in enumerate(lines):
         if len(line) != width:
-            raise _text_error(source, f"line {i + 1} has {len(line)} characters and line 1 has {width}; every "
-                                      f"row must be equally long (ragged rows)")
+            raise _text_error(
+                source,
+                f"line {i + 1} has {len(line)} characters and line 1 has {width}; every "
+                f"row must be equally long (ragged rows)",
+            )
     if len(lines) < 3 or width < 3:
         raise _text_error(source, f"the maze is {width} x {len(lines)} characters; it needs at least 3 x 3")
     grid = np.array([list(line) for line in lines])
@@ -462,33 +515,44 @@ def parse_maze_text(text: str, cell_size: float, source: str = "<text>") -> Maze
         count = int((grid == ch).sum())
         if count != 1:
             found = "no" if count == 0 else str(count)
-            raise _text_error(source, f"it has {found} {ch} ({name}) characters; a maze has exactly one "
-                                      f"{ch} ({'inside the outer wall' if ch == 'S' else 'a gap in the outer wall'})")
+            raise _text_error(
+                source,
+                f"it has {found} {ch} ({name}) characters; a maze has exactly one "
+                f"{ch} ({'inside the outer wall' if ch == 'S' else 'a gap in the outer wall'})",
+            )
     start = tuple(int(v) for v in np.argwhere(grid == "S")[0])
     exit_block = tuple(int(v) for v in np.argwhere(grid == "E")[0])
     h, w = grid.shape
     if ring_side(start, grid.shape) >= 0:
-        raise _text_error(source, f"S (line {start[0] + 1}, column {start[1] + 1}) is on the outer wall; the start "
-                                  f"must be inside")
+        raise _text_error(
+            source, f"S (line {start[0] + 1}, column {start[1] + 1}) is on the outer wall; the start must be inside"
+        )
     corner = exit_block[0] in (0, h - 1) and exit_block[1] in (0, w - 1)
     if ring_side(exit_block, grid.shape) < 0 or corner:
-        raise _text_error(source, f"E (line {exit_block[0] + 1}, column {exit_block[1] + 1}) must be a gap in the "
-                                  f"outer wall (the first or last line or column, not a corner)")
+        raise _text_error(
+            source,
+            f"E (line {exit_block[0] + 1}, column {exit_block[1] + 1}) must be a gap in the "
+            f"outer wall (the first or last line or column, not a corner)",
+        )
     ring = np.zeros(grid.shape, bool)
     ring[[0, -1], :] = True
     ring[:, [0, -1]] = True
     open_ring = np.argwhere(ring & (grid != "#") & (grid != "E"))
     if len(open_ring):
         r, c = (int(v) for v in open_ring[0])
-        raise _text_error(source, f"line {r + 1}, column {c + 1} is on the outer wall and must be # (only the exit "
-                                  f"E opens it)")
+        raise _text_error(
+            source, f"line {r + 1}, column {c + 1} is on the outer wall and must be # (only the exit E opens it)"
+        )
     wall = grid == "#"
     if not _reachable(wall, start, exit_block):
         raise _text_error(source, "E cannot be reached from S (walls separate them)")
     heading, path = _text_start(wall, start, exit_block)
     if path is None:
-        raise _text_error(source, "the right-hand rule from S never reaches E (S's nearest wall is an island not "
-                                  "connected to the outer wall); move S next to a wall that joins the outer wall")
+        raise _text_error(
+            source,
+            "the right-hand rule from S never reaches E (S's nearest wall is an island not "
+            "connected to the outer wall); move S next to a wall that joins the outer wall",
+        )
     size = np.full(h, float(cell_size)), np.full(w, float(cell_size))
     return Maze(wall, size[0], size[1], start, heading, exit_block, path, float(cell_size), float(cell_size))
 
@@ -512,6 +576,7 @@ def _reachable(wall: np.ndarray, start, goal) -> bool:
 def _text_start(wall: np.ndarray, start, exit_block):
     """The expert's starting heading in a text maze: the first of E, N, W, S whose walk exits, trying first
     the headings with a wall at the right hand and the way ahead free; (heading, path) or (None, None)."""
+
     def blocked(r, c):
         return not (0 <= r < wall.shape[0] and 0 <= c < wall.shape[1]) or wall[r, c]
 
@@ -550,6 +615,7 @@ def load_maze_file(path: str | Path, cell_size: float) -> Maze:
 
 # ---- the MuJoCo model ------------------------------------------------------------------------
 
+
 def edge_slot_halves(max_rows: int, max_cols: int, corridor: float, thickness: float) -> tuple[np.ndarray, int]:
     """Half extents (S, 2) of the wall slots of a (max_rows x max_cols)-cell grid: first the
     (max_rows + 1) x max_cols horizontal edges (along x), then the max_rows x (max_cols + 1) vertical
@@ -557,8 +623,9 @@ def edge_slot_halves(max_rows: int, max_cols: int, corridor: float, thickness: f
     length = corridor + 2 * thickness
     num_h = (max_rows + 1) * max_cols
     num_v = max_rows * (max_cols + 1)
-    halves = np.concatenate([np.tile([[length / 2, thickness / 2]], (num_h, 1)),
-                             np.tile([[thickness / 2, length / 2]], (num_v, 1))])
+    halves = np.concatenate(
+        [np.tile([[length / 2, thickness / 2]], (num_h, 1)), np.tile([[thickness / 2, length / 2]], (num_v, 1))]
+    )
     return halves, num_h
 
 
@@ -566,6 +633,7 @@ def edge_slot_halves(max_rows: int, max_cols: int, corridor: float, thickness: f
 class EdgeGrid:
     """The geometry every generated maze of one grid shares: block sizes and centres, and where
     each wall slot of the grid stands (horizontal edges (rows + 1, cols, 2), vertical (rows, cols + 1, 2))."""
+
     row_size: np.ndarray
     col_size: np.ndarray
     xs: np.ndarray
@@ -586,45 +654,83 @@ def edge_grid(rows: int, cols: int, corridor: float, thickness: float) -> EdgeGr
     return EdgeGrid(row_size, col_size, xs, ys, h_here, v_here)
 
 
-def edge_slot_centers(mazes: EdgeMazes, max_rows: int, max_cols: int, corridor: float,
-                      thickness: float) -> np.ndarray:
+def edge_slot_centers(mazes: EdgeMazes, max_rows: int, max_cols: int, corridor: float, thickness: float) -> np.ndarray:
     """(m, S, 2) centre of every wall slot for each maze of the batch: its walls in place, the rest parked."""
     m, rows, cols = len(mazes.seeds), mazes.rows, mazes.cols
     grid = edge_grid(rows, cols, float(corridor), float(thickness))
     h_center = np.full((m, max_rows + 1, max_cols, 2), PARK)
     v_center = np.full((m, max_rows, max_cols + 1, 2), PARK)
     h_here, v_here = grid.h_here[None], grid.v_here[None]
-    h_center[:, :rows + 1, :cols] = np.where(mazes.h_wall[..., None], h_here, PARK)
-    v_center[:, :rows, :cols + 1] = np.where(mazes.v_wall[..., None], v_here, PARK)
+    h_center[:, : rows + 1, :cols] = np.where(mazes.h_wall[..., None], h_here, PARK)
+    v_center[:, :rows, : cols + 1] = np.where(mazes.v_wall[..., None], v_here, PARK)
     return np.concatenate([h_center.reshape(m, -1, 2), v_center.reshape(m, -1, 2)], axis=1)
 
 
-def build_maze_model(robot_mjcf: Path, wall_halves: np.ndarray, wall_height: float,
-                     static_centers: np.ndarray | None = None, extent: float = 10.0,
-                     marker_radius: float = 0.08) -> mujoco.MjModel:
+def build_maze_model(
+    robot_mjcf: Path,
+    wall_halves: np.ndarray,
+    wall_height: float,
+    static_centers: np.ndarray | None = None,
+    extent: float = 10.0,
+    marker_radius: float = 0.08,
+) -> mujoco.MjModel:
     """The robot's MJCF plus a floor, the walls and two markers (the expert, the exit; the LiDAR sees
     neither). Every wall is a static box of the world body named ``wall<i>``: at ``static_centers``,
     or without them a slot parked 100 m away until the task moves it (per-simulation geom_pos)."""
     spec = mujoco.MjSpec.from_file(str(robot_mjcf))
     world = spec.worldbody
     world.add_light(pos=[0, 0, 8], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
-    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[extent, extent, 0.1],
-                   rgba=[0.85, 0.85, 0.8, 1], group=3, contype=0, conaffinity=0)
+    world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[extent, extent, 0.1],
+        rgba=[0.85, 0.85, 0.8, 1],
+        group=3,
+        contype=0,
+        conaffinity=0,
+    )
     box, cyl = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
     hz = wall_height / 2
     for i, (hx, hy) in enumerate(wall_halves):
         cx, cy = (PARK, PARK) if static_centers is None else static_centers[i]
-        world.add_geom(name=f"wall{i}", type=box, size=[hx, hy, hz], pos=[cx, cy, hz],
-                       rgba=[0.6, 0.6, 0.65, 1], group=0, contype=0, conaffinity=0)
+        world.add_geom(
+            name=f"wall{i}",
+            type=box,
+            size=[hx, hy, hz],
+            pos=[cx, cy, hz],
+            rgba=[0.6, 0.6, 0.65, 1],
+            group=0,
+            contype=0,
+            conaffinity=0,
+        )
     expert = world.add_body(name="expert", mocap=True, pos=[0, 0, 0.05])
-    expert.add_geom(type=cyl, size=[marker_radius, 0.05, 0], rgba=[0.1, 0.7, 0.2, 0.8], group=3,
-                    contype=0, conaffinity=0)
+    expert.add_geom(
+        type=cyl, size=[marker_radius, 0.05, 0], rgba=[0.1, 0.7, 0.2, 0.8], group=3, contype=0, conaffinity=0
+    )
     exit_marker = world.add_body(name="exit", mocap=True, pos=[PARK, PARK, 0.005])
-    exit_marker.add_geom(type=cyl, size=[marker_radius * 2, 0.005, 0], rgba=[0.9, 0.1, 0.1, 0.6], group=3,
-                         contype=0, conaffinity=0)
+    exit_marker.add_geom(
+        type=cyl, size=[marker_radius * 2, 0.005, 0], rgba=[0.9, 0.1, 0.1, 0.6], group=3, contype=0, conaffinity=0
+    )
     return spec.compile()
 
 
-__all__ = ["Maze", "EdgeMazes", "generate_maze", "generate_mazes", "parse_maze_text", "load_maze_file",
-           "build_maze_model", "maze_seed", "edge_slot_centers", "edge_slot_halves", "block_centers",
-           "edge_sizes", "edge_grid", "ring_side", "LIDAR_GROUPS", "PARK", "PARKED_GROUP", "SETS"]
+__all__ = [
+    "Maze",
+    "EdgeMazes",
+    "generate_maze",
+    "generate_mazes",
+    "parse_maze_text",
+    "load_maze_file",
+    "build_maze_model",
+    "maze_seed",
+    "edge_slot_centers",
+    "edge_slot_halves",
+    "block_centers",
+    "edge_sizes",
+    "edge_grid",
+    "ring_side",
+    "LIDAR_GROUPS",
+    "PARK",
+    "PARKED_GROUP",
+    "SETS",
+]

@@ -27,6 +27,7 @@ falls behind and waits for it at ``stop_distance``). Without a distance (solo ru
 ``expert_speed``. It exposes its position, its heading (the direction of the segment it is on) and
 whether it has reached the exit.
 """
+
 from __future__ import annotations
 
 import math
@@ -56,8 +57,9 @@ def walk(wall, r, c, d, exit_r, exit_c, out):
     n = 1
     rd = (d + 3) % 4
     bd = (d + 2) % 4
-    touched = _blocked(wall, r + drow[rd], c + dcol[rd]) or \
-        _blocked(wall, r + drow[rd] + drow[bd], c + dcol[rd] + dcol[bd])
+    touched = _blocked(wall, r + drow[rd], c + dcol[rd]) or _blocked(
+        wall, r + drow[rd] + drow[bd], c + dcol[rd] + dcol[bd]
+    )
     while not (r == exit_r and c == exit_c):
         if n >= out.shape[0]:
             return -n
@@ -98,14 +100,15 @@ def max_path_blocks(height: int, width: int) -> int:
     return 4 * height * width + height + width + 2
 
 
-def right_hand_path(wall: np.ndarray, start: tuple[int, int], heading: int,
-                    exit_block: tuple[int, int]) -> tuple[np.ndarray, bool]:
+def right_hand_path(
+    wall: np.ndarray, start: tuple[int, int], heading: int, exit_block: tuple[int, int]
+) -> tuple[np.ndarray, bool]:
     """The blocks (k, 2) of the right-hand walk from ``start`` facing ``heading`` (0 E, 1 N, 2 W, 3 S),
     and whether it reaches ``exit_block`` (the blocks walked until it was found circling if not)."""
     wall = np.ascontiguousarray(wall, np.bool_)
     out = np.zeros((max_path_blocks(*wall.shape), 2), np.int64)
     n = walk(wall, int(start[0]), int(start[1]), int(heading), int(exit_block[0]), int(exit_block[1]), out)
-    return out[:abs(n)].copy(), n > 0
+    return out[: abs(n)].copy(), n > 0
 
 
 @numba.njit(cache=True)
@@ -142,12 +145,12 @@ class RightHandExpert:
         self.speed = float(speed)
         self.stop_distance = float(stop_distance)
         self.path = np.zeros((n, max_points, 2))
-        self.cum = np.zeros((n, max_points))     # arc length at each point (m)
+        self.cum = np.zeros((n, max_points))  # arc length at each point (m)
         self.count = np.full(n, 2, np.int64)
         self.cum[:, 1] = 1.0
         self.path[:, 1, 0] = 1.0
-        self.s = np.zeros(n)                       # arc length walked (m)
-        self.exit_s = np.zeros(n)                  # arc length of the exit block's centre (m)
+        self.s = np.zeros(n)  # arc length walked (m)
+        self.exit_s = np.zeros(n)  # arc length of the exit block's centre (m)
         self.seg = np.zeros(n, np.int64)
         self.position = np.zeros((n, 2))
         self.heading = np.zeros(n)
@@ -201,9 +204,17 @@ class RightHandExpert:
         _advance(self.path, self.cum, self.count, self.s, self.seg, self.position, self.heading)
 
 
-def pursuit_action(pos: np.ndarray, yaw: np.ndarray, target: np.ndarray, max_linear: float, max_angular: float,
-                   reverse: bool = False, turn_gain: float = 2.0, slow_distance: float = 0.5,
-                   behind: float | None = None) -> np.ndarray:
+def pursuit_action(
+    pos: np.ndarray,
+    yaw: np.ndarray,
+    target: np.ndarray,
+    max_linear: float,
+    max_angular: float,
+    reverse: bool = False,
+    turn_gain: float = 2.0,
+    slow_distance: float = 0.5,
+    behind: float | None = None,
+) -> np.ndarray:
     """(n, 2) actions in [-1, 1] that drive a diff-drive student at ``pos`` (n, 2) facing ``yaw`` (n,)
     towards ``target`` (n, 2), e.g. the expert: yaw rate ``turn_gain`` x the bearing (clipped), speed
     ``max_linear`` x min(1, distance / slow_distance) x max(cos bearing, 0) (it turns in place towards a
@@ -273,8 +284,14 @@ class PathLeader:
     (counter-clockwise), as the right-hand rule turns around, so mid-turn states get one label.
     """
 
-    def __init__(self, walker: RightHandExpert, lookahead: float = 0.5, window: float = 0.6,
-                 tie: float = 0.1, behind: float = 2.5):
+    def __init__(
+        self,
+        walker: RightHandExpert,
+        lookahead: float = 0.5,
+        window: float = 0.6,
+        tie: float = 0.1,
+        behind: float = 2.5,
+    ):
         self.walker = walker
         self.lookahead = float(lookahead)
         self.window = float(window)
@@ -288,8 +305,16 @@ class PathLeader:
     def track(self, pos: np.ndarray) -> None:
         """Update every student's progress from its footprint centre ``pos`` (n, 2)."""
         w = self.walker
-        _track(w.path, w.cum, w.count, np.ascontiguousarray(pos, np.float64), self.progress,
-               0.5 * self.window, self.window, self.tie)
+        _track(
+            w.path,
+            w.cum,
+            w.count,
+            np.ascontiguousarray(pos, np.float64),
+            self.progress,
+            0.5 * self.window,
+            self.window,
+            self.tie,
+        )
 
     def targets(self) -> np.ndarray:
         """(n, 2): the point ``lookahead`` beyond each student's progress on its walk."""
@@ -300,8 +325,10 @@ class PathLeader:
         _advance(w.path, w.cum, w.count, s, seg, out, heading)
         return out
 
-    def actions(self, pos: np.ndarray, yaw: np.ndarray, max_linear: float, max_angular: float,
-                reverse: bool = False) -> np.ndarray:
+    def actions(
+        self, pos: np.ndarray, yaw: np.ndarray, max_linear: float, max_angular: float, reverse: bool = False
+    ) -> np.ndarray:
         """(n, 2) actions in [-1, 1]: pursuit of ``targets()`` by students at ``pos``, ``yaw``."""
-        return pursuit_action(pos, yaw, self.targets(), max_linear, max_angular, reverse,
-                              slow_distance=self.lookahead, behind=self.behind)
+        return pursuit_action(
+            pos, yaw, self.targets(), max_linear, max_angular, reverse, slow_distance=self.lookahead, behind=self.behind
+        )

@@ -27,6 +27,7 @@ down, so every point is logged as (x, -y). Entities, per row ``<name>``:
 * ``distance/<name>`` -- the student-expert distance (m), ``speed/<name>/v`` (m/s) and
   ``speed/<name>/w`` (rad/s), the measured speeds -- time series.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -38,11 +39,11 @@ from torchrl_nav.logging.scene2d import circle_outline
 from torchrl_nav.logging.scene2d import view as _view
 from torchrl_nav.tasks.maze.generator import PARK
 
-EXIT_SHOWN = 1.0       # m from the exit gap's centre: how much of the exit region is drawn
-EXPERT_RADIUS = 0.12   # m, the expert disc (larger than the 0.08-m MJCF marker, to be seen beside the student)
+EXIT_SHOWN = 1.0  # m from the exit gap's centre: how much of the exit region is drawn
+EXPERT_RADIUS = 0.12  # m, the expert disc (larger than the 0.08-m MJCF marker, to be seen beside the student)
 HEADING_LENGTH = 0.35  # m, the expert's heading arrow
-PATH_POINTS = 4000     # positions kept per path (an episode is 4000 steps by default)
-VIEW_RANGE = 4.0       # m either side of the origin: a 5 x 5-cell maze (5.6 m) and its exit region
+PATH_POINTS = 4000  # positions kept per path (an episode is 4000 steps by default)
+VIEW_RANGE = 4.0  # m either side of the origin: a 5 x 5-cell maze (5.6 m) and its exit region
 
 WALL_COLOR = (170, 170, 180)
 EXIT_COLOR = (229, 57, 53)
@@ -101,27 +102,59 @@ def _log_layout(rec, entity, walls, exit_region, static) -> int:
     # Boxes2D draws outlines only: a box shrunk by half its thinner side, with a stroke that wide,
     # covers exactly the wall, so walls read as solid
     stroke = halves.min(axis=1) / 2
-    rec.log([*entity, "walls"], rr.Boxes2D(centers=_view(centers), half_sizes=halves - stroke[:, None],
-                                           radii=stroke, colors=[WALL_COLOR], draw_order=1.0), static=static)
+    rec.log(
+        [*entity, "walls"],
+        rr.Boxes2D(
+            centers=_view(centers),
+            half_sizes=halves - stroke[:, None],
+            radii=stroke,
+            colors=[WALL_COLOR],
+            draw_order=1.0,
+        ),
+        static=static,
+    )
     gap_center, gap_half = exit_region
-    rec.log([*entity, "exit"], rr.Boxes2D(centers=_view(gap_center[None]), half_sizes=gap_half[None], radii=0.03,
-                                          colors=[EXIT_COLOR], labels=["exit"], show_labels=True, draw_order=1.5),
-            static=static)
+    rec.log(
+        [*entity, "exit"],
+        rr.Boxes2D(
+            centers=_view(gap_center[None]),
+            half_sizes=gap_half[None],
+            radii=0.03,
+            colors=[EXIT_COLOR],
+            labels=["exit"],
+            show_labels=True,
+            draw_order=1.5,
+        ),
+        static=static,
+    )
     return len(centers)
 
 
 def _log_agents(rec, entity, student, expert, ghost: bool, static) -> None:
     pos, yaw, radius = student
-    rec.log([*entity, "student"], rr.LineStrips2D([_view(s) for s in student_outline(pos, yaw, radius)],
-                                                  radii=[0.02, 0.025], colors=[STUDENT_COLOR], draw_order=6.0),
-            static=static)
+    rec.log(
+        [*entity, "student"],
+        rr.LineStrips2D(
+            [_view(s) for s in student_outline(pos, yaw, radius)],
+            radii=[0.02, 0.025],
+            colors=[STUDENT_COLOR],
+            draw_order=6.0,
+        ),
+        static=static,
+    )
     where, heading = expert
     color = (*EXPERT_COLOR, GHOST_ALPHA if ghost else 255)
     ahead = HEADING_LENGTH * np.array([np.cos(heading), np.sin(heading)])
-    rec.log([*entity, "expert"], rr.Points2D(_view(where[None]), radii=EXPERT_RADIUS, colors=[color],
-                                             draw_order=5.0), static=static)
-    rec.log([*entity, "expert", "heading"], rr.Arrows2D(origins=_view(where[None]), vectors=_view(ahead[None]),
-                                                        radii=0.02, colors=[color], draw_order=5.5), static=static)
+    rec.log(
+        [*entity, "expert"],
+        rr.Points2D(_view(where[None]), radii=EXPERT_RADIUS, colors=[color], draw_order=5.0),
+        static=static,
+    )
+    rec.log(
+        [*entity, "expert", "heading"],
+        rr.Arrows2D(origins=_view(where[None]), vectors=_view(ahead[None]), radii=0.02, colors=[color], draw_order=5.5),
+        static=static,
+    )
 
 
 def _log_paths(rec, entity, paths: dict[str, list], static) -> None:
@@ -132,28 +165,43 @@ def _log_paths(rec, entity, paths: dict[str, list], static) -> None:
             rec.log([*entity, part], rr.Clear(recursive=False), static=static)
             continue
         color, radius, order = looks[part]
-        rec.log([*entity, part], rr.LineStrips2D([_view(np.stack(points))], radii=radius, colors=[color],
-                                                 draw_order=order), static=static)
+        rec.log(
+            [*entity, part],
+            rr.LineStrips2D([_view(np.stack(points))], radii=radius, colors=[color], draw_order=order),
+            static=static,
+        )
 
 
 def _log_lidar(rec, entity, hits, misses, returns, static) -> None:
     for part, rays, color in (("hits", hits, RAY_COLOR), ("misses", misses, MISS_COLOR)):
         strips = list(_view(rays))
-        archetype = rr.LineStrips2D(strips, radii=0.006, colors=[color], draw_order=3.0) if strips else \
-            rr.Clear(recursive=False)
+        archetype = (
+            rr.LineStrips2D(strips, radii=0.006, colors=[color], draw_order=3.0)
+            if strips
+            else rr.Clear(recursive=False)
+        )
         rec.log([*entity, "lidar", part], archetype, static=static)
-    points = rr.Points2D(_view(returns), radii=0.03, colors=[HIT_COLOR], draw_order=3.5) if len(returns) else \
-        rr.Clear(recursive=False)
+    points = (
+        rr.Points2D(_view(returns), radii=0.03, colors=[HIT_COLOR], draw_order=3.5)
+        if len(returns)
+        else rr.Clear(recursive=False)
+    )
     rec.log([*entity, "lidar", "returns"], points, static=static)
 
 
 def _log_series_styles(rec, agents: list[str]) -> None:
     for name in agents:
-        rec.log(["distance", name], rr.SeriesLines(colors=[DISTANCE_COLOR], names=[f"{name} distance"],
-                                                   widths=[2.0]), static=True)
+        rec.log(
+            ["distance", name],
+            rr.SeriesLines(colors=[DISTANCE_COLOR], names=[f"{name} distance"], widths=[2.0]),
+            static=True,
+        )
         for part, color in SPEED_COLORS.items():
-            rec.log(["speed", name, part], rr.SeriesLines(colors=[color], names=[f"{name} {part}"], widths=[2.0]),
-                    static=True)
+            rec.log(
+                ["speed", name, part],
+                rr.SeriesLines(colors=[color], names=[f"{name} {part}"], widths=[2.0]),
+                static=True,
+            )
 
 
 def log_maze_scene(recorder, state: dict, agents: list[str] | None = None, static: bool = False) -> None:
@@ -172,8 +220,9 @@ def log_maze_scene(recorder, state: dict, agents: list[str] | None = None, stati
     def rows(key, *shape, dtype=np.float64):
         return np.asarray(state[key], dtype).reshape(n, *shape)
 
-    pos, expert_pos, exit_center, exit_lo, exit_hi = (rows(k, 2) for k in ("robot_pos", "expert_pos", "exit",
-                                                                          "exit_lo", "exit_hi"))
+    pos, expert_pos, exit_center, exit_lo, exit_hi = (
+        rows(k, 2) for k in ("robot_pos", "expert_pos", "exit", "exit_lo", "exit_hi")
+    )
     yaw, expert_yaw = rows("robot_yaw"), rows("expert_yaw")
     scan, wall_center, follow = rows("scan", -1), rows("wall_center", -1, 2), rows("follow", dtype=bool)
     velocity = rows("velocity", 2) if "velocity" in state else np.zeros((n, 2))
@@ -184,8 +233,12 @@ def log_maze_scene(recorder, state: dict, agents: list[str] | None = None, stati
     scratch = recorder.scratch.setdefault(_SCRATCH, {})
     if scratch.get("agents") != agents:  # new rows: fresh paths, walls logged again
         _log_series_styles(rec, agents)
-        scratch.update(agents=agents, paths=[{part: [] for part in _PATHS} for _ in range(n)],
-                       walls_drawn=[0] * n, last_episode=None)
+        scratch.update(
+            agents=agents,
+            paths=[{part: [] for part in _PATHS} for _ in range(n)],
+            walls_drawn=[0] * n,
+            last_episode=None,
+        )
     last = scratch["last_episode"]
     gap = np.linalg.norm(expert_pos - pos, axis=1)
     for i, name in enumerate(agents):
@@ -195,9 +248,14 @@ def log_maze_scene(recorder, state: dict, agents: list[str] | None = None, stati
         if new_episode:
             paths.update({part: [] for part in _PATHS})
         if new_episode or static:
-            scratch["walls_drawn"][i] = _log_layout(rec, entity, standing_walls(wall_center[i], state["wall_half"]),
-                                                    exit_box(exit_lo[i], exit_hi[i], exit_center[i]), static)
-        for part, point in zip(_PATHS, (pos[i], expert_pos[i])):
+            scratch["walls_drawn"][i] = _log_layout(
+                rec,
+                entity,
+                standing_walls(wall_center[i], state["wall_half"]),
+                exit_box(exit_lo[i], exit_hi[i], exit_center[i]),
+                static,
+            )
+        for part, point in zip(_PATHS, (pos[i], expert_pos[i]), strict=True):
             paths[part] = (paths[part] + [point.copy()])[-PATH_POINTS:]
         _log_agents(rec, entity, (pos[i], yaw[i], radius), (expert_pos[i], expert_yaw[i]), not follow[i], static)
         _log_paths(rec, entity, paths, static)
@@ -220,10 +278,13 @@ def maze_blueprint(agents: list[str] | None = None, view_range: float = VIEW_RAN
     r = float(view_range)
     bounds = rrb.VisualBounds2D(x_range=[-r, r], y_range=[-r, r])
     origins = [(str(a), f"/envs/{a}") for a in agents] if agents else [("maze (x right, y up)", "/envs")]
-    views = [rrb.Spatial2DView(name=title, origin=origin, visual_bounds=bounds, background=(24, 26, 32))
-             for title, origin in origins]
+    views = [
+        rrb.Spatial2DView(name=title, origin=origin, visual_bounds=bounds, background=(24, 26, 32))
+        for title, origin in origins
+    ]
     legend = rrb.PlotLegend(corner="LeftTop", visible=True)
     series = rrb.Vertical(
         rrb.TimeSeriesView(name="student-expert distance (m)", origin="/distance", plot_legend=legend),
-        rrb.TimeSeriesView(name="speeds (v m/s, w rad/s)", origin="/speed", plot_legend=legend))
+        rrb.TimeSeriesView(name="speeds (v m/s, w rad/s)", origin="/speed", plot_legend=legend),
+    )
     return scene_layout(views[0] if len(views) == 1 else rrb.Grid(*views), series)

@@ -22,6 +22,7 @@ a pure function of the maze and ``seed``.  It has converged when the greedy walk
 (ties: the first action) reaches the exit in the breadth-first-search shortest number of moves,
 and keeps doing so after ``patience`` episodes in a row; training stops there.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,6 +43,7 @@ RANDOM_BLOCK = 1 << 16  # uniforms drawn from the generator at a time
 @dataclass(frozen=True)
 class GridMaze:
     """A block grid, ``wall`` (H, W) bool, with a free start block and a free exit block."""
+
     wall: np.ndarray
     start: tuple[int, int]
     exit: tuple[int, int]
@@ -49,23 +51,27 @@ class GridMaze:
     def __post_init__(self):
         wall = np.asarray(self.wall)
         if wall.ndim != 2 or wall.dtype != bool or min(wall.shape) < 2:
-            raise ConfigError(f"{KEY}.maze", f"an array of shape {wall.shape} ({wall.dtype})",
-                              "the maze is a 2D bool array of walls, at least 2 x 2")
+            raise ConfigError(
+                f"{KEY}.maze",
+                f"an array of shape {wall.shape} ({wall.dtype})",
+                "the maze is a 2D bool array of walls, at least 2 x 2",
+            )
         for name in ("start", "exit"):
             block = tuple(getattr(self, name))
-            inside = len(block) == 2 and all(0 <= v < n for v, n in zip(block, wall.shape))
+            inside = len(block) == 2 and all(0 <= v < n for v, n in zip(block, wall.shape, strict=True))
             if not inside or wall[block]:
-                raise ConfigError(f"{KEY}.{name}", block, f"it must be a free block of the {wall.shape[0]} x "
-                                  f"{wall.shape[1]} grid")
+                raise ConfigError(
+                    f"{KEY}.{name}", block, f"it must be a free block of the {wall.shape[0]} x {wall.shape[1]} grid"
+                )
         object.__setattr__(self, "start", tuple(int(v) for v in self.start))
         object.__setattr__(self, "exit", tuple(int(v) for v in self.exit))
 
     @classmethod
-    def from_maze(cls, maze: Maze) -> "GridMaze":
+    def from_maze(cls, maze: Maze) -> GridMaze:
         return cls(np.asarray(maze.wall, bool), tuple(maze.start), tuple(maze.exit))
 
     @classmethod
-    def from_text(cls, text: str) -> "GridMaze":
+    def from_text(cls, text: str) -> GridMaze:
         """``#`` wall, ``S`` start, ``E`` exit, space or ``.`` free; rows equally long."""
         rows = text.strip("\n").split("\n")
         if not rows or len({len(r) for r in rows}) != 1:
@@ -128,14 +134,14 @@ def grid_maze(seed: int, cells=(13, 13)) -> GridMaze:
 
 @dataclass
 class QLearningParams:
-    episodes: int = 3000        # the most training episodes (training stops once converged)
-    max_steps: int = 5000       # moves per episode before it is cut off
-    alpha: float = 0.5          # learning rate
-    gamma: float = 0.99         # discount
-    epsilon: float = 0.1        # exploration: the chance of a random action
-    step_reward: float = -1.0   # per move
-    exit_reward: float = 10.0   # for the move into the exit
-    patience: int = 10          # converged: the greedy walk is shortest this many episodes in a row
+    episodes: int = 3000  # the most training episodes (training stops once converged)
+    max_steps: int = 5000  # moves per episode before it is cut off
+    alpha: float = 0.5  # learning rate
+    gamma: float = 0.99  # discount
+    epsilon: float = 0.1  # exploration: the chance of a random action
+    step_reward: float = -1.0  # per move
+    exit_reward: float = 10.0  # for the move into the exit
+    patience: int = 10  # converged: the greedy walk is shortest this many episodes in a row
     seed: int = 0
 
 
@@ -151,8 +157,9 @@ def check_params(p: QLearningParams) -> QLearningParams:
         value = getattr(p, key)
         ok = _number(value) and (low <= value if low_ok else low < value) and value <= high
         if not ok:
-            raise ConfigError(f"{KEY}.{key}", value, f"it must be a number in {'[' if low_ok else '('}{low:g}, "
-                              f"{high:g}]")
+            raise ConfigError(
+                f"{KEY}.{key}", value, f"it must be a number in {'[' if low_ok else '('}{low:g}, {high:g}]"
+            )
     for key in ("step_reward", "exit_reward"):
         if not _number(getattr(p, key)):
             raise ConfigError(f"{KEY}.{key}", getattr(p, key), "it must be a finite number")
@@ -165,12 +172,12 @@ def _number(value) -> bool:
 
 @dataclass
 class QResult:
-    q: np.ndarray                    # (H * W, 4) the table, rows by state (row * W + column)
-    shape: tuple[int, int]           # the grid it was learnt on
-    episodes: int                    # episodes run
-    converged_at: int | None         # the first episode of the final shortest-path streak (1-based)
-    total_steps: int                 # moves over all episodes
-    shortest: int | None             # the BFS shortest path's moves
+    q: np.ndarray  # (H * W, 4) the table, rows by state (row * W + column)
+    shape: tuple[int, int]  # the grid it was learnt on
+    episodes: int  # episodes run
+    converged_at: int | None  # the first episode of the final shortest-path streak (1-based)
+    total_steps: int  # moves over all episodes
+    shortest: int | None  # the BFS shortest path's moves
     episode_steps: list[int] = field(default_factory=list)
 
 
@@ -232,8 +239,8 @@ def train_q_table(maze: GridMaze, params: QLearningParams | None = None) -> QRes
 @dataclass
 class GreedyRun:
     reached: bool
-    steps: int                       # moves made (the cap when the exit was not reached)
-    path: np.ndarray                 # (steps + 1, 2) blocks visited, start first
+    steps: int  # moves made (the cap when the exit was not reached)
+    path: np.ndarray  # (steps + 1, 2) blocks visited, start first
 
 
 def run_greedy(q: np.ndarray, maze: GridMaze, max_steps: int | None = None) -> GreedyRun:
@@ -242,8 +249,12 @@ def run_greedy(q: np.ndarray, maze: GridMaze, max_steps: int | None = None) -> G
     h, w = maze.shape
     q = np.asarray(q, np.float64)
     if q.shape != (h * w, len(MOVES)):
-        raise ConfigError(f"{KEY}.q", f"a table of shape {q.shape}", f"a table for this {h} x {w} maze has shape "
-                          f"({h * w}, {len(MOVES)}); a table only runs on mazes of the size it was learnt on")
+        raise ConfigError(
+            f"{KEY}.q",
+            f"a table of shape {q.shape}",
+            f"a table for this {h} x {w} maze has shape "
+            f"({h * w}, {len(MOVES)}); a table only runs on mazes of the size it was learnt on",
+        )
     cap = 4 * h * w if max_steps is None else max_steps
     if isinstance(cap, bool) or not isinstance(cap, int) or cap < 1:
         raise ConfigError(f"{KEY}.max_steps", max_steps, "it must be an integer >= 1")

@@ -50,6 +50,7 @@ In ``mode=solo`` there is no C_max stop and the heading and distance terms are 0
 reaching the exit.  The expert still walks as a ghost at full speed (scenes only).  Evaluation
 episodes (``eval_params``) draw unseen test-set mazes.
 """
+
 from __future__ import annotations
 
 import logging
@@ -97,10 +98,26 @@ from torchrl_nav.tasks.maze.right_hand import (
 
 MODES = ("follow_expert", "solo")
 TERMS = ("dist", "lid_rot", "speed", "turn", "impasse", "finish", "heading", "distance", "failure")
-DEFAULT_REWARD = {"dist": 1.0, "lid_rot": 1.0, "speed": 1.0, "turn": 0.0015, "impasse": 0.3, "impasse_value": 0.5,
-                  "finish": 10.0, "heading": -0.8, "distance": -1.0, "failure": -1.5}
-DEFAULT_LIDAR = {"beams": 25, "fov": math.pi, "range_min": 0.12, "range_max": 3.5, "policy_beams": 25,
-                 "scale": "linear"}
+DEFAULT_REWARD = {
+    "dist": 1.0,
+    "lid_rot": 1.0,
+    "speed": 1.0,
+    "turn": 0.0015,
+    "impasse": 0.3,
+    "impasse_value": 0.5,
+    "finish": 10.0,
+    "heading": -0.8,
+    "distance": -1.0,
+    "failure": -1.5,
+}
+DEFAULT_LIDAR = {
+    "beams": 25,
+    "fov": math.pi,
+    "range_min": 0.12,
+    "range_max": 3.5,
+    "policy_beams": 25,
+    "scale": "linear",
+}
 EXIT_FAR = 50.0  # m: the exit region reaches this far out of the maze
 CENTRAL_BEAMS = 5
 
@@ -111,42 +128,59 @@ DEFAULT_EPISODE_SECONDS = 400.0
 
 @dataclass
 class MazeParams:
-    mode: str = "follow_expert"       # follow_expert (the paper's training) | solo (no expert)
-    maze_file: str | None = None      # a text maze (generator.py); replaces the generator
-    maze_set: str = "train"           # train (even maze seeds) | test (odd maze seeds)
+    mode: str = "follow_expert"  # follow_expert (the paper's training) | solo (no expert)
+    maze_file: str | None = None  # a text maze (generator.py); replaces the generator
+    maze_set: str = "train"  # train (even maze seeds) | test (odd maze seeds)
     cells: list = field(default_factory=lambda: [5, 5])  # columns, rows of generated mazes
-    max_cells: list | None = None     # the wall-slot budget (default: cells); a curriculum may grow cells to it
-    corridor: float = 1.0             # m, corridor (cell) width
-    wall_thickness: float = 0.1       # m
-    wall_height: float = 0.3          # m (above the 0.172-m scan plane)
-    loops: float = 0.0                # fraction of the standing interior walls removed (0: perfect mazes)
-    start_distance: float = 0.5       # start >= this x the largest passage distance from the exit
-    cell_size: float | None = None    # m per character of a text maze (default: corridor)
-    lidar: dict = field(default_factory=dict)   # LidarParams overrides of DEFAULT_LIDAR
-    ctrl_dt: float = 0.1              # s per action (physics 0.02 s)
+    max_cells: list | None = None  # the wall-slot budget (default: cells); a curriculum may grow cells to it
+    corridor: float = 1.0  # m, corridor (cell) width
+    wall_thickness: float = 0.1  # m
+    wall_height: float = 0.3  # m (above the 0.172-m scan plane)
+    loops: float = 0.0  # fraction of the standing interior walls removed (0: perfect mazes)
+    start_distance: float = 0.5  # start >= this x the largest passage distance from the exit
+    cell_size: float | None = None  # m per character of a text maze (default: corridor)
+    lidar: dict = field(default_factory=dict)  # LidarParams overrides of DEFAULT_LIDAR
+    ctrl_dt: float = 0.1  # s per action (physics 0.02 s)
     episode_seconds: float = DEFAULT_EPISODE_SECONDS  # time limit (truncation); a text maze's default grows to fit it
-    max_linear: float = 0.26          # m/s (Turtlebot3 Waffle)
-    max_angular: float = 1.82         # rad/s
-    reverse: bool = False             # the action's v spans [0, max_linear]; true: [-max_linear, max_linear]
-    robot_radius: float = 0.21        # m, the footprint's half-diagonal
-    label_lookahead: float = 0.5      # m: the imitation label pursues the walk this far beyond the student
+    max_linear: float = 0.26  # m/s (Turtlebot3 Waffle)
+    max_angular: float = 1.82  # rad/s
+    reverse: bool = False  # the action's v spans [0, max_linear]; true: [-max_linear, max_linear]
+    robot_radius: float = 0.21  # m, the footprint's half-diagonal
+    label_lookahead: float = 0.5  # m: the imitation label pursues the walk this far beyond the student
     max_expert_distance: float = 1.0  # C_max (m): farther from the expert ends the episode (follow_expert)
-    expert_speed: float = 0.2         # m/s, the expert's walking speed with the student close
+    expert_speed: float = 0.2  # m/s, the expert's walking speed with the student close
     expert_stop_distance: float = 0.8  # m: the expert stands still when the student is this far
-    stall_steps: int = 20             # the stall rule's window (steps) ...
-    stall_stride: int = 4             # ... of which every fourth speed is summed
-    stop_speed: float = 0.01          # m/s: a sum of |v| below this is "0" (stall and impasse)
-    impasse_steps: int = 5            # the impasse term's window (steps)
-    turn_speed: float = 0.05          # rad/s: a sum of |w| above this is "turning"
+    stall_steps: int = 20  # the stall rule's window (steps) ...
+    stall_stride: int = 4  # ... of which every fourth speed is summed
+    stop_speed: float = 0.01  # m/s: a sum of |v| below this is "0" (stall and impasse)
+    impasse_steps: int = 5  # the impasse term's window (steps)
+    turn_speed: float = 0.05  # rad/s: a sum of |w| above this is "turning"
     reward: dict = field(default_factory=dict)  # overrides of DEFAULT_REWARD
     limits: ClassVar[dict[str, Key]] = {
-        "cells": List(Int(ge=2), length=2), "max_cells": List(Int(ge=2), length=2, nullable=True),
-        "cell_size": Float(gt=0, nullable=True, doc="corridor + wall_thickness"), "loops": Float(ge=0, le=1),
-        **positive("corridor", "wall_thickness", "wall_height", "ctrl_dt", "episode_seconds", "max_linear",
-                   "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed",
-                   "expert_stop_distance", "stop_speed", "turn_speed"),
+        "cells": List(Int(ge=2), length=2),
+        "max_cells": List(Int(ge=2), length=2, nullable=True),
+        "cell_size": Float(gt=0, nullable=True, doc="corridor + wall_thickness"),
+        "loops": Float(ge=0, le=1),
+        **positive(
+            "corridor",
+            "wall_thickness",
+            "wall_height",
+            "ctrl_dt",
+            "episode_seconds",
+            "max_linear",
+            "max_angular",
+            "robot_radius",
+            "label_lookahead",
+            "max_expert_distance",
+            "expert_speed",
+            "expert_stop_distance",
+            "stop_speed",
+            "turn_speed",
+        ),
         "start_distance": Float(ge=0, le=1),
-        "stall_steps": Int(ge=1), "stall_stride": Int(ge=1), "impasse_steps": Int(ge=1),
+        "stall_steps": Int(ge=1),
+        "stall_stride": Int(ge=1),
+        "impasse_steps": Int(ge=1),
     }
 
 
@@ -161,14 +195,32 @@ class MazeTask(PlanarBase, MujocoTask):
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read the task's arrays
     stage_params = ("cells", "loops", "start_distance", "mode")  # read when an episode starts
     eval_params = {"maze_set": "test"}  # evaluation episodes: unseen mazes
-    info_keys = {**{f"reward/{t}": float for t in TERMS},
-                 "success": bool, "collision": bool, "stall": bool, "lost": bool, "timeout": bool,
-                 "expert_distance": float, "heading_error": float, "path_length": float, "expert_time": float,
-                 "expert_done": bool, "maze_seed": int}
+    info_keys = {
+        **{f"reward/{t}": float for t in TERMS},
+        "success": bool,
+        "collision": bool,
+        "stall": bool,
+        "lost": bool,
+        "timeout": bool,
+        "expert_distance": float,
+        "heading_error": float,
+        "path_length": float,
+        "expert_time": float,
+        "expert_done": bool,
+        "maze_seed": int,
+    }
 
-    def __init__(self, params: MazeParams, num_envs: int, seed: int = 0, nthread: int = 0, env_offset: int = 0,
-                 action_mode: str = "continuous", mjcf: str = "turtlebot3_waffle.xml",
-                 env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        params: MazeParams,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        mjcf: str = "turtlebot3_waffle.xml",
+        env_ids: np.ndarray | None = None,
+    ):
         p = self.p = params
         self.check_params(p)
         load_mjcf(mjcf)  # a clear error for a missing or malformed robot file
@@ -192,8 +244,11 @@ class MazeTask(PlanarBase, MujocoTask):
             max_points = max_path_blocks(2 * self.max_rows + 1, 2 * self.max_cols + 1) + 1
         if not self.corridor_width > 2 * p.robot_radius:
             key = "env.cell_size" if p.maze_file else "env.corridor"
-            raise ConfigError(key, self.corridor_width, f"corridors must be wider than the robot "
-                              f"(2 x env.robot_radius = {2 * p.robot_radius:g} m)")
+            raise ConfigError(
+                key,
+                self.corridor_width,
+                f"corridors must be wider than the robot (2 x env.robot_radius = {2 * p.robot_radius:g} m)",
+            )
         model = build_maze_model(robot_path, halves, p.wall_height, centers, extent)
         self._check_robot(model, mjcf)
         self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
@@ -210,23 +265,29 @@ class MazeTask(PlanarBase, MujocoTask):
         self._geom_group = None if p.maze_file else self.batch.expand("geom_group")
         self._expert_mocap, self._exit_mocap = mocap("expert"), mocap("exit")
         self._lidar_offset = float(model.site("lidar").pos[0])
-        self.lidar = Lidar(self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS,
-                           model.body("robot").id)
+        self.lidar = Lidar(
+            self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS, model.body("robot").id
+        )
         s = len(halves)
         wall_center = np.full((n, s, 2), PARK) if centers is None else np.repeat(centers[None], n, 0)
-        self.walls = Shapes(center=wall_center, yaw=np.zeros((n, s)), half=np.asarray(halves, float),
-                            radius=np.zeros(s), is_box=np.ones(s, bool))
+        self.walls = Shapes(
+            center=wall_center,
+            yaw=np.zeros((n, s)),
+            half=np.asarray(halves, float),
+            radius=np.zeros(s),
+            is_box=np.ones(s, bool),
+        )
         self.expert = RightHandExpert(n, max_points, p.expert_speed, p.expert_stop_distance)
         self.leader = PathLeader(self.expert, p.label_lookahead)
         self.start_pos = np.zeros((n, 2))
         self.exit_lo = np.zeros((n, 2))
         self.exit_hi = np.zeros((n, 2))
         self.exit_center = np.zeros((n, 2))
-        self.follow = np.ones(n, bool)          # the mode each sim's episode started with
+        self.follow = np.ones(n, bool)  # the mode each sim's episode started with
         self.maze_seeds = np.full(n, -1, np.int64)
         self.scan = np.full((n, self.lidar_params.beams), np.inf)
-        self.vel = np.zeros((n, 2))             # measured (v, w) after the last step
-        self.prev_vel = np.zeros((n, 2))        # ... and the step before
+        self.vel = np.zeros((n, 2))  # measured (v, w) after the last step
+        self.prev_vel = np.zeros((n, 2))  # ... and the step before
         self.v_hist = np.zeros((n, max(p.stall_steps, p.impasse_steps)))
         self.w_hist = np.zeros((n, p.impasse_steps))
         self.path_length = np.zeros(n)
@@ -247,15 +308,31 @@ class MazeTask(PlanarBase, MujocoTask):
         elif not hasattr(self, "max_cols"):
             self.max_cols, self.max_rows = check_grid(p.max_cells, "env.max_cells")
         if cols > self.max_cols or rows > self.max_rows:
-            raise ConfigError("env.cells", list(p.cells), f"the model holds walls for at most "
-                              f"[{self.max_cols}, {self.max_rows}] cells (env.max_cells)")
+            raise ConfigError(
+                "env.cells",
+                list(p.cells),
+                f"the model holds walls for at most [{self.max_cols}, {self.max_rows}] cells (env.max_cells)",
+            )
         for key in ("loops", "start_distance"):
             value = getattr(p, key)
             if not _number(value) or not 0.0 <= value <= 1.0:
                 raise ConfigError(f"env.{key}", value, "it must be a fraction in [0, 1]")
-        positive = ("corridor", "wall_thickness", "wall_height", "ctrl_dt", "episode_seconds", "max_linear",
-                    "max_angular", "robot_radius", "label_lookahead", "max_expert_distance", "expert_speed",
-                    "expert_stop_distance", "stop_speed", "turn_speed")
+        positive = (
+            "corridor",
+            "wall_thickness",
+            "wall_height",
+            "ctrl_dt",
+            "episode_seconds",
+            "max_linear",
+            "max_angular",
+            "robot_radius",
+            "label_lookahead",
+            "max_expert_distance",
+            "expert_speed",
+            "expert_stop_distance",
+            "stop_speed",
+            "turn_speed",
+        )
         for key in positive + (("cell_size",) if p.cell_size is not None else ()):
             value = getattr(p, key)
             if not _number(value) or not value > 0:
@@ -266,13 +343,15 @@ class MazeTask(PlanarBase, MujocoTask):
                 raise ConfigError(f"env.{key}", value, "it must be an integer >= 1")
         unknown = sorted(set(p.reward) - set(DEFAULT_REWARD))
         if unknown:
-            raise ConfigError(f"env.reward.{unknown[0]}", p.reward[unknown[0]],
-                              f"reward constants are {', '.join(DEFAULT_REWARD)}")
+            raise ConfigError(
+                f"env.reward.{unknown[0]}", p.reward[unknown[0]], f"reward constants are {', '.join(DEFAULT_REWARD)}"
+            )
         check_section("env.lidar.", p.lidar, dataclass_keys(LidarParams), owner="env.lidar")
         self.lidar_params = LidarParams(**{**DEFAULT_LIDAR, **p.lidar})
         if self.lidar_params.fov >= 2 * math.pi or self.lidar_params.fov <= 0:
-            raise ConfigError("env.lidar.fov", self.lidar_params.fov, "the maze's LiDAR is a forward fan: "
-                              "0 < fov < 2 pi rad")
+            raise ConfigError(
+                "env.lidar.fov", self.lidar_params.fov, "the maze's LiDAR is a forward fan: 0 < fov < 2 pi rad"
+            )
 
     @staticmethod
     def _text_maze_seconds(p: MazeParams, maze) -> float:
@@ -285,8 +364,13 @@ class MazeTask(PlanarBase, MujocoTask):
         if p.episode_seconds == DEFAULT_EPISODE_SECONDS and needed > p.episode_seconds:
             logging.getLogger(__name__).warning(
                 "%s: its right-hand walk is %.0f m, about %.0f s; its episodes last %.0f s instead of the default "
-                "%.0f s (env.episode_seconds sets another limit)", p.maze_file, length, length / speed, needed,
-                p.episode_seconds)
+                "%.0f s (env.episode_seconds sets another limit)",
+                p.maze_file,
+                length,
+                length / speed,
+                needed,
+                p.episode_seconds,
+            )
             return needed
         return p.episode_seconds
 
@@ -295,13 +379,20 @@ class MazeTask(PlanarBase, MujocoTask):
             forward, turn = model.actuator("forward"), model.actuator("turn")
             model.actuator("lateral"), model.site("lidar"), model.body("robot")
         except KeyError:
-            raise ConfigError("env.mjcf", mjcf, "the maze student needs actuators forward, lateral, turn, a site "
-                              "lidar and a body robot (see envs_mjcf/turtlebot3_waffle.xml)") from None
-        for key, value, act in (("env.max_linear", self.p.max_linear, forward),
-                                ("env.max_angular", self.p.max_angular, turn)):
+            raise ConfigError(
+                "env.mjcf",
+                mjcf,
+                "the maze student needs actuators forward, lateral, turn, a site "
+                "lidar and a body robot (see envs_mjcf/turtlebot3_waffle.xml)",
+            ) from None
+        for key, value, act in (
+            ("env.max_linear", self.p.max_linear, forward),
+            ("env.max_angular", self.p.max_angular, turn),
+        ):
             if model.actuator_ctrllimited[act.id] and value > act.ctrlrange[1] + 1e-9:
-                raise ConfigError(key, value, f"the robot's {act.name} servo ({mjcf}) is limited to "
-                                  f"{act.ctrlrange[1]:g}")
+                raise ConfigError(
+                    key, value, f"the robot's {act.name} servo ({mjcf}) is limited to {act.ctrlrange[1]:g}"
+                )
 
     # ---- episode sampling ---------------------------------------------------
     def _draw_mazes(self, ids: np.ndarray):
@@ -316,9 +407,16 @@ class MazeTask(PlanarBase, MujocoTask):
             xs, ys = maze.centers()
             er, ec = maze.exit
             half = np.array([maze.col_size[ec] / 2, maze.row_size[er] / 2])
-            return (pts, counts, np.repeat([[xs[ec], ys[er]]], m, 0), np.repeat(half[None], m, 0),
-                    np.full(m, ring_side(maze.exit, maze.wall.shape)), maze.pitch, np.full(m, -1, np.int64))
-        k = (self.streams.uniform("maze", ids, 1)[:, 0] * float(2 ** 52)).astype(np.int64)
+            return (
+                pts,
+                counts,
+                np.repeat([[xs[ec], ys[er]]], m, 0),
+                np.repeat(half[None], m, 0),
+                np.full(m, ring_side(maze.exit, maze.wall.shape)),
+                maze.pitch,
+                np.full(m, -1, np.int64),
+            )
+        k = (self.streams.uniform("maze", ids, 1)[:, 0] * float(2**52)).astype(np.int64)
         seeds = maze_seed(k, p.maze_set)
         mazes = generate_mazes(seeds, list(p.cells), p.loops, p.start_distance)
         centers = edge_slot_centers(mazes, self.max_rows, self.max_cols, p.corridor, p.wall_thickness)
@@ -333,8 +431,7 @@ class MazeTask(PlanarBase, MujocoTask):
         er, ec = mazes.exit[:, 0], mazes.exit[:, 1]
         half = np.stack([col_size[ec] / 2, row_size[er] / 2], axis=1)
         sides = np.array([ring_side(b, mazes.block.shape[1:]) for b in mazes.exit])
-        return (pts, mazes.count, np.stack([xs[ec], ys[er]], axis=1), half, sides, p.corridor + p.wall_thickness,
-                seeds)
+        return (pts, mazes.count, np.stack([xs[ec], ys[er]], axis=1), half, sides, p.corridor + p.wall_thickness, seeds)
 
     def _reset_sims(self, ids: np.ndarray) -> None:
         p = self.p
@@ -401,12 +498,12 @@ class MazeTask(PlanarBase, MujocoTask):
         inside = ((pos >= self.exit_lo) & (pos <= self.exit_hi)).all(axis=1)
         success = inside & ~collision
         history_full = self.steps + 1 >= p.stall_steps
-        sampled = self.v_hist[:, -p.stall_steps:][:, ::-1][:, ::p.stall_stride]
+        sampled = self.v_hist[:, -p.stall_steps :][:, ::-1][:, :: p.stall_stride]
         stall = history_full & (sampled.sum(axis=1) < p.stop_speed) & ~success
         lost = self.follow & (expert_distance > p.max_expert_distance) & ~success
         failure = (collision | stall | lost) & ~success
         # reward terms
-        stopped = self.v_hist[:, -p.impasse_steps:].sum(axis=1) < p.stop_speed
+        stopped = self.v_hist[:, -p.impasse_steps :].sum(axis=1) < p.stop_speed
         turning = self.w_hist.sum(axis=1) > p.turn_speed
         impasse = np.where(stopped, np.where(turning, 1.0, -1.0) * rw["impasse_value"], 0.0)
         ahead = np.minimum(self.scan[:, self._central], lp.range_max).mean(axis=1)
@@ -415,7 +512,7 @@ class MazeTask(PlanarBase, MujocoTask):
             "dist": rw["dist"] * np.linalg.norm(pos - self.start_pos, axis=1),
             "lid_rot": rw["lid_rot"] * (ahead - self.corridor_width),
             "speed": rw["speed"] * v,
-            "turn": rw["turn"] * w ** 2,
+            "turn": rw["turn"] * w**2,
             "impasse": rw["impasse"] * impasse,
             "finish": rw["finish"] * success,
             "heading": rw["heading"] * heading_error * follow,
@@ -426,12 +523,21 @@ class MazeTask(PlanarBase, MujocoTask):
         self._last_terms = terms
         terminated = success | failure
         info = {f"reward/{k}": np.asarray(t, np.float64) for k, t in terms.items()}
-        info.update({"success": success, "collision": collision & ~success, "stall": stall & ~collision,
-                     "lost": lost & ~collision & ~stall,
-                     "timeout": (self.steps + 1 >= self.max_steps) & ~terminated,
-                     "expert_distance": expert_distance, "heading_error": heading_error,
-                     "path_length": self.path_length.copy(), "expert_time": self.expert.exit_length / p.expert_speed,
-                     "expert_done": self.expert.done, "maze_seed": self.maze_seeds.copy()})
+        info.update(
+            {
+                "success": success,
+                "collision": collision & ~success,
+                "stall": stall & ~collision,
+                "lost": lost & ~collision & ~stall,
+                "timeout": (self.steps + 1 >= self.max_steps) & ~terminated,
+                "expert_distance": expert_distance,
+                "heading_error": heading_error,
+                "path_length": self.path_length.copy(),
+                "expert_time": self.expert.exit_length / p.expert_speed,
+                "expert_done": self.expert.done,
+                "maze_seed": self.maze_seeds.copy(),
+            }
+        )
         return reward, terminated, info
 
     has_expert = True
@@ -472,11 +578,20 @@ class MazeTask(PlanarBase, MujocoTask):
         """Walls (boxes: centres per env, parked ones 100 m away; half extents), the student's and the
         expert's poses, the LiDAR scan and its beam angles, the exit."""
         pos, yaw = self.robot_pose()
-        return {"robot_pos": pos, "robot_yaw": yaw, "expert_pos": self.expert.position.copy(),
-                "expert_yaw": self.expert.heading.copy(), "expert_done": self.expert.done,
-                "scan": self.scan.copy(), "scan_angles": self.lidar.angles, "wall_center": self.walls.center.copy(),
-                "wall_half": self.walls.half, "exit": self.exit_center.copy(), "follow": self.follow.copy(),
-                "robot_radius": self.p.robot_radius}
+        return {
+            "robot_pos": pos,
+            "robot_yaw": yaw,
+            "expert_pos": self.expert.position.copy(),
+            "expert_yaw": self.expert.heading.copy(),
+            "expert_done": self.expert.done,
+            "scan": self.scan.copy(),
+            "scan_angles": self.lidar.angles,
+            "wall_center": self.walls.center.copy(),
+            "wall_half": self.walls.half,
+            "exit": self.exit_center.copy(),
+            "follow": self.follow.copy(),
+            "robot_radius": self.p.robot_radius,
+        }
 
     @classmethod
     def scene_blueprint(cls):
@@ -489,9 +604,23 @@ class MazeTask(PlanarBase, MujocoTask):
             log_maze_scene,  # rerun only when recording
         )
 
-        per_env = ("robot_pos", "robot_yaw", "expert_pos", "expert_yaw", "expert_done", "scan", "wall_center",
-                   "exit", "follow")
+        per_env = (
+            "robot_pos",
+            "robot_yaw",
+            "expert_pos",
+            "expert_yaw",
+            "expert_done",
+            "scan",
+            "wall_center",
+            "exit",
+            "follow",
+        )
         state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
-        state.update(episode=self.episodes[rows], exit_lo=self.exit_lo[rows], exit_hi=self.exit_hi[rows],
-                     velocity=self.vel[rows], range_max=self.lidar_params.range_max)
+        state.update(
+            episode=self.episodes[rows],
+            exit_lo=self.exit_lo[rows],
+            exit_hi=self.exit_hi[rows],
+            velocity=self.vel[rows],
+            range_max=self.lidar_params.range_max,
+        )
         log_maze_scene(recorder, state, agents)

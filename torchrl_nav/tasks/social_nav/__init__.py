@@ -1,1 +1,2 @@
-"""social_nav: a Turtlebot-like robot reaches goals among obstacles and walking people (task.py); rules, crowd, rooms, Rerun scene."""
+"""social_nav: a Turtlebot-like robot reaches goals among obstacles and walking people (task.py); its rules,
+crowd, rooms and Rerun scene."""

@@ -14,6 +14,7 @@ people per env, NumPy would spend its time dispatching tiny array operations.
 The task owns waypoints and random draws; this module is pure dynamics on arrays
 (n envs, P person slots, ``active`` masks the slots in use).
 """
+
 from __future__ import annotations
 
 import math
@@ -29,29 +30,63 @@ from torchrl_nav.sim.geometry2d import Shapes, shape_distance
 
 @dataclass
 class CrowdParams:
-    radius: float = 0.25            # m, a person's footprint (shoulder half-width)
-    relax_time: float = 0.5         # s, to reach the preferred velocity
-    person_strength: float = 4.5    # m/s^2 (A; Moussaid et al. 2009 fit 4.5 to walking pairs)
-    person_range: float = 0.3       # m (Helbing's B for people)
-    robot_strength: float = 3.0     # m/s^2, people give the robot a little more room
-    robot_range: float = 0.4        # m
-    wall_strength: float = 10.0     # m/s^2, walls and obstacles
-    wall_range: float = 0.1         # m
-    anisotropy: float = 0.35        # weight of a neighbour straight behind (1 = isotropic)
-    max_speed_factor: float = 1.3   # a person never goes faster than this times its preferred speed
+    radius: float = 0.25  # m, a person's footprint (shoulder half-width)
+    relax_time: float = 0.5  # s, to reach the preferred velocity
+    person_strength: float = 4.5  # m/s^2 (A; Moussaid et al. 2009 fit 4.5 to walking pairs)
+    person_range: float = 0.3  # m (Helbing's B for people)
+    robot_strength: float = 3.0  # m/s^2, people give the robot a little more room
+    robot_range: float = 0.4  # m
+    wall_strength: float = 10.0  # m/s^2, walls and obstacles
+    wall_range: float = 0.1  # m
+    anisotropy: float = 0.35  # weight of a neighbour straight behind (1 = isotropic)
+    max_speed_factor: float = 1.3  # a person never goes faster than this times its preferred speed
     waypoint_tolerance: float = 0.3  # m, a waypoint counts as reached within this distance
-    substeps: int = 2               # integration steps per env step
+    substeps: int = 2  # integration steps per env step
     limits: ClassVar[dict[str, Key]] = {
-        **positive("radius", "relax_time", "person_range", "robot_range", "wall_range", "max_speed_factor",
-                   "waypoint_tolerance"),
-        **non_negative("person_strength", "robot_strength", "wall_strength"), "anisotropy": Float(ge=0, le=1),
+        **positive(
+            "radius",
+            "relax_time",
+            "person_range",
+            "robot_range",
+            "wall_range",
+            "max_speed_factor",
+            "waypoint_tolerance",
+        ),
+        **non_negative("person_strength", "robot_strength", "wall_strength"),
+        "anisotropy": Float(ge=0, le=1),
         "substeps": Int(ge=1),
     }
 
 
 @numba.njit(cache=True)
-def _crowd_step(pos, vel, goal, speed, active, center, yaw, half, radius, is_box, robot_pos, robot_radius,
-                dt, substeps, r, relax, a_p, b_p, a_r, b_r, a_w, b_w, behind, max_factor, tolerance, reached):
+def _crowd_step(
+    pos,
+    vel,
+    goal,
+    speed,
+    active,
+    center,
+    yaw,
+    half,
+    radius,
+    is_box,
+    robot_pos,
+    robot_radius,
+    dt,
+    substeps,
+    r,
+    relax,
+    a_p,
+    b_p,
+    a_r,
+    b_r,
+    a_w,
+    b_w,
+    behind,
+    max_factor,
+    tolerance,
+    reached,
+):
     n, num = speed.shape
     h = dt / substeps
     force = np.zeros((num, 2))
@@ -83,8 +118,17 @@ def _crowd_step(pos, vel, goal, speed, active, center, yaw, half, radius, is_box
                     fx += mag * ux
                     fy += mag * uy
                 for k in range(radius.shape[0]):
-                    d, nx, ny = shape_distance(pos[i, a, 0], pos[i, a, 1], center[i, k, 0], center[i, k, 1],
-                                               yaw[i, k], half[k, 0], half[k, 1], radius[k], is_box[k])
+                    d, nx, ny = shape_distance(
+                        pos[i, a, 0],
+                        pos[i, a, 1],
+                        center[i, k, 0],
+                        center[i, k, 1],
+                        yaw[i, k],
+                        half[k, 0],
+                        half[k, 1],
+                        radius[k],
+                        is_box[k],
+                    )
                     mag = a_w * math.exp((r - d) / b_w)
                     fx += mag * nx
                     fy += mag * ny
@@ -108,8 +152,17 @@ def _crowd_step(pos, vel, goal, speed, active, center, yaw, half, radius, is_box
                 reached[i, a] = False
                 continue
             for k in range(radius.shape[0]):  # anyone overlapping a wall or obstacle goes back to touching it
-                d, nx, ny = shape_distance(pos[i, a, 0], pos[i, a, 1], center[i, k, 0], center[i, k, 1],
-                                           yaw[i, k], half[k, 0], half[k, 1], radius[k], is_box[k])
+                d, nx, ny = shape_distance(
+                    pos[i, a, 0],
+                    pos[i, a, 1],
+                    center[i, k, 0],
+                    center[i, k, 1],
+                    yaw[i, k],
+                    half[k, 0],
+                    half[k, 1],
+                    radius[k],
+                    is_box[k],
+                )
                 if d < r:
                     pos[i, a, 0] += (r - d) * nx
                     pos[i, a, 1] += (r - d) * ny
@@ -132,9 +185,32 @@ class SocialForceCrowd:
         """Advance everyone by ``dt`` seconds; return (n, P) who reached their waypoint."""
         p = self.p
         reached = np.zeros(self.active.shape, bool)
-        _crowd_step(self.pos, self.vel, self.goal, self.speed, self.active, shapes.center, shapes.yaw, shapes.half,
-                    shapes.radius, shapes.is_box, np.ascontiguousarray(robot_pos, np.float64), float(robot_radius),
-                    float(dt), int(p.substeps), p.radius, p.relax_time, p.person_strength, p.person_range,
-                    p.robot_strength, p.robot_range, p.wall_strength, p.wall_range, p.anisotropy,
-                    p.max_speed_factor, p.waypoint_tolerance, reached)
+        _crowd_step(
+            self.pos,
+            self.vel,
+            self.goal,
+            self.speed,
+            self.active,
+            shapes.center,
+            shapes.yaw,
+            shapes.half,
+            shapes.radius,
+            shapes.is_box,
+            np.ascontiguousarray(robot_pos, np.float64),
+            float(robot_radius),
+            float(dt),
+            int(p.substeps),
+            p.radius,
+            p.relax_time,
+            p.person_strength,
+            p.person_range,
+            p.robot_strength,
+            p.robot_range,
+            p.wall_strength,
+            p.wall_range,
+            p.anisotropy,
+            p.max_speed_factor,
+            p.waypoint_tolerance,
+            reached,
+        )
         return reached

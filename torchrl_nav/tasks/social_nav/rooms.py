@@ -16,6 +16,7 @@ A layout file lets users bring their own scene, no code needed::
     people:                              # optional: each walks its route in a loop
       - {route: [[-2, 1.5], [2, 1.5]], speed: 0.8}
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -39,21 +40,21 @@ PARK = 100.0  # inactive people wait this far away, beyond any LiDAR's range
 
 @dataclass
 class Obstacle:
-    shape: str                    # box | cylinder
-    half: tuple = (0.0, 0.0)      # a box's half extents (m)
-    radius: float = 0.0           # a cylinder's radius (m)
-    pos: tuple | None = None      # fixed position, or None: random per episode
+    shape: str  # box | cylinder
+    half: tuple = (0.0, 0.0)  # a box's half extents (m)
+    radius: float = 0.0  # a cylinder's radius (m)
+    pos: tuple | None = None  # fixed position, or None: random per episode
     yaw: float = 0.0
 
 
 @dataclass
 class RoomLayout:
     size: tuple = (6.0, 6.0)
-    walls: list = field(default_factory=list)       # interior walls (x0, y0, x1, y1)
-    obstacles: list = field(default_factory=list)   # Obstacle
+    walls: list = field(default_factory=list)  # interior walls (x0, y0, x1, y1)
+    obstacles: list = field(default_factory=list)  # Obstacle
     start: tuple | None = None
     goal: tuple | None = None
-    routes: list = field(default_factory=list)      # per person: (waypoints (k, 2), speed)
+    routes: list = field(default_factory=list)  # per person: (waypoints (k, 2), speed)
 
     @property
     def fixed_obstacles(self) -> bool:
@@ -62,8 +63,9 @@ class RoomLayout:
 
 def parse_obstacle(entry: dict, key: str, need_pos: bool) -> Obstacle:
     if not isinstance(entry, dict) or entry.get("shape") not in ("box", "cylinder"):
-        raise ConfigError(key, entry, "each obstacle is a mapping with shape: box (size: [hx, hy]) "
-                                      "or shape: cylinder (radius: r)")
+        raise ConfigError(
+            key, entry, "each obstacle is a mapping with shape: box (size: [hx, hy]) or shape: cylinder (radius: r)"
+        )
     allowed = {"shape", "size", "radius", "pos", "yaw"}
     if set(entry) - allowed:
         raise ConfigError(key, sorted(set(entry) - allowed)[0], f"obstacle keys are {', '.join(sorted(allowed))}")
@@ -82,8 +84,9 @@ def parse_obstacle(entry: dict, key: str, need_pos: bool) -> Obstacle:
     except (KeyError, TypeError, ValueError):
         ok = False
     if not ok:
-        raise ConfigError(key, entry, "a box needs size: [hx, hy] > 0, a cylinder radius: r > 0, "
-                                      "and pos (if given) is [x, y]")
+        raise ConfigError(
+            key, entry, "a box needs size: [hx, hy] > 0, a cylinder radius: r > 0, and pos (if given) is [x, y]"
+        )
     if need_pos and obstacle.pos is None:
         raise ConfigError(key, entry, "obstacles in a layout file need pos: [x, y]")
     return obstacle
@@ -117,14 +120,16 @@ def load_layout(path: str | Path) -> RoomLayout:
     if not isinstance(data, dict) or "room" not in data:
         raise ConfigError(key, str(path), "a layout is a mapping with at least room: [width, depth]")
     if set(data) - allowed:
-        raise ConfigError(f"{key}:{sorted(set(data) - allowed)[0]}", str(path),
-                          f"layout keys are {', '.join(sorted(allowed))}")
+        raise ConfigError(
+            f"{key}:{sorted(set(data) - allowed)[0]}", str(path), f"layout keys are {', '.join(sorted(allowed))}"
+        )
     layout = RoomLayout(size=_point(data["room"], 2, f"{path}:room"))
     if min(layout.size) <= 0:
         raise ConfigError(f"{path}:room", data["room"], "width and depth must be > 0")
     layout.walls = [_point(w, 4, f"{path}:walls[{i}]") for i, w in enumerate(data.get("walls") or [])]
-    layout.obstacles = [parse_obstacle(o, f"{path}:obstacles[{i}]", need_pos=True)
-                        for i, o in enumerate(data.get("obstacles") or [])]
+    layout.obstacles = [
+        parse_obstacle(o, f"{path}:obstacles[{i}]", need_pos=True) for i, o in enumerate(data.get("obstacles") or [])
+    ]
     if data.get("start") is not None:
         layout.start = _point(data["start"], 3, f"{path}:start")
     if data.get("goal") is not None:
@@ -142,13 +147,21 @@ def load_layout(path: str | Path) -> RoomLayout:
             raise ConfigError(f"{path}:{name}", list(p), inside)
     for i, o in enumerate(layout.obstacles):
         if (np.abs(o.pos) + obstacle_reach(o) > half).any():
-            raise ConfigError(key, str(path), f"its obstacles[{i}] at {list(o.pos)} must lie wholly inside the room "
-                              f"(|x| < {half[0]:g}, |y| < {half[1]:g}, its reach {obstacle_reach(o):.2f} m included)")
+            raise ConfigError(
+                key,
+                str(path),
+                f"its obstacles[{i}] at {list(o.pos)} must lie wholly inside the room "
+                f"(|x| < {half[0]:g}, |y| < {half[1]:g}, its reach {obstacle_reach(o):.2f} m included)",
+            )
     for i, (route, _) in enumerate(layout.routes):
         outside = np.flatnonzero((np.abs(route) >= half).any(axis=1))
         if len(outside):
-            raise ConfigError(key, str(path), f"its people[{i}].route[{outside[0]}] at {route[outside[0]].tolist()} "
-                              f"must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})")
+            raise ConfigError(
+                key,
+                str(path),
+                f"its people[{i}].route[{outside[0]}] at {route[outside[0]].tolist()} "
+                f"must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})",
+            )
     return layout
 
 
@@ -196,38 +209,74 @@ def room_shapes(layout: RoomLayout, thickness: float, num_envs: int) -> Shapes:
     oc = np.asarray([o.pos or (0.0, 0.0) for o in obs], float).reshape(-1, 2)
     oy = np.asarray([o.yaw for o in obs], float)
     center = np.concatenate([wc, oc])
-    return Shapes(center=np.repeat(center[None], num_envs, 0),
-                  yaw=np.repeat(np.concatenate([wy, oy])[None], num_envs, 0),
-                  half=np.concatenate([wh, np.asarray([o.half for o in obs], float).reshape(-1, 2)]),
-                  radius=np.concatenate([np.zeros(len(wc)), np.asarray([o.radius for o in obs], float)]),
-                  is_box=np.concatenate([np.ones(len(wc), bool), np.asarray([o.shape == "box" for o in obs], bool)]))
+    return Shapes(
+        center=np.repeat(center[None], num_envs, 0),
+        yaw=np.repeat(np.concatenate([wy, oy])[None], num_envs, 0),
+        half=np.concatenate([wh, np.asarray([o.half for o in obs], float).reshape(-1, 2)]),
+        radius=np.concatenate([np.zeros(len(wc)), np.asarray([o.radius for o in obs], float)]),
+        is_box=np.concatenate([np.ones(len(wc), bool), np.asarray([o.shape == "box" for o in obs], bool)]),
+    )
 
 
-def build_room_model(robot_mjcf: Path, layout: RoomLayout, max_people: int, thickness: float,
-                     obstacle_height: float, person_radius: float, goal_radius: float) -> mujoco.MjModel:
+def build_room_model(
+    robot_mjcf: Path,
+    layout: RoomLayout,
+    max_people: int,
+    thickness: float,
+    obstacle_height: float,
+    person_radius: float,
+    goal_radius: float,
+) -> mujoco.MjModel:
     """The robot's MJCF plus floor, walls, obstacle slots, people and the goal marker."""
     spec = mujoco.MjSpec.from_file(str(robot_mjcf))
     world = spec.worldbody
     w, d = layout.size
     world.add_light(pos=[0, 0, 6], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
-    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[w / 2 + 1, d / 2 + 1, 0.1],
-                   rgba=[0.85, 0.85, 0.8, 1], group=3, contype=0, conaffinity=0)
+    world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[w / 2 + 1, d / 2 + 1, 0.1],
+        rgba=[0.85, 0.85, 0.8, 1],
+        group=3,
+        contype=0,
+        conaffinity=0,
+    )
     box, cyl = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
     wc, wy, wh = wall_boxes(layout, thickness)
-    for i, (c, yaw, h) in enumerate(zip(wc, wy, wh)):
-        world.add_geom(name=f"wall{i}", type=box, size=[h[0], h[1], 0.25], pos=[c[0], c[1], 0.25],
-                       quat=[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)], rgba=[0.6, 0.6, 0.65, 1], group=0,
-                       contype=0, conaffinity=0)
+    for i, (c, yaw, h) in enumerate(zip(wc, wy, wh, strict=True)):
+        world.add_geom(
+            name=f"wall{i}",
+            type=box,
+            size=[h[0], h[1], 0.25],
+            pos=[c[0], c[1], 0.25],
+            quat=[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)],
+            rgba=[0.6, 0.6, 0.65, 1],
+            group=0,
+            contype=0,
+            conaffinity=0,
+        )
     hz = obstacle_height / 2
     for i, o in enumerate(layout.obstacles):
         body = world.add_body(name=f"obstacle{i}", mocap=True, pos=[0, 0, hz])
         size = [o.half[0], o.half[1], hz] if o.shape == "box" else [o.radius, hz, 0]
-        body.add_geom(type=box if o.shape == "box" else cyl, size=size, rgba=[0.55, 0.4, 0.25, 1], group=0,
-                      contype=0, conaffinity=0)
+        body.add_geom(
+            type=box if o.shape == "box" else cyl,
+            size=size,
+            rgba=[0.55, 0.4, 0.25, 1],
+            group=0,
+            contype=0,
+            conaffinity=0,
+        )
     for i in range(max_people):
         body = world.add_body(name=f"person{i}", mocap=True, pos=[PARK + 2 * i, PARK, PERSON_HEIGHT / 2])
-        body.add_geom(type=cyl, size=[person_radius, PERSON_HEIGHT / 2, 0], rgba=[0.2, 0.45, 0.85, 1], group=2,
-                      contype=0, conaffinity=0)
+        body.add_geom(
+            type=cyl,
+            size=[person_radius, PERSON_HEIGHT / 2, 0],
+            rgba=[0.2, 0.45, 0.85, 1],
+            group=2,
+            contype=0,
+            conaffinity=0,
+        )
     goal = world.add_body(name="goal", mocap=True, pos=[0, 0, 0.01])
     goal.add_geom(type=cyl, size=[goal_radius, 0.01, 0], rgba=[0.9, 0.1, 0.1, 0.6], group=3, contype=0, conaffinity=0)
     return spec.compile()

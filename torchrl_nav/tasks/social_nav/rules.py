@@ -5,6 +5,7 @@ tiny array operations; these loops do the same arithmetic in one call each.  The
 definitions (what counts as a collision, each reward term, each social metric) are
 documented in social_nav.py; this module only evaluates them.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,9 +17,30 @@ from torchrl_nav.sim.geometry2d import shape_distance
 
 
 @numba.njit(cache=True)
-def step_rules(pos, goal, center, yaw, half, radius, is_box, num_walls, people_pos, people_vel, active,
-               robot_radius, person_radius, scan, personal_zone, intimate_zone, cos_front,
-               w_personal, w_intimate, w_front, out_hits, out_values):
+def step_rules(
+    pos,
+    goal,
+    center,
+    yaw,
+    half,
+    radius,
+    is_box,
+    num_walls,
+    people_pos,
+    people_vel,
+    active,
+    robot_radius,
+    person_radius,
+    scan,
+    personal_zone,
+    intimate_zone,
+    cos_front,
+    w_personal,
+    w_intimate,
+    w_front,
+    out_hits,
+    out_values,
+):
     """Per env: out_hits (n, 5) = wall, obstacle, person, in personal zone, in intimate zone;
     out_values (n, 4) = goal distance, nearest LiDAR return, social penalty, nearest person gap
     (nan with nobody around)."""
@@ -27,8 +49,9 @@ def step_rules(pos, goal, center, yaw, half, radius, is_box, num_walls, people_p
         x, y = pos[i, 0], pos[i, 1]
         hit_wall = hit_obstacle = False
         for k in range(radius.shape[0]):
-            d, _, _ = shape_distance(x, y, center[i, k, 0], center[i, k, 1], yaw[i, k], half[k, 0], half[k, 1],
-                                     radius[k], is_box[k])
+            d, _, _ = shape_distance(
+                x, y, center[i, k, 0], center[i, k, 1], yaw[i, k], half[k, 0], half[k, 1], radius[k], is_box[k]
+            )
             if d < robot_radius:
                 if k < num_walls:
                     hit_wall = True
@@ -69,10 +92,28 @@ def step_rules(pos, goal, center, yaw, half, radius, is_box, num_walls, people_p
 
 
 @numba.njit(cache=True)
-def observe_rows(rows, pos, yaw, velocity, goal, scan, sectors, range_min, range_max, log_scale, max_linear,
-                 max_angular, diag, people_pos, people_vel, active, k, out):
-    """Fill ``out[rows]``: LiDAR sectors (the nearest return, scaled as ``sensors.scale_ranges``), v and w (/ their limits),
-    goal distance / room diagonal, sin and cos of the goal bearing, then the k nearest people in
+def observe_rows(
+    rows,
+    pos,
+    yaw,
+    velocity,
+    goal,
+    scan,
+    sectors,
+    range_min,
+    range_max,
+    log_scale,
+    max_linear,
+    max_angular,
+    diag,
+    people_pos,
+    people_vel,
+    active,
+    k,
+    out,
+):
+    """Fill ``out[rows]``: LiDAR sectors (the nearest return, scaled as ``lidar.scale_ranges``), v and w (/ their
+    limits), goal distance / room diagonal, sin and cos of the goal bearing, then the k nearest people in
     the robot's frame (x, y / range_max, vx, vy in m/s, mask), zero-padded."""
     per = scan.shape[1] // sectors
     num_people = people_pos.shape[1]
@@ -94,8 +135,9 @@ def observe_rows(rows, pos, yaw, velocity, goal, scan, sectors, range_min, range
         out[i, j + 3], out[i, j + 4] = math.sin(bearing), math.cos(bearing)
         j += 5
         for a in range(num_people):
-            dist[a] = math.hypot(people_pos[i, a, 0] - pos[i, 0], people_pos[i, a, 1] - pos[i, 1]) \
-                if active[i, a] else np.inf
+            dist[a] = (
+                math.hypot(people_pos[i, a, 0] - pos[i, 0], people_pos[i, a, 1] - pos[i, 1]) if active[i, a] else np.inf
+            )
         order[:] = np.argsort(dist)
         for slot in range(k):
             a = order[slot]

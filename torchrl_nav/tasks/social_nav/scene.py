@@ -22,6 +22,7 @@ y down, so every point is logged as (x, -y). Entities, per row ``<name>``:
 * ``envs/<name>/goal`` -- a red disc of the goal radius, with an outline;
 * ``rewards/<name>/<term>`` -- the safety, efficiency and social terms, time series.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,15 +34,15 @@ from torchrl_nav.logging.scene2d import box_outline, circle_outline
 from torchrl_nav.logging.scene2d import view as _view
 
 FOOTPRINT_HALF = (0.1405, 0.153)  # m, half length (along the heading) and half width of the robot
-PERSON_RADIUS = 0.25              # m, a person's footprint
-ROBOT_RADIUS = 0.21               # m, the robot's footprint circle (zones are measured between footprints)
-PERSONAL_ZONE = 1.2               # m of gap between footprints
+PERSON_RADIUS = 0.25  # m, a person's footprint
+ROBOT_RADIUS = 0.21  # m, the robot's footprint circle (zones are measured between footprints)
+PERSONAL_ZONE = 1.2  # m of gap between footprints
 INTIMATE_ZONE = 0.45
 GOAL_RADIUS = 0.3
-MAX_RAYS = 90                     # LiDAR rays drawn per row (all hit points are drawn)
-PATH_POINTS = 2000                # positions kept per path (an episode is 300 steps by default)
+MAX_RAYS = 90  # LiDAR rays drawn per row (all hit points are drawn)
+PATH_POINTS = 2000  # positions kept per path (an episode is 300 steps by default)
 TERMS = ("safety", "efficiency", "social")
-VIEW_RANGE = 3.6                  # m either side of the room's centre (6 x 6 m room and walls)
+VIEW_RANGE = 3.6  # m either side of the room's centre (6 x 6 m room and walls)
 
 WALL_COLOR = (150, 150, 150)
 OBSTACLE_COLOR = (141, 98, 62)
@@ -79,24 +80,31 @@ def _log_layout(rec, entity, state, i, static) -> None:
     yaw = np.asarray(state["shape_yaw"], np.float64)[i]
     half, radius = np.asarray(state["shape_half"]), np.asarray(state["shape_radius"])
     is_box = np.asarray(state["shape_is_box"], bool)
-    outlines = [_view(box_outline(center[k], yaw[k], half[k]) if is_box[k] else circle_outline(center[k], radius[k]))
-                for k in range(len(is_box))]
+    outlines = [
+        _view(box_outline(center[k], yaw[k], half[k]) if is_box[k] else circle_outline(center[k], radius[k]))
+        for k in range(len(is_box))
+    ]
     for part, sl, color in (("walls", slice(0, w), WALL_COLOR), ("obstacles", slice(w, None), OBSTACLE_COLOR)):
         strips = outlines[sl]
         if strips:
-            rec.log([*entity, part], rr.LineStrips2D(strips, radii=0.03, colors=[color], draw_order=1.0),
-                    static=static)
+            rec.log([*entity, part], rr.LineStrips2D(strips, radii=0.03, colors=[color], draw_order=1.0), static=static)
         else:
             rec.log([*entity, part], rr.Clear(recursive=False), static=static)
 
 
 def _log_robot(rec, entity, pos, yaw, path, static) -> None:
     outline, heading = footprint(pos, yaw)
-    rec.log([*entity, "robot"], rr.LineStrips2D([_view(outline), _view(heading)], radii=[0.02, 0.025],
-                                                colors=[ROBOT_COLOR], draw_order=6.0), static=static)
+    rec.log(
+        [*entity, "robot"],
+        rr.LineStrips2D([_view(outline), _view(heading)], radii=[0.02, 0.025], colors=[ROBOT_COLOR], draw_order=6.0),
+        static=static,
+    )
     if len(path) >= 2:
-        rec.log([*entity, "path"], rr.LineStrips2D([_view(np.stack(path))], radii=0.015,
-                                                   colors=[(*ROBOT_COLOR, 150)], draw_order=2.0), static=static)
+        rec.log(
+            [*entity, "path"],
+            rr.LineStrips2D([_view(np.stack(path))], radii=0.015, colors=[(*ROBOT_COLOR, 150)], draw_order=2.0),
+            static=static,
+        )
     else:
         rec.log([*entity, "path"], rr.Clear(recursive=False), static=static)
 
@@ -106,10 +114,16 @@ def _log_lidar(rec, entity, pos, yaw, scan, angles, static) -> None:
     if not len(hits):  # nothing within range: clear last step's rays
         rec.log([*entity, "lidar"], rr.Clear(recursive=True), static=static)
         return
-    rec.log([*entity, "lidar", "rays"], rr.LineStrips2D(list(_view(rays)), radii=0.005, colors=[RAY_COLOR],
-                                                        draw_order=3.0), static=static)
-    rec.log([*entity, "lidar", "hits"], rr.Points2D(_view(hits), radii=0.025, colors=[HIT_COLOR], draw_order=3.5),
-            static=static)
+    rec.log(
+        [*entity, "lidar", "rays"],
+        rr.LineStrips2D(list(_view(rays)), radii=0.005, colors=[RAY_COLOR], draw_order=3.0),
+        static=static,
+    )
+    rec.log(
+        [*entity, "lidar", "hits"],
+        rr.Points2D(_view(hits), radii=0.025, colors=[HIT_COLOR], draw_order=3.5),
+        static=static,
+    )
 
 
 def _log_people(rec, entity, pos, vel, active, static) -> None:
@@ -117,29 +131,48 @@ def _log_people(rec, entity, pos, vel, active, static) -> None:
     if not len(pos):
         rec.log([*entity, "people"], rr.Clear(recursive=True), static=static)
         return
-    rec.log([*entity, "people"], rr.Points2D(_view(pos), radii=PERSON_RADIUS, colors=[(*PERSON_COLOR, 200)],
-                                             draw_order=5.0), static=static)
-    rec.log([*entity, "people", "velocity"], rr.Arrows2D(origins=_view(pos), vectors=_view(vel), radii=0.02,
-                                                         colors=[PERSON_COLOR], draw_order=5.5), static=static)
+    rec.log(
+        [*entity, "people"],
+        rr.Points2D(_view(pos), radii=PERSON_RADIUS, colors=[(*PERSON_COLOR, 200)], draw_order=5.0),
+        static=static,
+    )
+    rec.log(
+        [*entity, "people", "velocity"],
+        rr.Arrows2D(origins=_view(pos), vectors=_view(vel), radii=0.02, colors=[PERSON_COLOR], draw_order=5.5),
+        static=static,
+    )
     for part, zone, alpha in (("personal", PERSONAL_ZONE, 90), ("intimate", INTIMATE_ZONE, 50)):
         r = zone + PERSON_RADIUS + ROBOT_RADIUS  # where the robot's centre enters the zone
-        rec.log([*entity, "people", part], rr.LineStrips2D(
-            [_view(circle_outline(p, r)) for p in pos], radii=0.01, colors=[(*PERSON_COLOR, alpha)],
-            draw_order=4.0), static=static)
+        rec.log(
+            [*entity, "people", part],
+            rr.LineStrips2D(
+                [_view(circle_outline(p, r)) for p in pos], radii=0.01, colors=[(*PERSON_COLOR, alpha)], draw_order=4.0
+            ),
+            static=static,
+        )
 
 
 def _log_goal(rec, entity, goal, static) -> None:
-    rec.log([*entity, "goal"], rr.Points2D(_view(goal[None]), radii=GOAL_RADIUS, colors=[(*GOAL_COLOR, 110)],
-                                           draw_order=1.5), static=static)
-    rec.log([*entity, "goal", "outline"], rr.LineStrips2D([_view(circle_outline(goal, GOAL_RADIUS))], radii=0.02,
-                                                          colors=[GOAL_COLOR], draw_order=1.6), static=static)
+    rec.log(
+        [*entity, "goal"],
+        rr.Points2D(_view(goal[None]), radii=GOAL_RADIUS, colors=[(*GOAL_COLOR, 110)], draw_order=1.5),
+        static=static,
+    )
+    rec.log(
+        [*entity, "goal", "outline"],
+        rr.LineStrips2D([_view(circle_outline(goal, GOAL_RADIUS))], radii=0.02, colors=[GOAL_COLOR], draw_order=1.6),
+        static=static,
+    )
 
 
 def _log_series_styles(rec, agents: list[str]) -> None:
     for name in agents:
-        for term, color in zip(TERMS, TERM_COLORS):
-            rec.log(["rewards", name, term], rr.SeriesLines(colors=[color], names=[f"{name} {term}"], widths=[2.0]),
-                    static=True)
+        for term, color in zip(TERMS, TERM_COLORS, strict=True):
+            rec.log(
+                ["rewards", name, term],
+                rr.SeriesLines(colors=[color], names=[f"{name} {term}"], widths=[2.0]),
+                static=True,
+            )
 
 
 def log_social_nav_scene(recorder, state: dict, agents: list[str] | None = None, static: bool = False) -> None:
@@ -200,11 +233,17 @@ def social_nav_blueprint(agents: list[str] | None = None, view_range: float = VI
     r = float(view_range)
     bounds = rrb.VisualBounds2D(x_range=[-r, r], y_range=[-r, r])
     if agents:
-        rooms = rrb.Grid(*[rrb.Spatial2DView(name=str(a), origin=f"/envs/{a}", visual_bounds=bounds,
-                                             background=(24, 26, 32)) for a in agents])
+        rooms = rrb.Grid(
+            *[
+                rrb.Spatial2DView(name=str(a), origin=f"/envs/{a}", visual_bounds=bounds, background=(24, 26, 32))
+                for a in agents
+            ]
+        )
     else:
-        rooms = rrb.Spatial2DView(name="social_nav (x right, y up)", origin="/envs", visual_bounds=bounds,
-                                  background=(24, 26, 32))
-    rewards = rrb.TimeSeriesView(name="reward terms", origin="/rewards",
-                                 plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True))
+        rooms = rrb.Spatial2DView(
+            name="social_nav (x right, y up)", origin="/envs", visual_bounds=bounds, background=(24, 26, 32)
+        )
+    rewards = rrb.TimeSeriesView(
+        name="reward terms", origin="/rewards", plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True)
+    )
     return scene_layout(rooms, rewards)

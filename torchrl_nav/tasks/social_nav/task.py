@@ -27,6 +27,7 @@ Rewards (the paper names the terms, we define them; constants in conf/env/social
 Each term can be switched off (``reward_terms``); a switch, like ``num_people``, takes
 effect at each sim's next reset, so a curriculum can change them between episodes.
 """
+
 from __future__ import annotations
 
 import math
@@ -65,15 +66,32 @@ from torchrl_nav.tasks.social_nav.rooms import (
 from torchrl_nav.tasks.social_nav.rules import observe_rows, step_rules
 
 TERMS = ("safety", "efficiency", "social")
-REWARD_KEYS = ("collision", "proximity", "safety_margin", "progress", "goal", "time", "personal", "intimate",
-               "front_cut", "personal_zone", "intimate_zone", "front_angle")
+REWARD_KEYS = (
+    "collision",
+    "proximity",
+    "safety_margin",
+    "progress",
+    "goal",
+    "time",
+    "personal",
+    "intimate",
+    "front_cut",
+    "personal_zone",
+    "intimate_zone",
+    "front_angle",
+)
 
 
 def _default_obstacles() -> list:
-    return [{"shape": "box", "size": [0.25, 0.25]}, {"shape": "box", "size": [0.4, 0.15]},
-            {"shape": "box", "size": [0.2, 0.3]}, {"shape": "cylinder", "radius": 0.2},
-            {"shape": "cylinder", "radius": 0.25}, {"shape": "cylinder", "radius": 0.15},
-            {"shape": "box", "size": [0.3, 0.2]}]
+    return [
+        {"shape": "box", "size": [0.25, 0.25]},
+        {"shape": "box", "size": [0.4, 0.15]},
+        {"shape": "box", "size": [0.2, 0.3]},
+        {"shape": "cylinder", "radius": 0.2},
+        {"shape": "cylinder", "radius": 0.25},
+        {"shape": "cylinder", "radius": 0.15},
+        {"shape": "box", "size": [0.3, 0.2]},
+    ]
 
 
 @dataclass
@@ -82,36 +100,58 @@ class SocialNavParams:
     wall_thickness: float = 0.1
     obstacles: list = field(default_factory=_default_obstacles)  # the 7 slots: shape and size
     obstacle_height: float = 0.5
-    min_gap: float = 0.6              # m between obstacles' bounding circles and from walls (> robot diameter)
-    layout_file: str | None = None    # a YAML room (rooms.py); replaces room, obstacles and people routes
+    min_gap: float = 0.6  # m between obstacles' bounding circles and from walls (> robot diameter)
+    layout_file: str | None = None  # a YAML room (rooms.py); replaces room, obstacles and people routes
     num_people: int = 3
-    max_people: int = 5               # person slots in the scene and the observation
-    observed_people: int = 3          # nearest people in the observation (padded, with a mask)
+    max_people: int = 5  # person slots in the scene and the observation
+    observed_people: int = 3  # nearest people in the observation (padded, with a mask)
     people_speed: list = field(default_factory=lambda: [0.3, 0.8])  # preferred speed range, m/s
-    crowd: dict = field(default_factory=dict)   # CrowdParams overrides
-    lidar: dict = field(default_factory=dict)   # LidarParams overrides
+    crowd: dict = field(default_factory=dict)  # CrowdParams overrides
+    lidar: dict = field(default_factory=dict)  # LidarParams overrides
     safety_stop: dict = field(default_factory=dict)  # SafetyStopParams overrides (off unless enabled)
-    ctrl_dt: float = 0.2              # s per action (physics 0.02 s)
+    ctrl_dt: float = 0.2  # s per action (physics 0.02 s)
     episode_seconds: float = 60.0
-    max_linear: float = 0.26          # m/s (Turtlebot3 Waffle)
-    max_angular: float = 1.82         # rad/s
-    reverse: bool = False             # allow driving backwards (the LiDAR-only robot cannot see well behind)
-    collision_radius: float = 0.21    # m, the footprint's half-diagonal (281 x 306 mm)
-    goal_radius: float = 0.3          # m
-    goal_min_distance: float = 2.0    # m between start and goal
-    spawn_clearance: float = 0.3      # m of free space around the start, the goal and people
+    max_linear: float = 0.26  # m/s (Turtlebot3 Waffle)
+    max_angular: float = 1.82  # rad/s
+    reverse: bool = False  # allow driving backwards (the LiDAR-only robot cannot see well behind)
+    collision_radius: float = 0.21  # m, the footprint's half-diagonal (281 x 306 mm)
+    goal_radius: float = 0.3  # m
+    goal_min_distance: float = 2.0  # m between start and goal
+    spawn_clearance: float = 0.3  # m of free space around the start, the goal and people
     reward_terms: dict = field(default_factory=lambda: {t: True for t in TERMS})
-    reward: dict = field(default_factory=lambda: {
-        "collision": -20.0, "proximity": -0.2, "safety_margin": 0.25,
-        "progress": 10.0, "goal": 20.0, "time": -0.01,
-        "personal": -0.1, "intimate": -1.0, "front_cut": -0.05,
-        "personal_zone": 1.2, "intimate_zone": 0.45, "front_angle": 0.5236})
+    reward: dict = field(
+        default_factory=lambda: {
+            "collision": -20.0,
+            "proximity": -0.2,
+            "safety_margin": 0.25,
+            "progress": 10.0,
+            "goal": 20.0,
+            "time": -0.01,
+            "personal": -0.1,
+            "intimate": -1.0,
+            "front_cut": -0.05,
+            "personal_zone": 1.2,
+            "intimate_zone": 0.45,
+            "front_angle": 0.5236,
+        }
+    )
     limits: ClassVar[dict[str, Key]] = {
-        "room": List(Float(gt=0), length=2), "people_speed": List(Float(gt=0), length=2),
-        **positive("wall_thickness", "obstacle_height", "ctrl_dt", "episode_seconds", "max_linear", "max_angular",
-                   "collision_radius", "goal_radius"),
+        "room": List(Float(gt=0), length=2),
+        "people_speed": List(Float(gt=0), length=2),
+        **positive(
+            "wall_thickness",
+            "obstacle_height",
+            "ctrl_dt",
+            "episode_seconds",
+            "max_linear",
+            "max_angular",
+            "collision_radius",
+            "goal_radius",
+        ),
         **non_negative("min_gap", "goal_min_distance", "spawn_clearance"),
-        "num_people": Int(ge=0), "max_people": Int(ge=0), "observed_people": Int(ge=0),
+        "num_people": Int(ge=0),
+        "max_people": Int(ge=0),
+        "observed_people": Int(ge=0),
     }
 
 
@@ -121,25 +161,58 @@ class SocialNavTask(PlanarBase, MujocoTask):
     action_dim = 2
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read qpos, qvel and caches
     stage_params = ("num_people", "reward_terms", "people_speed")  # all read when an episode starts
-    info_keys = {"reward/safety": float, "reward/efficiency": float, "reward/social": float,
-                 "success": bool, "collision": bool, "collision_wall": bool, "collision_obstacle": bool,
-                 "collision_person": bool, "timeout": bool, "goal_distance": float, "path_length": float,
-                 "min_person_gap": float, "personal_steps": int, "intimate_steps": int, "stopped_steps": int}
+    info_keys = {
+        "reward/safety": float,
+        "reward/efficiency": float,
+        "reward/social": float,
+        "success": bool,
+        "collision": bool,
+        "collision_wall": bool,
+        "collision_obstacle": bool,
+        "collision_person": bool,
+        "timeout": bool,
+        "goal_distance": float,
+        "path_length": float,
+        "min_person_gap": float,
+        "personal_steps": int,
+        "intimate_steps": int,
+        "stopped_steps": int,
+    }
 
-    def __init__(self, params: SocialNavParams, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str = "turtlebot3_waffle.xml",
-                 env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        params: SocialNavParams,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        mjcf: str = "turtlebot3_waffle.xml",
+        env_ids: np.ndarray | None = None,
+    ):
         p = self.p = params
         self.check_params(p)
         self.layout = self._layout(p)
         lay = self.layout
-        if p.layout_file and lay.start is not None and lay.goal is not None and lay.fixed_obstacles and \
-                (lay.routes or p.num_people == 0):  # nothing left to draw per episode
+        if (
+            p.layout_file
+            and lay.start is not None
+            and lay.goal is not None
+            and lay.fixed_obstacles
+            and (lay.routes or p.num_people == 0)
+        ):  # nothing left to draw per episode
             self.fixed_case = f"the layout {p.layout_file}, its start, goal and people fixed"
         load_mjcf(mjcf)  # a clear error for a missing or malformed robot file
         robot_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
-        model = build_room_model(robot_path, self.layout, p.max_people, p.wall_thickness, p.obstacle_height,
-                                 self.crowd_params.radius, p.goal_radius)
+        model = build_room_model(
+            robot_path,
+            self.layout,
+            p.max_people,
+            p.wall_thickness,
+            p.obstacle_height,
+            self.crowd_params.radius,
+            p.goal_radius,
+        )
         self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
         self.max_steps = int(round(p.episode_seconds / p.ctrl_dt))
         self.observed_people = min(p.observed_people, p.max_people)  # at most the slots there are
@@ -155,8 +228,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
         robot = model.body("robot").id
         self._lidar_offset = float(model.site("lidar").pos[0])  # along the heading, from the axle
         self.lidar = Lidar(self.lidar_params, self.batch, float(model.site("lidar").pos[2]), LIDAR_GROUPS, robot)
-        self.safety_stop = SafetyStop(self.safety_stop_params, self.lidar.angles, p.collision_radius,
-                                      -self._lidar_offset, p.ctrl_dt) if self.safety_stop_params.enabled else None
+        self.safety_stop = (
+            SafetyStop(self.safety_stop_params, self.lidar.angles, p.collision_radius, -self._lidar_offset, p.ctrl_dt)
+            if self.safety_stop_params.enabled
+            else None
+        )
         self.shapes = room_shapes(self.layout, p.wall_thickness, n)
         self.num_walls = len(self.shapes.radius) - len(self.layout.obstacles)
         self._room_half = np.asarray(self.layout.size, np.float64) / 2
@@ -183,22 +259,30 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if not (isinstance(p.max_people, int) and p.max_people >= 0):
             raise ConfigError("env.max_people", p.max_people, "it must be an integer >= 0")
         if not (isinstance(p.num_people, int) and 0 <= p.num_people <= p.max_people):
-            raise ConfigError("env.num_people", p.num_people, f"it must be an integer in [0, env.max_people = {p.max_people}]")
+            raise ConfigError(
+                "env.num_people", p.num_people, f"it must be an integer in [0, env.max_people = {p.max_people}]"
+            )
         if not (isinstance(p.observed_people, int) and p.observed_people >= 0):
             raise ConfigError("env.observed_people", p.observed_people, "it must be an integer >= 0")
         if set(p.reward_terms) - set(TERMS):
-            raise ConfigError("env.reward_terms", sorted(set(p.reward_terms) - set(TERMS))[0],
-                              f"reward terms are {', '.join(TERMS)}")
+            raise ConfigError(
+                "env.reward_terms", sorted(set(p.reward_terms) - set(TERMS))[0], f"reward terms are {', '.join(TERMS)}"
+            )
         missing = set(REWARD_KEYS) - set(p.reward)
         unknown = set(p.reward) - set(REWARD_KEYS)
         if unknown or missing:
-            raise ConfigError("env.reward", sorted(unknown or missing)[0],
-                              f"reward constants are {', '.join(REWARD_KEYS)}")
+            raise ConfigError(
+                "env.reward", sorted(unknown or missing)[0], f"reward constants are {', '.join(REWARD_KEYS)}"
+            )
         lo, hi = p.people_speed
         if not 0 < lo <= hi:
             raise ConfigError("env.people_speed", list(p.people_speed), "expected [low, high] with 0 < low <= high")
-        for key, value in (("env.ctrl_dt", p.ctrl_dt), ("env.episode_seconds", p.episode_seconds),
-                           ("env.max_linear", p.max_linear), ("env.max_angular", p.max_angular)):
+        for key, value in (
+            ("env.ctrl_dt", p.ctrl_dt),
+            ("env.episode_seconds", p.episode_seconds),
+            ("env.max_linear", p.max_linear),
+            ("env.max_angular", p.max_angular),
+        ):
             if not value > 0:
                 raise ConfigError(key, value, "it must be > 0")
         self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
@@ -215,13 +299,20 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if p.layout_file:
             layout = load_layout(p.layout_file)
             if len(layout.routes) > p.max_people:
-                raise ConfigError("env.max_people", p.max_people,
-                                  f"the layout has {len(layout.routes)} people; raise max_people to at least that")
+                raise ConfigError(
+                    "env.max_people",
+                    p.max_people,
+                    f"the layout has {len(layout.routes)} people; raise max_people to at least that",
+                )
             for name, point, clearance in (("start", layout.start, p.collision_radius), ("goal", layout.goal, 0.0)):
                 hit = None if point is None else inside_obstacle(layout, point, clearance)
                 if hit is not None:  # every episode would end at its first step
-                    raise ConfigError("env.layout_file", p.layout_file, f"its {name} {list(point)} lies within "
-                                      f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]")
+                    raise ConfigError(
+                        "env.layout_file",
+                        p.layout_file,
+                        f"its {name} {list(point)} lies within "
+                        f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]",
+                    )
             return layout
         if not (isinstance(p.room, (list, tuple)) and len(p.room) == 2 and min(p.room) > 0):
             raise ConfigError("env.room", p.room, "expected [width, depth] in m, both > 0")
@@ -234,9 +325,12 @@ class SocialNavTask(PlanarBase, MujocoTask):
         place them stops with one sentence."""
         points, failed = place_points(self.streams, stream, ids, shapes, self._room_half, **kw)
         if failed.any():
-            raise ConfigError("env.room", list(self.layout.size),
-                              f"could not place the {what} with the required clearance; use a larger room, "
-                              f"fewer or smaller obstacles, or a smaller min_gap / spawn_clearance")
+            raise ConfigError(
+                "env.room",
+                list(self.layout.size),
+                f"could not place the {what} with the required clearance; use a larger room, "
+                f"fewer or smaller obstacles, or a smaller min_gap / spawn_clearance",
+            )
         return points
 
     def _place_obstacles(self, ids: np.ndarray) -> None:
@@ -251,9 +345,15 @@ class SocialNavTask(PlanarBase, MujocoTask):
         # bounding circles min_gap from the walls and from each other
         radius = self.shapes.bounding_radius[base:]
         walls = self.shapes.columns(slice(0, base)).subset(ids)
-        self.shapes.center[ids, base:] = self._place("layout", ids, walls, "obstacles", count=len(obstacles),
-                                                     clearance=radius + self.p.min_gap,
-                                                     spacing=radius + self.p.min_gap / 2)
+        self.shapes.center[ids, base:] = self._place(
+            "layout",
+            ids,
+            walls,
+            "obstacles",
+            count=len(obstacles),
+            clearance=radius + self.p.min_gap,
+            spacing=radius + self.p.min_gap / 2,
+        )
         self.shapes.yaw[ids, base:] = (self.streams.uniform("layout", ids, len(obstacles)) * 2 - 1) * np.pi
 
     def _reset_sims(self, ids: np.ndarray) -> None:
@@ -261,10 +361,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
         for stream in ("layout", "start", "goal", "people", "waypoints"):
             self.streams.restart(stream, ids, self.episodes[ids])
         self._place_obstacles(ids)
-        self.mocap_pos[ids[:, None], self._obstacle_mocap[None, :], :2] = self.shapes.center[ids, self.num_walls:]
-        yaw = self.shapes.yaw[ids, self.num_walls:]
+        self.mocap_pos[ids[:, None], self._obstacle_mocap[None, :], :2] = self.shapes.center[ids, self.num_walls :]
+        yaw = self.shapes.yaw[ids, self.num_walls :]
         self.mocap_quat[ids[:, None], self._obstacle_mocap[None, :]] = np.stack(
-            [np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)], axis=-1)
+            [np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)], axis=-1
+        )
         shapes = self.shapes.subset(ids)
         robot_clear = p.collision_radius + p.spawn_clearance
         if layout.start is not None:
@@ -276,8 +377,9 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if layout.goal is not None:
             self.goal[ids] = layout.goal
         else:
-            self.goal[ids] = self._place("goal", ids, shapes, "goal", clearance=robot_clear, anchors=start,
-                                         anchor_min=p.goal_min_distance)[:, 0]
+            self.goal[ids] = self._place(
+                "goal", ids, shapes, "goal", clearance=robot_clear, anchors=start, anchor_min=p.goal_min_distance
+            )[:, 0]
         self.mocap_pos[ids, self._goal_mocap, :2] = self.goal[ids]
         self.set_robot_pose(ids, start, heading)
         self._reset_people(ids, shapes, start)
@@ -308,8 +410,17 @@ class SocialNavTask(PlanarBase, MujocoTask):
             lo, hi = p.people_speed
             crowd.speed[ids] = lo + (hi - lo) * self.streams.uniform("people", ids, p.max_people)
             # apart from each other and at least 1 m from the robot
-            crowd.pos[ids, :count] = self._place("people", ids, shapes, "people", count=count, clearance=clear,
-                                                 spacing=clear, anchors=robot, anchor_min=1.0)
+            crowd.pos[ids, :count] = self._place(
+                "people",
+                ids,
+                shapes,
+                "people",
+                count=count,
+                clearance=clear,
+                spacing=clear,
+                anchors=robot,
+                anchor_min=1.0,
+            )
             crowd.goal[ids, :count] = self._place("waypoints", ids, shapes, "waypoints", count=count, clearance=clear)
         self._write_people(ids)
 
@@ -318,7 +429,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if not len(rows):
             return
         if self.layout.routes:
-            for r, k in zip(rows, people):
+            for r, k in zip(rows, people, strict=True):
                 route = self.layout.routes[k][0]
                 self._route_index[r, k] = (self._route_index[r, k] + 1) % len(route)
                 self.crowd.goal[r, k] = route[self._route_index[r, k]]
@@ -326,8 +437,9 @@ class SocialNavTask(PlanarBase, MujocoTask):
         envs = np.unique(rows)
         clear = self.crowd.p.radius + self.p.spawn_clearance
         # one draw per person slot of each env concerned keeps the draws a function of (env, episode, event)
-        fresh = self._place("waypoints", envs, self.shapes.subset(envs), "waypoints", count=self.p.max_people,
-                            clearance=clear)
+        fresh = self._place(
+            "waypoints", envs, self.shapes.subset(envs), "waypoints", count=self.p.max_people, clearance=clear
+        )
         slot = np.searchsorted(envs, rows)
         self.crowd.goal[rows, people] = fresh[slot, people]
 
@@ -359,10 +471,30 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._write_people()
         self.scan, _ = self.lidar.scan(pos, yaw)
         shapes, crowd = self.shapes, self.crowd
-        step_rules(pos, self.goal, shapes.center, shapes.yaw, shapes.half, shapes.radius, shapes.is_box,
-                   self.num_walls, crowd.pos, crowd.vel, crowd.active, p.collision_radius, crowd.p.radius,
-                   self.scan, rw["personal_zone"], rw["intimate_zone"], math.cos(rw["front_angle"]),
-                   rw["personal"], rw["intimate"], rw["front_cut"], self._hits, self._values)
+        step_rules(
+            pos,
+            self.goal,
+            shapes.center,
+            shapes.yaw,
+            shapes.half,
+            shapes.radius,
+            shapes.is_box,
+            self.num_walls,
+            crowd.pos,
+            crowd.vel,
+            crowd.active,
+            p.collision_radius,
+            crowd.p.radius,
+            self.scan,
+            rw["personal_zone"],
+            rw["intimate_zone"],
+            math.cos(rw["front_angle"]),
+            rw["personal"],
+            rw["intimate"],
+            rw["front_cut"],
+            self._hits,
+            self._values,
+        )
         hit_wall, hit_obstacle, hit_person, personal, intimate = self._hits.T
         distance, nearest, social, gap = self._values.T
         collision = hit_wall | hit_obstacle | hit_person
@@ -380,13 +512,23 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.intimate_steps += intimate
         terminated = success | collision
         self._last_terms = {"safety": terms[:, 0], "efficiency": terms[:, 1], "social": terms[:, 2]}
-        info = {"reward/safety": terms[:, 0], "reward/efficiency": terms[:, 1], "reward/social": terms[:, 2],
-                "success": success, "collision": collision, "collision_wall": hit_wall.copy(),
-                "collision_obstacle": hit_obstacle & ~hit_wall, "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
-                "timeout": (self.steps + 1 >= self.max_steps) & ~terminated, "goal_distance": distance.copy(),
-                "path_length": self.path_length.copy(), "min_person_gap": self.min_person_gap.copy(),
-                "personal_steps": self.personal_steps.copy(), "intimate_steps": self.intimate_steps.copy(),
-                "stopped_steps": self.stopped_steps.copy()}
+        info = {
+            "reward/safety": terms[:, 0],
+            "reward/efficiency": terms[:, 1],
+            "reward/social": terms[:, 2],
+            "success": success,
+            "collision": collision,
+            "collision_wall": hit_wall.copy(),
+            "collision_obstacle": hit_obstacle & ~hit_wall,
+            "collision_person": hit_person & ~hit_wall & ~hit_obstacle,
+            "timeout": (self.steps + 1 >= self.max_steps) & ~terminated,
+            "goal_distance": distance.copy(),
+            "path_length": self.path_length.copy(),
+            "min_person_gap": self.min_person_gap.copy(),
+            "personal_steps": self.personal_steps.copy(),
+            "intimate_steps": self.intimate_steps.copy(),
+            "stopped_steps": self.stopped_steps.copy(),
+        }
         return reward, terminated, info
 
     def _observe(self, ids: np.ndarray | None = None) -> np.ndarray:
@@ -397,9 +539,26 @@ class SocialNavTask(PlanarBase, MujocoTask):
             obs, rows = self._obs.copy(), ids  # a copy: the last step's array may live on in a TensorDict
         pos, yaw = self.robot_pose()
         lp = self.lidar_params
-        observe_rows(rows, pos, yaw, self.robot_velocity(), self.goal, self.scan, lp.policy_beams, lp.range_min,
-                     lp.range_max, lp.scale == "log", self.p.max_linear, self.p.max_angular, self._diag, self.crowd.pos,
-                     self.crowd.vel, self.crowd.active, self.observed_people, obs)
+        observe_rows(
+            rows,
+            pos,
+            yaw,
+            self.robot_velocity(),
+            self.goal,
+            self.scan,
+            lp.policy_beams,
+            lp.range_min,
+            lp.range_max,
+            lp.scale == "log",
+            self.p.max_linear,
+            self.p.max_angular,
+            self._diag,
+            self.crowd.pos,
+            self.crowd.vel,
+            self.crowd.active,
+            self.observed_people,
+            obs,
+        )
         self._obs = obs
         return obs
 
@@ -425,12 +584,22 @@ class SocialNavTask(PlanarBase, MujocoTask):
     # ---- scene -----------------------------------------------------------
     def scene_state(self) -> dict[str, np.ndarray]:
         pos, yaw = self.robot_pose()
-        return {"robot_pos": pos, "robot_yaw": yaw, "goal": self.goal.copy(), "scan": self.scan.copy(),
-                "scan_angles": self.lidar.angles, "people_pos": self.crowd.pos.copy(),
-                "people_vel": self.crowd.vel.copy(), "people_active": self.crowd.active.copy(),
-                "shape_center": self.shapes.center.copy(), "shape_yaw": self.shapes.yaw.copy(),
-                "shape_half": self.shapes.half, "shape_radius": self.shapes.radius,
-                "shape_is_box": self.shapes.is_box, "num_walls": self.num_walls}
+        return {
+            "robot_pos": pos,
+            "robot_yaw": yaw,
+            "goal": self.goal.copy(),
+            "scan": self.scan.copy(),
+            "scan_angles": self.lidar.angles,
+            "people_pos": self.crowd.pos.copy(),
+            "people_vel": self.crowd.vel.copy(),
+            "people_active": self.crowd.active.copy(),
+            "shape_center": self.shapes.center.copy(),
+            "shape_yaw": self.shapes.yaw.copy(),
+            "shape_half": self.shapes.half,
+            "shape_radius": self.shapes.radius,
+            "shape_is_box": self.shapes.is_box,
+            "num_walls": self.num_walls,
+        }
 
     @classmethod
     def scene_blueprint(cls):
@@ -443,8 +612,17 @@ class SocialNavTask(PlanarBase, MujocoTask):
             log_social_nav_scene,  # rerun only when recording
         )
 
-        per_env = ("robot_pos", "robot_yaw", "goal", "scan", "people_pos", "people_vel", "people_active",
-                   "shape_center", "shape_yaw")
+        per_env = (
+            "robot_pos",
+            "robot_yaw",
+            "goal",
+            "scan",
+            "people_pos",
+            "people_vel",
+            "people_active",
+            "shape_center",
+            "shape_yaw",
+        )
         state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
         state["episode"] = self.episodes[rows]
         state["last_info"] = self.last_info_rows(rows)

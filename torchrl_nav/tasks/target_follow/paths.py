@@ -12,6 +12,7 @@ Patterns (docs/papers/target_follow.md):
   csv           timed waypoints t, x, y from a file, linearly interpolated, held at the last
                 point after the end (and at the first before it)
 """
+
 from __future__ import annotations
 
 import csv
@@ -30,15 +31,17 @@ PATTERN_IDS = {name: i for i, name in enumerate(PATTERNS)}
 MIXED = ("noisy_circle", "circle", "segment")  # pattern=mixed: one of these per episode, uniformly
 
 
-def circle_points(center: np.ndarray, radius: np.ndarray, phase: np.ndarray, angular_speed: np.ndarray,
-                  t: np.ndarray) -> np.ndarray:
+def circle_points(
+    center: np.ndarray, radius: np.ndarray, phase: np.ndarray, angular_speed: np.ndarray, t: np.ndarray
+) -> np.ndarray:
     """(m, 2) points on circles of ``radius`` (m,) around ``center`` (m, 2) at angle phase + angular_speed t."""
     a = phase + angular_speed * t
     return center + radius[:, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
 
 
-def bounce(start: np.ndarray, direction: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-           distance: np.ndarray) -> np.ndarray:
+def bounce(
+    start: np.ndarray, direction: np.ndarray, lo: np.ndarray, hi: np.ndarray, distance: np.ndarray
+) -> np.ndarray:
     """(m,) positions after travelling ``distance`` >= 0 from ``start`` in ``direction`` (+1 or -1)
     between walls ``lo`` and ``hi``, reflecting off each.
 
@@ -53,8 +56,16 @@ def bounce(start: np.ndarray, direction: np.ndarray, lo: np.ndarray, hi: np.ndar
     return lo + length - np.abs(s - length)
 
 
-def segment_points(axis: np.ndarray, offset: np.ndarray, start: np.ndarray, direction: np.ndarray,
-                   lo: np.ndarray, hi: np.ndarray, speed: np.ndarray, t: np.ndarray) -> np.ndarray:
+def segment_points(
+    axis: np.ndarray,
+    offset: np.ndarray,
+    start: np.ndarray,
+    direction: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    speed: np.ndarray,
+    t: np.ndarray,
+) -> np.ndarray:
     """(m, 2) points moving back and forth along x (axis 0) or y (axis 1) between lo and hi at
     ``speed``, from ``start`` in ``direction`` at t = 0; the other coordinate is ``offset``."""
     along = bounce(start, direction, lo, hi, speed * t)
@@ -72,8 +83,9 @@ class WaypointPath:
         """(m, 2) positions at times ``t`` (m,): linear between waypoints, held before the first
         and after the last."""
         t = np.asarray(t, np.float64)
-        return np.stack([np.interp(t, self.times, self.points[:, 0]),
-                         np.interp(t, self.times, self.points[:, 1])], axis=1)
+        return np.stack(
+            [np.interp(t, self.times, self.points[:, 0]), np.interp(t, self.times, self.points[:, 1])], axis=1
+        )
 
 
 MAX_COORDINATE = 1e4  # m
@@ -94,8 +106,9 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
         with path.open(newline="", encoding="utf-8") as f:
             rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
     except (UnicodeDecodeError, csv.Error):
-        raise ConfigError(key, where, "the file must be a UTF-8 text CSV with the header t,x,y; this one is "
-                          "binary") from None
+        raise ConfigError(
+            key, where, "the file must be a UTF-8 text CSV with the header t,x,y; this one is binary"
+        ) from None
     header = [cell.strip() for cell in rows[0]] if rows else []
     if header != ["t", "x", "y"]:
         raise ConfigError(key, where, f"the header must be exactly t,x,y (found {','.join(header) or 'nothing'})")
@@ -119,8 +132,9 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
     steps = np.diff(data[:, 0])
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0))
-        raise ConfigError(key, where, f"time must be strictly increasing: row {k + 3} has t={data[k + 1, 0]:g} "
-                          f"after t={data[k, 0]:g}")
+        raise ConfigError(
+            key, where, f"time must be strictly increasing: row {k + 3} has t={data[k + 1, 0]:g} after t={data[k, 0]:g}"
+        )
     return WaypointPath(times=data[:, 0].copy(), points=data[:, 1:].copy())
 
 

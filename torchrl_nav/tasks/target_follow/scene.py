@@ -24,6 +24,7 @@ down, so every point is logged as (x, -y). Entities, per row ``<name>``:
 
 Both paths restart when the row's episode changes.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -35,12 +36,12 @@ from torchrl_nav.logging.scene2d import box_outline, circle_outline
 from torchrl_nav.logging.scene2d import view as _view
 
 FOOTPRINT_HALF = (0.069, 0.089)  # m, half length (along the heading) and half width (the MJCF chassis)
-FOOTPRINT_OFFSET = -0.032        # m, the footprint's centre along the heading from the axle midpoint
-HEADING_LENGTH = 0.3             # m, the heading line from the axle midpoint (longer than the robot, to be seen)
-TARGET_RADIUS = 0.1              # m, the target marker (the MJCF's mocap sphere)
-PATH_POINTS = 2000               # positions kept per path (an episode is 1200 steps by default)
-VIEW_X = (-1.5, 12.5)            # m, world x and y the view shows: the start (0, 0) and every pattern's
-VIEW_Y = (-1.5, 12.5)            # reach (circle centres in [2, 9] with radius 3, segments in [2, 10])
+FOOTPRINT_OFFSET = -0.032  # m, the footprint's centre along the heading from the axle midpoint
+HEADING_LENGTH = 0.3  # m, the heading line from the axle midpoint (longer than the robot, to be seen)
+TARGET_RADIUS = 0.1  # m, the target marker (the MJCF's mocap sphere)
+PATH_POINTS = 2000  # positions kept per path (an episode is 1200 steps by default)
+VIEW_X = (-1.5, 12.5)  # m, world x and y the view shows: the start (0, 0) and every pattern's
+VIEW_Y = (-1.5, 12.5)  # reach (circle centres in [2, 9] with radius 3, segments in [2, 10])
 
 ROBOT_COLOR = (66, 165, 245)
 TARGET_COLOR = (255, 115, 26)
@@ -61,36 +62,61 @@ def footprint(pos, yaw: float) -> tuple[np.ndarray, np.ndarray]:
 
 def _log_path(rec, entity, path, color, static) -> None:
     if len(path) >= 2:
-        rec.log(entity, rr.LineStrips2D([_view(np.stack(path))], radii=0.02, colors=[(*color, 150)],
-                                        draw_order=2.0), static=static)
+        rec.log(
+            entity,
+            rr.LineStrips2D([_view(np.stack(path))], radii=0.02, colors=[(*color, 150)], draw_order=2.0),
+            static=static,
+        )
     else:
         rec.log(entity, rr.Clear(recursive=False), static=static)
 
 
 def _log_robot(rec, entity, pos, yaw, path, static) -> None:
     outline, heading = footprint(pos, yaw)
-    rec.log([*entity, "robot"], rr.LineStrips2D([_view(outline), _view(heading)], radii=[0.025, 0.03],
-                                                colors=[ROBOT_COLOR], draw_order=6.0), static=static)
+    rec.log(
+        [*entity, "robot"],
+        rr.LineStrips2D([_view(outline), _view(heading)], radii=[0.025, 0.03], colors=[ROBOT_COLOR], draw_order=6.0),
+        static=static,
+    )
     _log_path(rec, [*entity, "robot_path"], path, ROBOT_COLOR, static)
 
 
 def _log_target(rec, entity, target, path, label, success_radius, static) -> None:
-    rec.log([*entity, "target"], rr.Points2D(_view(target[None]), radii=TARGET_RADIUS, colors=[TARGET_COLOR],
-                                             labels=[label] if label else None, show_labels=bool(label),
-                                             draw_order=5.0), static=static)
+    rec.log(
+        [*entity, "target"],
+        rr.Points2D(
+            _view(target[None]),
+            radii=TARGET_RADIUS,
+            colors=[TARGET_COLOR],
+            labels=[label] if label else None,
+            show_labels=bool(label),
+            draw_order=5.0,
+        ),
+        static=static,
+    )
     _log_path(rec, [*entity, "target_path"], path, TARGET_COLOR, static)
-    rec.log([*entity, "success_region"], rr.LineStrips2D([_view(circle_outline(target, success_radius))],
-                                                         radii=0.02, colors=[(*REGION_COLOR, 200)],
-                                                         draw_order=4.0), static=static)
+    rec.log(
+        [*entity, "success_region"],
+        rr.LineStrips2D(
+            [_view(circle_outline(target, success_radius))], radii=0.02, colors=[(*REGION_COLOR, 200)], draw_order=4.0
+        ),
+        static=static,
+    )
 
 
 def _log_series_styles(rec, agents: list[str]) -> None:
     for name in agents:
         for side, color in WHEEL_COLORS.items():
-            rec.log(["wheels", name, side], rr.SeriesLines(colors=[color], names=[f"{name} {side}"], widths=[2.0]),
-                    static=True)
-        rec.log(["distance", name], rr.SeriesLines(colors=[DISTANCE_COLOR], names=[f"{name} distance"],
-                                                   widths=[2.0]), static=True)
+            rec.log(
+                ["wheels", name, side],
+                rr.SeriesLines(colors=[color], names=[f"{name} {side}"], widths=[2.0]),
+                static=True,
+            )
+        rec.log(
+            ["distance", name],
+            rr.SeriesLines(colors=[DISTANCE_COLOR], names=[f"{name} distance"], widths=[2.0]),
+            static=True,
+        )
 
 
 def _pattern_label(state: dict, pattern, i: int) -> str:
@@ -130,8 +156,9 @@ def log_target_follow_scene(recorder, state: dict, agents: list[str] | None = No
     scratch = recorder.scratch.setdefault(_SCRATCH, {})
     if scratch.get("agents") != agents:  # new rows: fresh paths and series styles
         _log_series_styles(rec, agents)
-        scratch.update(agents=agents, robot_paths=[[] for _ in range(n)], target_paths=[[] for _ in range(n)],
-                       last_episode=None)
+        scratch.update(
+            agents=agents, robot_paths=[[] for _ in range(n)], target_paths=[[] for _ in range(n)], last_episode=None
+        )
     last, robot_paths, target_paths = scratch["last_episode"], scratch["robot_paths"], scratch["target_paths"]
     for i, name in enumerate(agents):
         entity = ["envs", name]
@@ -140,8 +167,7 @@ def log_target_follow_scene(recorder, state: dict, agents: list[str] | None = No
         robot_paths[i] = (robot_paths[i] + [pos[i].copy()])[-PATH_POINTS:]
         target_paths[i] = (target_paths[i] + [target[i].copy()])[-PATH_POINTS:]
         _log_robot(rec, entity, pos[i], yaw[i], robot_paths[i], static)
-        _log_target(rec, entity, target[i], target_paths[i], _pattern_label(state, pattern, i), success_radius,
-                    static)
+        _log_target(rec, entity, target[i], target_paths[i], _pattern_label(state, pattern, i), success_radius, static)
         if not static:
             rec.log(["wheels", name, "left"], rr.Scalars(float(wheels[i, 0])))
             rec.log(["wheels", name, "right"], rr.Scalars(float(wheels[i, 1])))
@@ -156,10 +182,12 @@ def target_follow_blueprint(x_range=VIEW_X, y_range=VIEW_Y) -> rrb.Blueprint:
     until the first frame, so one 2D view shows every row under ``envs`` (hide rows in the
     blueprint panel).
     """
-    bounds = rrb.VisualBounds2D(x_range=[float(x_range[0]), float(x_range[1])],
-                                y_range=[-float(y_range[1]), -float(y_range[0])])  # the view's y is -y
-    scene = rrb.Spatial2DView(name="target_follow (x right, y up)", origin="/envs", visual_bounds=bounds,
-                              background=(24, 26, 32))
+    bounds = rrb.VisualBounds2D(
+        x_range=[float(x_range[0]), float(x_range[1])], y_range=[-float(y_range[1]), -float(y_range[0])]
+    )  # the view's y is -y
+    scene = rrb.Spatial2DView(
+        name="target_follow (x right, y up)", origin="/envs", visual_bounds=bounds, background=(24, 26, 32)
+    )
     legend = rrb.PlotLegend(corner="LeftTop", visible=True)
     wheels = rrb.TimeSeriesView(name="wheel speeds (rad/s)", origin="/wheels", plot_legend=legend)
     distance = rrb.TimeSeriesView(name="distance to the target (m)", origin="/distance", plot_legend=legend)

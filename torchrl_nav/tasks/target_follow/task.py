@@ -39,6 +39,7 @@ Reward (the paper's tables; constants in conf/env/target_follow.yaml), per step:
             the episode (terminated, success).
 r = distance + heading (+ reach). Episodes also end at episode_seconds (truncated).
 """
+
 from __future__ import annotations
 
 import math
@@ -67,15 +68,15 @@ OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
 FAR = 10.0  # m: the egocentric observation's distance scale
 PATTERN_CHOICES = ("noisy_circle", "circle", "segment", "mixed", "csv")
 DEFAULT_REWARD = {
-    "distance_max": 17.0,     # the distance term's plateaus, +-17
+    "distance_max": 17.0,  # the distance term's plateaus, +-17
     "distance_offset": 15.0,  # the ramp's value when the distance does not change
-    "distance_slope": 25.0,   # per m the distance grows in one step
-    "heading_max": 17.0,      # at gamma = 0; -17 beyond heading_limit
-    "heading_offset": 16.0,   # the ramp 16 - 20.4 |gamma| ...
-    "heading_slope": 20.4,    # ... per rad
+    "distance_slope": 25.0,  # per m the distance grows in one step
+    "heading_max": 17.0,  # at gamma = 0; -17 beyond heading_limit
+    "heading_offset": 16.0,  # the ramp 16 - 20.4 |gamma| ...
+    "heading_slope": 20.4,  # ... per rad
     "heading_limit": math.pi / 2,  # rad: the ramp's end
-    "heading_tolerance": 0.01,     # rad within which gamma counts as 0
-    "reach": 400.0,           # on reaching the target region (ends the episode)
+    "heading_tolerance": 0.01,  # rad within which gamma counts as 0
+    "reach": 400.0,  # on reaching the target region (ends the episode)
     # per step: the paper's two terms are up to +34 a step, so an agent that hovers next to the
     # target out-earns the +400 for reaching it; -34 makes every step cost (0 = the paper's values)
     "step_offset": -34.0,
@@ -84,27 +85,29 @@ DEFAULT_REWARD = {
 
 @dataclass
 class TargetFollowParams:
-    robot: str = "kinematic"          # kinematic (the "mathematical model") | wheeled (the "physics simulator")
-    pattern: str = "mixed"            # noisy_circle | circle | segment | mixed (one of the three per episode) | csv
-    path_file: str | None = None      # CSV of timed waypoints t,x,y (s, m, m) for pattern=csv
-    circle_radius: float = 3.0        # m (paper: 3)
+    robot: str = "kinematic"  # kinematic (the "mathematical model") | wheeled (the "physics simulator")
+    pattern: str = "mixed"  # noisy_circle | circle | segment | mixed (one of the three per episode) | csv
+    path_file: str | None = None  # CSV of timed waypoints t,x,y (s, m, m) for pattern=csv
+    circle_radius: float = 3.0  # m (paper: 3)
     center_range: list = field(default_factory=lambda: [2.0, 9.0])  # circle centre x_c, y_c uniform in it (m)
-    noise: float = 0.1                # m: noisy_circle's uniform deviation per axis and step (paper: +-0.1)
-    angle_step: float = 0.1           # rad/s: the circle's angular speed (paper: "a = a + 1 each step")
+    noise: float = 0.1  # m: noisy_circle's uniform deviation per axis and step (paper: +-0.1)
+    angle_step: float = 0.1  # rad/s: the circle's angular speed (paper: "a = a + 1 each step")
     segment_range: list = field(default_factory=lambda: [2.0, 10.0])  # m: the segment's bounds (paper: [2, 10])
-    target_speed: float = 0.3         # m/s along the segment
-    ctrl_dt: float = 0.1              # s per action (physics at 5 ms)
-    episode_seconds: float = 120.0    # time limit (truncation)
-    max_linear: float = 0.5           # m/s: the robot's speed limit (faster than the target's 0.3)
-    max_angular: float = 2.0          # rad/s
-    reverse: bool = False             # the action's V spans [0, max_linear]; true: [-max_linear, max_linear]
-    success_radius: float = 0.5       # m: reaching the target region
-    observation: str = "egocentric"   # paper: its 15 world-frame values; egocentric: 9 values in the robot's frame
+    target_speed: float = 0.3  # m/s along the segment
+    ctrl_dt: float = 0.1  # s per action (physics at 5 ms)
+    episode_seconds: float = 120.0  # time limit (truncation)
+    max_linear: float = 0.5  # m/s: the robot's speed limit (faster than the target's 0.3)
+    max_angular: float = 2.0  # rad/s
+    reverse: bool = False  # the action's V spans [0, max_linear]; true: [-max_linear, max_linear]
+    success_radius: float = 0.5  # m: reaching the target region
+    observation: str = "egocentric"  # paper: its 15 world-frame values; egocentric: 9 values in the robot's frame
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
     limits: ClassVar[dict[str, Key]] = {
-        "center_range": List(Float(ge=0), length=2), "segment_range": List(Float(gt=0), length=2),
-        **positive("circle_radius", "target_speed", "ctrl_dt", "episode_seconds", "max_linear", "max_angular",
-                   "success_radius"),
+        "center_range": List(Float(ge=0), length=2),
+        "segment_range": List(Float(gt=0), length=2),
+        **positive(
+            "circle_radius", "target_speed", "ctrl_dt", "episode_seconds", "max_linear", "max_angular", "success_radius"
+        ),
         **non_negative("noise", "angle_step"),
     }
 
@@ -116,22 +119,37 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
     action_dim = 2
     forward_on_reset = False  # observations read qpos, qvel and the task's own arrays
     # all read when an episode starts: a curriculum can start with a slow, clean circle
-    stage_params = ("pattern", "target_speed", "angle_step", "noise", "circle_radius", "center_range",
-                    "segment_range")
-    info_keys = {"reward/distance": float, "reward/heading": float, "reward/reach": float, "reward/step": float,
-                 "success": bool, "distance": float, "pattern": int}
+    stage_params = ("pattern", "target_speed", "angle_step", "noise", "circle_radius", "center_range", "segment_range")
+    info_keys = {
+        "reward/distance": float,
+        "reward/heading": float,
+        "reward/reach": float,
+        "reward/step": float,
+        "success": bool,
+        "distance": float,
+        "pattern": int,
+    }
 
-    def __init__(self, params: TargetFollowParams, num_envs: int, seed: int = 0, nthread: int = 0,
-                 env_offset: int = 0, action_mode: str = "continuous", mjcf: str | None = None,
-                 env_ids: np.ndarray | None = None):
+    def __init__(
+        self,
+        params: TargetFollowParams,
+        num_envs: int,
+        seed: int = 0,
+        nthread: int = 0,
+        env_offset: int = 0,
+        action_mode: str = "continuous",
+        mjcf: str | None = None,
+        env_ids: np.ndarray | None = None,
+    ):
         p = self.p = params
         if p.robot not in ROBOTS:
             raise ConfigError("env.robot", p.robot, f"choose {' or '.join(ROBOTS)}")
         self.check_params(p)
         unknown = sorted(set(p.reward) - set(DEFAULT_REWARD))
         if unknown:
-            raise ConfigError(f"env.reward.{unknown[0]}", p.reward[unknown[0]],
-                              f"reward constants are {', '.join(DEFAULT_REWARD)}")
+            raise ConfigError(
+                f"env.reward.{unknown[0]}", p.reward[unknown[0]], f"reward constants are {', '.join(DEFAULT_REWARD)}"
+            )
         self.rw = {k: float(v) for k, v in {**DEFAULT_REWARD, **p.reward}.items()}
         if p.observation not in OBSERVATIONS:
             raise ConfigError("env.observation", p.observation, f"choose {' or '.join(OBSERVATIONS)}")
@@ -169,17 +187,23 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         if p.pattern not in PATTERN_CHOICES:
             raise ConfigError("env.pattern", p.pattern, f"choose {', '.join(PATTERN_CHOICES)}")
         if p.pattern == "csv" and not p.path_file:
-            raise ConfigError("env.path_file", p.path_file, "pattern=csv needs a CSV file of timed waypoints "
-                              "(header t,x,y)")
+            raise ConfigError(
+                "env.path_file", p.path_file, "pattern=csv needs a CSV file of timed waypoints (header t,x,y)"
+            )
         self.fixed_case = f"the CSV path {p.path_file}" if p.pattern == "csv" else ""
         if p.path_file and getattr(self, "_path_source", None) != p.path_file:
             self.path: WaypointPath | None = load_waypoints(p.path_file)
             self._path_source = p.path_file
         elif not p.path_file:
             self.path = None
-        for key, value in (("ctrl_dt", p.ctrl_dt), ("episode_seconds", p.episode_seconds),
-                           ("max_linear", p.max_linear), ("max_angular", p.max_angular),
-                           ("success_radius", p.success_radius), ("circle_radius", p.circle_radius)):
+        for key, value in (
+            ("ctrl_dt", p.ctrl_dt),
+            ("episode_seconds", p.episode_seconds),
+            ("max_linear", p.max_linear),
+            ("max_angular", p.max_angular),
+            ("success_radius", p.success_radius),
+            ("circle_radius", p.circle_radius),
+        ):
             if not _number(value) or not value > 0:
                 raise ConfigError(f"env.{key}", value, "it must be a number > 0")
         for key, value in (("noise", p.noise), ("target_speed", p.target_speed)):
@@ -193,11 +217,13 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
                 relation = "<" if strict else "<="
                 raise ConfigError(f"env.{key}", value, f"expected [low, high] in m with low {relation} high")
 
-
     def _bind_model(self, model: mujoco.MjModel) -> None:
         """Actuator, joint and body indices the task uses, with one sentence if the file lacks them."""
-        need = ("actuators forward, lateral, turn, joints x, y, yaw" if self.p.robot == "kinematic" else
-                "actuators wheel_left, wheel_right, a free joint root, geom tyre_left, bodies wheel_left, wheel_right")
+        need = (
+            "actuators forward, lateral, turn, joints x, y, yaw"
+            if self.p.robot == "kinematic"
+            else "actuators wheel_left, wheel_right, a free joint root, geom tyre_left, bodies wheel_left, wheel_right"
+        )
         try:
             self._target_mocap = int(model.body_mocapid[model.body("target").id])
             if self.p.robot == "kinematic":
@@ -213,8 +239,12 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
                 self.wheel_radius = float(model.geom("tyre_left").size[0])
                 self.track = float(abs(model.body("wheel_left").pos[1] - model.body("wheel_right").pos[1]))
         except KeyError:
-            raise ConfigError("env.mjcf", self.mjcf, f"a {self.p.robot} target_follow robot needs {need} and a mocap "
-                              f"body target (see envs_mjcf/diffdrive_{self.p.robot}.xml)") from None
+            raise ConfigError(
+                "env.mjcf",
+                self.mjcf,
+                f"a {self.p.robot} target_follow robot needs {need} and a mocap "
+                f"body target (see envs_mjcf/diffdrive_{self.p.robot}.xml)",
+            ) from None
         if self._target_mocap < 0:
             raise ConfigError("env.mjcf", self.mjcf, "the body target must be a mocap body")
 
@@ -232,10 +262,10 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             ang = np.stack([zero, zero, self.qvel[:, dyaw]], axis=1)
             return pos, quat, lin, ang
         a, d = self._qpos_adr, self._dof_adr
-        pos = self.qpos[:, a:a + 3].copy()
-        quat = self.qpos[:, a + 3:a + 7].copy()
-        lin = self.qvel[:, d:d + 3].copy()  # a free joint's linear velocity is in the world frame
-        ang = _rotate(quat, self.qvel[:, d + 3:d + 6])  # its angular velocity is in the body frame
+        pos = self.qpos[:, a : a + 3].copy()
+        quat = self.qpos[:, a + 3 : a + 7].copy()
+        lin = self.qvel[:, d : d + 3].copy()  # a free joint's linear velocity is in the world frame
+        ang = _rotate(quat, self.qvel[:, d + 3 : d + 6])  # its angular velocity is in the body frame
         return pos, quat, lin, ang
 
     def robot_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -245,7 +275,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             return np.stack([self.qpos[:, ix], self.qpos[:, iy]], axis=1), self.qpos[:, iyaw].copy()
         a = self._qpos_adr
         w, x, y, z = (self.qpos[:, a + 3 + k] for k in range(4))
-        return self.qpos[:, a:a + 2].copy(), np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        return self.qpos[:, a : a + 2].copy(), np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
     # ---- the target --------------------------------------------------------
     def _reset_targets(self, ids: np.ndarray) -> None:
@@ -283,14 +313,22 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         circle = np.flatnonzero(pattern <= PATTERN_IDS["circle"])
         if len(circle):
             rows = ids[circle]
-            out[circle] = circle_points(self.center[rows], self.radius[rows], self.phase[rows],
-                                        self.angular_speed[rows], t[circle])
+            out[circle] = circle_points(
+                self.center[rows], self.radius[rows], self.phase[rows], self.angular_speed[rows], t[circle]
+            )
         segment = np.flatnonzero(pattern == PATTERN_IDS["segment"])
         if len(segment):
             rows = ids[segment]
-            out[segment] = segment_points(self.seg_axis[rows], self.seg_offset[rows], self.seg_start[rows],
-                                          self.seg_direction[rows], self.seg_lo[rows], self.seg_hi[rows],
-                                          self.seg_speed[rows], t[segment])
+            out[segment] = segment_points(
+                self.seg_axis[rows],
+                self.seg_offset[rows],
+                self.seg_start[rows],
+                self.seg_direction[rows],
+                self.seg_lo[rows],
+                self.seg_hi[rows],
+                self.seg_speed[rows],
+                t[segment],
+            )
         waypoints = np.flatnonzero(pattern == PATTERN_IDS["csv"])
         if len(waypoints):
             out[waypoints] = self.path.at(t[waypoints])
@@ -338,9 +376,15 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.distance = distance
         r_step = np.full(self.num_envs, rw["step_offset"])
         reward = r_distance + r_heading + r_reach + r_step
-        info = {"reward/distance": r_distance, "reward/heading": r_heading, "reward/reach": r_reach,
-                "reward/step": r_step,
-                "success": success, "distance": distance.copy(), "pattern": self.pattern.copy()}
+        info = {
+            "reward/distance": r_distance,
+            "reward/heading": r_heading,
+            "reward/reach": r_reach,
+            "reward/step": r_step,
+            "success": success,
+            "distance": distance.copy(),
+            "pattern": self.pattern.copy(),
+        }
         return reward, success.copy(), info
 
     def distance_reward(self, growth: np.ndarray) -> np.ndarray:
@@ -405,10 +449,16 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
     def scene_state(self) -> dict[str, np.ndarray]:
         """World-frame state for the Rerun scene recorder and the viewer."""
         pos, yaw = self.robot_pose()
-        return {"robot_pos": pos, "robot_yaw": yaw, "target_pos": self.target.copy(),
-                "distance": self.distance.copy(), "pattern": self.pattern.copy(),
-                "pattern_names": PATTERNS, "success_radius": self.p.success_radius,
-                "ctrl": np.asarray(self.ctrl).copy()}
+        return {
+            "robot_pos": pos,
+            "robot_yaw": yaw,
+            "target_pos": self.target.copy(),
+            "distance": self.distance.copy(),
+            "pattern": self.pattern.copy(),
+            "pattern_names": PATTERNS,
+            "success_radius": self.p.success_radius,
+            "ctrl": np.asarray(self.ctrl).copy(),
+        }
 
     @classmethod
     def scene_blueprint(cls):
