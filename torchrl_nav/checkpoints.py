@@ -127,7 +127,7 @@ def clean_staging(checkpoints: Path) -> list[str]:
     """Remove what a save killed mid-way left (TorchRL's hidden stage, archive, tombstone folders; a
     backup whose checkpoint is gone is put back); return the names handled. Only the run's writer
     calls this, under the run lock."""
-    handled = []
+    handled: list[str] = []
     if not checkpoints.is_dir():
         return handled
     for path in sorted(checkpoints.iterdir()):

@@ -302,7 +302,9 @@ def _death_of(err: BaseException, collector) -> str | None:
         if isinstance(err, (RayActorError, WorkerCrashedError)):  # not RayTaskError: an error the env raised
             actor = getattr(err, "actor_id", None)
             ids = getattr(getattr(collector, "weight_updater", None), "actor_ids", [])
-            return f"Ray worker {ids.index(actor)} (actor {actor[:8]})" if actor in ids else "a Ray worker"
+            if actor is not None and actor in ids:
+                return f"Ray worker {ids.index(actor)} (actor {actor[:8]})"
+            return "a Ray worker"
     return None
 
 

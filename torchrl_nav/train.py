@@ -130,7 +130,11 @@ def learn_from(batch, agent, progress: RunProgress) -> dict[str, float]:
     progress.iteration += 1
     progress.frames += batch.numel()
     progress.sim_resets += int(batch["next", "info", "sim_reset"].sum())
-    row = {"iteration": progress.iteration, "frames": progress.frames, "perf/sim_resets": progress.sim_resets}
+    row: dict[str, float] = {
+        "iteration": progress.iteration,
+        "frames": progress.frames,
+        "perf/sim_resets": progress.sim_resets,
+    }
     row.update(batch_metrics(batch))
     row.update({f"loss/{k}": v for k, v in losses.items()})
     return row
@@ -220,7 +224,7 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
         ):
             for batch in collector:
                 row = learn_from(batch, agent, progress)
-                if curriculum is not None:
+                if curriculum is not None and broadcast is not None:
                     if curriculum.observe(batch, progress.frames):
                         broadcast.set(curriculum.stage)
                         write_curriculum_log(run_dir, curriculum)
@@ -366,7 +370,7 @@ def write_curriculum_log(run_dir: Path, curriculum) -> None:
 
 
 def _postfix(row: dict, last_eval: dict, headline: str) -> dict:
-    out = {"fps": f"{row.get('perf/fps', 0):.0f}"}
+    out: dict[str, str | int] = {"fps": f"{row.get('perf/fps', 0):.0f}"}
     if "train/return" in row:
         out["return"] = f"{row['train/return']:.1f}"
     if "curriculum/stage" in row:

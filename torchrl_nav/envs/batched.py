@@ -9,6 +9,8 @@ reward terms and events instead of recomputing them.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
@@ -21,7 +23,7 @@ _TORCH_DTYPES = {float: torch.float32, int: torch.int64, bool: torch.bool}
 _NUMPY_DTYPES = {float: np.float32, int: np.int64, bool: np.bool_}
 
 
-def _nest(flat: dict[str, np.ndarray]) -> dict:
+def _nest(flat: dict[str, Any]) -> dict:
     """{"reward/alive": x} -> {"reward": {"alive": x}}."""
     out: dict = {}
     for key, value in flat.items():
@@ -46,9 +48,8 @@ class BatchedMujocoEnv(EnvBase):
                 low=-1.0, high=1.0, shape=(n, task.action_dim), dtype=torch.float32, device=device
             )
         if task.action_mode == "discrete":
-            self.action_spec = OneHot(
-                n=len(task.discrete_actions), shape=(n, len(task.discrete_actions)), dtype=torch.long, device=device
-            )
+            k = len(task.action_set())
+            self.action_spec = OneHot(n=k, shape=(n, k), dtype=torch.long, device=device)
         else:
             self.action_spec = Bounded(
                 low=-1.0, high=1.0, shape=(n, task.action_dim), dtype=torch.float32, device=device

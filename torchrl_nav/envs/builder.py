@@ -10,7 +10,7 @@ call these functions and nothing else.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -30,8 +30,14 @@ ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
 
 def task_overrides(env_cfg: Mapping | DictConfig) -> dict:
     """The task's own parameters: every env key but the core ones."""
-    d = OmegaConf.to_container(env_cfg, resolve=True) if isinstance(env_cfg, DictConfig) else dict(env_cfg)
-    return {k: v for k, v in d.items() if k not in ENV_CORE_KEYS}
+    return {k: v for k, v in plain_mapping(env_cfg).items() if k not in ENV_CORE_KEYS}
+
+
+def plain_mapping(env_cfg: Mapping | DictConfig) -> dict[str, Any]:
+    """The env section as a plain dict (resolved), whichever form it came in."""
+    if isinstance(env_cfg, DictConfig):
+        return cast(dict[str, Any], OmegaConf.to_container(env_cfg, resolve=True))
+    return dict(env_cfg)
 
 
 def check_task_name(name: Any, key: str = "env.name") -> None:
@@ -63,7 +69,7 @@ def make_task(
 ) -> MujocoTask:
     """``num_envs`` sims of the task ``env_cfg`` names, with the global env ids ``env_offset + row`` (or
     ``env_ids``) keying their random streams; ``nthread`` defaults to ``env.nthread`` (0: all cores)."""
-    name = env_cfg.get("name")
+    name = str(env_cfg.get("name"))
     p = task_params(name, task_overrides(env_cfg))  # also refuses an unknown task name
     extra: dict[str, Any] = {}
     if env_cfg.get("mjcf"):
@@ -106,7 +112,7 @@ def env_maker(
     """``make_env`` as a picklable callable for a collector worker.  A worker process passes ``torch_seed``:
     its policy samples actions from torch's global generator, which a fresh process would otherwise seed
     from the OS."""
-    plain = OmegaConf.to_container(env_cfg, resolve=True) if isinstance(env_cfg, DictConfig) else dict(env_cfg)
+    plain = plain_mapping(env_cfg)
 
     def make() -> EnvBase:
         if torch_seed is not None:

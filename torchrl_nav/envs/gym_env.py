@@ -27,7 +27,7 @@ class TaskGymEnv(gym.Env):
         else:
             self.observation_space = gym.spaces.Box(-np.inf, np.inf, (t.obs_dim,), np.float32)
         if action_mode == "discrete":
-            self.action_space = gym.spaces.Discrete(len(t.discrete_actions))
+            self.action_space = gym.spaces.Discrete(len(t.action_set()))
         else:
             self.action_space = gym.spaces.Box(-1.0, 1.0, (t.action_dim,), np.float32)
 

@@ -9,6 +9,8 @@ them by walking the task's attributes, so a new task or a new array needs no che
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch
 
@@ -52,7 +54,8 @@ def _walk(obj, prefix: str, seen: set, arrays: dict, scalars: dict) -> None:
 
 
 def _find(task) -> tuple[dict, dict]:
-    arrays, scalars = {}, {}
+    arrays: dict[str, np.ndarray] = {}
+    scalars: dict[str, Any] = {}
     _walk(task, "", set(), arrays, scalars)
     return arrays, scalars
 

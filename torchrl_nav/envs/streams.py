@@ -10,6 +10,7 @@ state is a small integer array that goes into checkpoints.
 from __future__ import annotations
 
 import zlib
+from typing import Any
 
 import numba
 import numpy as np
@@ -20,7 +21,7 @@ _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 
 
-def _mix(x: np.ndarray) -> np.ndarray:
+def _mix(x: Any) -> Any:
     """SplitMix64 finaliser on uint64 arrays (wrapping arithmetic)."""
     if np.ndim(x) == 0:  # NumPy warns about wrapping on scalars only; the errstate costs a few us
         with np.errstate(over="ignore"):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import mujoco.batch
@@ -61,6 +62,7 @@ class MujocoTask:
 
     name = "task"
     params_cls: type = object  # the task's parameter dataclass (the env config's keys, their types and limits)
+    p: Any  # this task's instance of params_cls
     obs_dim: int
     obs_shape: tuple[int, ...] | None = None  # one sim's observation when it is not (obs_dim,): an image (C, H, W)
     obs_dtype: type = np.float32  # np.uint8 for camera images
@@ -190,13 +192,14 @@ class MujocoTask:
         a NaN or an out-of-set index stops with one sentence."""
         action = np.asarray(action)
         if self.action_mode == "discrete":
-            k = len(self.discrete_actions)
+            table = self.action_set()
+            k = len(table)
             if action.shape != (self.num_envs,) or not ((action >= 0) & (action < k)).all():
                 raise ValueError(
                     f"{self.name}: discrete actions must be {self.num_envs} integers in [0, {k}), "
                     f"got shape {action.shape}"
                 )
-            return self.discrete_actions[action.astype(np.int64)]
+            return table[action.astype(np.int64)]
         if action.shape != (self.num_envs, self.action_dim):
             raise ValueError(
                 f"{self.name}: actions must have shape ({self.num_envs}, {self.action_dim}) "
@@ -271,6 +274,12 @@ class MujocoTask:
         """(K, action_dim): the continuous actions of this task that do what each discrete action of a
         task with parameters ``trained`` (default: this task's) does, so a discrete-action agent can
         play in a continuous-action batch, e.g. a tournament."""
+        return self.action_set()
+
+    def action_set(self) -> np.ndarray:
+        """(K, action_dim): the continuous action each discrete action index stands for."""
+        if self.discrete_actions is None:
+            raise ConfigError("env.action_mode", "discrete", f"task {self.name} has no discrete action set")
         return self.discrete_actions
 
     # ---- evaluation ------------------------------------------------------

@@ -6,12 +6,17 @@ LiDAR sits, ``_lidar_offset`` metres along the heading from the axle (negative: 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 
 class UnicycleCommands:
     """Actions in [-1, 1] as diff-drive (v, w) commands, for tasks whose params have max_linear,
     max_angular and reverse (v covers [0, max_linear] unless reverse)."""
+
+    p: Any  # the task's parameter dataclass
 
     def commands(self, action: np.ndarray) -> np.ndarray:
         """(n, 2) actions in [-1, 1] -> (v, w) in m/s and rad/s."""
@@ -23,8 +28,12 @@ class PlanarBase(UnicycleCommands):
     """Pose, velocity and drive helpers for a MujocoTask whose first three joints are the planar base
     and whose actuators are its forward, lateral (no-slip) and turn servos."""
 
+    # what the MujocoTask beside this mixin provides (annotations only: nothing here shadows the task)
     qpos: np.ndarray
     qvel: np.ndarray
+    ctrl: np.ndarray
+    frame_skip: int
+    physics_step: Callable[[int], None]
     _lidar_offset: float
 
     def drive(self, action: np.ndarray) -> None:
