@@ -11,6 +11,7 @@ Full mode: every benchmark at its defaults, including the learning studies (hour
 benchmarks/results/. Each mode writes suite_<mode>.json: the machine, versions, commit, and per
 benchmark its command, exit code, wall time and output files.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,32 +21,30 @@ import sys
 import time
 from pathlib import Path
 
+from benchmarks.harness import machine_info
+from torchrl_nav.provenance import git_commit
+
 REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
 
-from benchmarks.env_throughput import machine_info  # noqa: E402
-from torchrl_nav.provenance import git_commit  # noqa: E402
-
-# name -> (script, quick arguments or None to skip in quick mode, full arguments); every script
-# takes --out except drone2d_vs_sb3, which writes benchmarks/results/ itself
-SUITE: dict[str, tuple[str, list[str] | None, list[str]]] = {
-    "env_throughput": ("env_throughput.py", [], []),
-    "social_nav_throughput": ("social_nav_throughput.py", [], []),
-    "kuka_throughput": ("kuka_throughput.py", ["--num-envs", "1", "16", "64", "--repeats", "2"], []),
-    "scaling_workers": ("scaling_workers.py", ["--repeats", "3"], []),
-    "scaling": ("scaling.py", ["--quick"], []),
-    "task_peers": ("task_peers.py", ["--quick"], []),
-    "target_follow_decision_time": ("target_follow_decision_time.py", ["--calls", "300"], []),
-    "maze_tabular_q": ("maze_tabular_q.py", ["--pairs", "2"], []),
-    "drone2d_vs_sb3": ("drone2d_vs_sb3.py", None, []),
-    "learning_cost": ("learning_cost.py", [], []),  # reads the learning studies' JSON: seconds
-    "social_nav_vs_sb3": ("social_nav_vs_sb3.py", None, []),
-    "maze_student": ("maze_student.py", None, ["--seeds", "0", "1", "2", "--paper-seeds", "0"]),
-    "social_nav_curriculum": ("social_nav_curriculum.py", None, []),
-    "target_follow_transfer": ("target_follow_transfer.py", None, []),
-    "kuka_agents": ("kuka_agents.py", None, []),
-    "drone2d_agents": ("drone2d_agents.py", None, []),
+# name (the module benchmarks.<name>) -> (quick arguments or None to skip in quick mode, full arguments);
+# every benchmark takes --out except drone2d_vs_sb3, which writes benchmarks/results/ itself
+SUITE: dict[str, tuple[list[str] | None, list[str]]] = {
+    "env_throughput": ([], []),
+    "social_nav_throughput": ([], []),
+    "kuka_throughput": (["--num-envs", "1", "16", "64", "--repeats", "2"], []),
+    "scaling_workers": (["--repeats", "3"], []),
+    "scaling": (["--quick"], []),
+    "task_peers": (["--quick"], []),
+    "target_follow_decision_time": (["--calls", "300"], []),
+    "maze_tabular_q": (["--pairs", "2"], []),
+    "drone2d_vs_sb3": (None, []),
+    "learning_cost": ([], []),  # reads the learning studies' JSON: seconds
+    "social_nav_vs_sb3": (None, []),
+    "maze_student": (None, ["--seeds", "0", "1", "2", "--paper-seeds", "0"]),
+    "social_nav_curriculum": (None, []),
+    "target_follow_transfer": (None, []),
+    "kuka_agents": (None, []),
+    "drone2d_agents": (None, []),
 }
 TAKES_OUT = set(SUITE) - {"drone2d_vs_sb3"}
 
@@ -53,14 +52,14 @@ TAKES_OUT = set(SUITE) - {"drone2d_vs_sb3"}
 def plan(full: bool, only: list[str] | None) -> list[tuple[str, list[str]]]:
     out = REPO / "benchmarks" / "results" / ("" if full else "quick")
     runs = []
-    for name, (script, quick, full_args) in SUITE.items():
+    for name, (quick, full_args) in SUITE.items():
         if only and name not in only:
             continue
         args = full_args if full else quick
         if args is None:
             continue
         extra = ["--out", str(out)] if name in TAKES_OUT else []
-        runs.append((name, [sys.executable, str(REPO / "benchmarks" / script), *args, *extra]))
+        runs.append((name, [sys.executable, "-m", f"benchmarks.{name}", *args, *extra]))
     return runs
 
 
@@ -74,7 +73,7 @@ def main(argv=None) -> int:
     runs = plan(args.full, args.only)
     if args.list:
         for name, cmd in runs:
-            print(f"{name}: {' '.join(cmd[1:])}")
+            print(f"{name}: python {' '.join(cmd[1:])}")
         return 0
     mode = "full" if args.full else "quick"
     out_dir = REPO / "benchmarks" / "results" / ("" if args.full else "quick")
@@ -82,14 +81,22 @@ def main(argv=None) -> int:
     index = {"mode": mode, "commit": git_commit(), "machine": machine_info(), "benchmarks": []}
     failed = 0
     for name, cmd in runs:
-        print(f"== {name}: {' '.join(cmd[1:])}", flush=True)
+        print(f"== {name}: python {' '.join(cmd[1:])}", flush=True)
         before = {p: p.stat().st_mtime for p in out_dir.glob("*") if p.is_file()}
         t0 = time.perf_counter()
         rc = subprocess.run(cmd, cwd=REPO).returncode
-        wrote = sorted(str(p.relative_to(REPO)) for p in out_dir.glob("*")
-                       if p.is_file() and before.get(p) != p.stat().st_mtime)
-        index["benchmarks"].append({"name": name, "command": " ".join(["python", *cmd[1:]]), "rc": rc,
-                                    "wall_s": round(time.perf_counter() - t0, 1), "wrote": wrote})
+        wrote = sorted(
+            str(p.relative_to(REPO)) for p in out_dir.glob("*") if p.is_file() and before.get(p) != p.stat().st_mtime
+        )
+        index["benchmarks"].append(
+            {
+                "name": name,
+                "command": " ".join(["python", *cmd[1:]]),
+                "rc": rc,
+                "wall_s": round(time.perf_counter() - t0, 1),
+                "wrote": wrote,
+            }
+        )
         failed += rc != 0
         (out_dir / f"suite_{mode}.json").write_text(json.dumps(index, indent=2))
     print(f"{len(runs) - failed} of {len(runs)} benchmarks finished; index: {out_dir / f'suite_{mode}.json'}")

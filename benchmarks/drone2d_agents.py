@@ -1,6 +1,6 @@
 """drone2d: the paper's agents' learning curves (DQN, SAC with both d, PPO) in one figure.
 
-    python benchmarks/drone2d_agents.py [--agents drone2d_sac_d003 ...] [--frames 600000] [--seed 0]
+    python -m benchmarks.drone2d_agents [--agents drone2d_sac_d003 ...] [--frames 600000] [--seed 0]
         [--set AGENT:KEY=VALUE ...] [--runs NAME=RUN_DIR ...] [--out benchmarks/results]
         [--runs-dir outputs/drone2d_agents]
 
@@ -20,6 +20,7 @@ run.json its training commands, from checkpoints/best.json the kept best policy.
 drone2d_agents.json, drone2d_agents.md (with whether d = 0.003 beats d = 0.0006 at the same frames)
 and drone2d_agents.png (balloons against env frames and against training minutes) to --out.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,11 +32,9 @@ import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+from benchmarks.harness import machine_info, machine_summary
 
-from benchmarks.env_throughput import machine_info, machine_summary  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 AGENTS = ["drone2d_sac_d003", "drone2d_sac_d0006", "drone2d_ppo", "drone2d_dqn", "drone2d_dqn_grid5"]
 METRIC = "eval/balloons_per_100s"
@@ -43,15 +42,24 @@ CI = "eval/balloons_per_100s_ci95"
 PAPER_SCORE = 66.0  # the paper's SAC_2 (d = 0.003): balloons in a 100-s game
 PID_SCORE = 58.9  # the PID's 20-game tournament score (58.9 +- 1.4 balloons per 100 s), README's drone2d table
 # the paper's result per kind of agent (docs/papers/drone2d.md)
-PAPER = {"dqn": "mean episode reward 345 at best, unstable",
-         "sac_d0006": "~950 reward per 20-s episode (~9 balloons)",
-         "sac_d003": "~1200 reward per 20-s episode (~12 balloons); 66 balloons per 100-s game",
-         "ppo": "-", "dqn_grid5": "- (not in the paper)"}
-KIND_OF_AGENT = {"drone2d_sac_d003": "sac_d003", "drone2d_sac_d0006": "sac_d0006", "drone2d_ppo": "ppo",
-                 "drone2d_dqn": "dqn", "drone2d_dqn_grid5": "dqn_grid5"}
+PAPER = {
+    "dqn": "mean episode reward 345 at best, unstable",
+    "sac_d0006": "~950 reward per 20-s episode (~9 balloons)",
+    "sac_d003": "~1200 reward per 20-s episode (~12 balloons); 66 balloons per 100-s game",
+    "ppo": "-",
+    "dqn_grid5": "- (not in the paper)",
+}
+KIND_OF_AGENT = {
+    "drone2d_sac_d003": "sac_d003",
+    "drone2d_sac_d0006": "sac_d0006",
+    "drone2d_ppo": "ppo",
+    "drone2d_dqn": "dqn",
+    "drone2d_dqn_grid5": "dqn_grid5",
+}
 
 
 # ---------------------------------------------------------------- training
+
 
 def parse_sets(items: list[str]) -> dict[str, dict[str, str]]:
     """``AGENT:KEY=VALUE`` -> {agent: {key: value}}."""
@@ -77,8 +85,14 @@ def compose(overrides: list[str]):
 def train_overrides(agent: str, frames: int, seed: int, run_dir: Path, sets: dict[str, str]) -> tuple[list[str], int]:
     """The overrides of one agent's run (ours, then --set's, then a buffer that holds the whole run) and
     the run's total_frames."""
-    chosen = {"experiment": agent, "total_frames": str(frames), "seed": str(seed), "run_dir": str(run_dir),
-              "progress": "false", **sets}
+    chosen = {
+        "experiment": agent,
+        "total_frames": str(frames),
+        "seed": str(seed),
+        "run_dir": str(run_dir),
+        "progress": "false",
+        **sets,
+    }
     overrides = [f"{k}={v}" for k, v in chosen.items()]
     cfg = compose(overrides)
     buffer = cfg.algo.get("buffer_size")
@@ -116,15 +130,15 @@ def train(agent: str, frames: int, seed: int, runs_dir: Path, sets: dict[str, st
     overrides, wanted = train_overrides(agent, frames, seed, run_dir, sets)
     have = saved_config(run_dir).get("total_frames")
     if run_dir.exists() and have != wanted:
-        raise SystemExit(f"{run_dir} holds a run of {have} frames, not {wanted}: remove it or choose another "
-                         "--runs-dir")
+        raise SystemExit(
+            f"{run_dir} holds a run of {have} frames, not {wanted}: remove it or choose another --runs-dir"
+        )
     if finished(run_dir) and (eval_curve(run_dir)[1]["frames"] or 0) >= wanted:
         print(f"== {agent}: reusing the finished run {run_dir}", flush=True)
         return {"run_dir": run_dir, "source": "reused", "launched": None, "wall_s": None}
     if run_dir.exists():  # unfinished, or stopped by a signal before its total_frames
         if not any((run_dir / "checkpoints").glob("checkpoint-*")):
-            raise SystemExit(f"{run_dir} exists without a checkpoint to resume: remove it or choose another "
-                             "--runs-dir")
+            raise SystemExit(f"{run_dir} exists without a checkpoint to resume: remove it or choose another --runs-dir")
         source, cmd = "resumed", ["launch/train.py", f"resume={run_dir}", "progress=false"]
     else:
         source, cmd = "trained", ["launch/train.py", *overrides]
@@ -138,6 +152,7 @@ def train(agent: str, frames: int, seed: int, runs_dir: Path, sets: dict[str, st
 
 # ---------------------------------------------------------------- reading a run
 
+
 def _float(value) -> float | None:
     return None if value in (None, "") else float(value)
 
@@ -146,11 +161,21 @@ def eval_curve(run_dir: Path) -> tuple[list[dict], dict]:
     """The evaluation rows of metrics.csv as points, and the last row's frames and training seconds."""
     with open(run_dir / "metrics.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    curve = [{"frames": int(float(r["frames"])), "elapsed_s": _float(r.get("time/elapsed_s")),
-              "balloons": float(r[METRIC]), "ci95": _float(r.get(CI))} for r in rows if r.get(METRIC)]
+    curve = [
+        {
+            "frames": int(float(r["frames"])),
+            "elapsed_s": _float(r.get("time/elapsed_s")),
+            "balloons": float(r[METRIC]),
+            "ci95": _float(r.get(CI)),
+        }
+        for r in rows
+        if r.get(METRIC)
+    ]
     last = rows[-1] if rows else {}
-    return curve, {"frames": int(float(last["frames"])) if last.get("frames") else None,
-                   "elapsed_s": _float(last.get("time/elapsed_s"))}
+    return curve, {
+        "frames": int(float(last["frames"])) if last.get("frames") else None,
+        "elapsed_s": _float(last.get("time/elapsed_s")),
+    }
 
 
 def kind_of(name: str, config: dict) -> str | None:
@@ -184,16 +209,27 @@ def read_run(name: str, run_dir: Path) -> dict:
         shown = str(run_dir.resolve().relative_to(REPO))
     except ValueError:
         shown = str(run_dir)
-    return {"run_dir": shown, "kind": kind, "paper": PAPER.get(kind, "-"),
-            "algo": config.get("algo", {}).get("name"), "differential": config.get("env", {}).get("differential"),
-            "total_frames": config.get("total_frames"), "finished": finished(run_dir),
-            "frames": last["frames"], "train_elapsed_s": last["elapsed_s"], "commands": commands,
-            "best": best, "final": curve[-1] if curve else None,
-            "first_66": None if first is None else {"frames": first["frames"], "elapsed_s": first["elapsed_s"]},
-            "best_json": json.loads(best_json.read_text()) if best_json.is_file() else None, "curve": curve}
+    return {
+        "run_dir": shown,
+        "kind": kind,
+        "paper": PAPER.get(kind, "-"),
+        "algo": config.get("algo", {}).get("name"),
+        "differential": config.get("env", {}).get("differential"),
+        "total_frames": config.get("total_frames"),
+        "finished": finished(run_dir),
+        "frames": last["frames"],
+        "train_elapsed_s": last["elapsed_s"],
+        "commands": commands,
+        "best": best,
+        "final": curve[-1] if curve else None,
+        "first_66": None if first is None else {"frames": first["frames"], "elapsed_s": first["elapsed_s"]},
+        "best_json": json.loads(best_json.read_text()) if best_json.is_file() else None,
+        "curve": curve,
+    }
 
 
 # ---------------------------------------------------------------- d = 0.003 against d = 0.0006
+
 
 def compare_d(name_a: str, a: dict, name_b: str, b: dict) -> dict:
     """d = 0.003 (a) against d = 0.0006 (b) at the largest frame count both curves reached: the latest
@@ -204,8 +240,9 @@ def compare_d(name_a: str, a: dict, name_b: str, b: dict) -> dict:
     pb = [p for p in cb if p["frames"] <= frames] if frames is not None else []
     out = {"d003": name_a, "d0006": name_b, "frames": frames, "verdict": None}
     if not pa or not pb:
-        out["sentence"] = (f"{name_a} (d = 0.003) and {name_b} (d = 0.0006) share no evaluated frame count, "
-                           "so they are not compared.")
+        out["sentence"] = (
+            f"{name_a} (d = 0.003) and {name_b} (d = 0.0006) share no evaluated frame count, so they are not compared."
+        )
         return out
     x, y = pa[-1], pb[-1]
     ex, ey = x["ci95"] or 0.0, y["ci95"] or 0.0
@@ -215,13 +252,20 @@ def compare_d(name_a: str, a: dict, name_b: str, b: dict) -> dict:
     elif y["balloons"] - ey > x["balloons"] + ex:
         verdict, text = "loses", "d = 0.0006 beats d = 0.003: measured otherwise than the paper"
     else:
-        verdict, text = "overlaps", ("their 95% CIs overlap, so d = 0.003 does not clearly beat d = 0.0006 here "
-                                     "(the paper: ~12 against ~9 balloons per 20-s episode)")
+        verdict, text = (
+            "overlaps",
+            (
+                "their 95% CIs overlap, so d = 0.003 does not clearly beat d = 0.0006 here "
+                "(the paper: ~12 against ~9 balloons per 20-s episode)"
+            ),
+        )
     out.update(verdict=verdict, d003_point=x, d0006_point=y, d003_best=bx, d0006_best=by)
-    out["sentence"] = (f"At {frames:,} frames, the most both {name_a} (d = 0.003) and {name_b} (d = 0.0006) "
-                       f"reached, their latest evaluations score {x['balloons']:.1f} +- {ex:.1f} "
-                       f"(at {x['frames']:,} frames) against {y['balloons']:.1f} +- {ey:.1f} (at {y['frames']:,}), "
-                       f"best so far {bx:.1f} against {by:.1f}: {text}.")
+    out["sentence"] = (
+        f"At {frames:,} frames, the most both {name_a} (d = 0.003) and {name_b} (d = 0.0006) "
+        f"reached, their latest evaluations score {x['balloons']:.1f} +- {ex:.1f} "
+        f"(at {x['frames']:,} frames) against {y['balloons']:.1f} +- {ey:.1f} (at {y['frames']:,}), "
+        f"best so far {bx:.1f} against {by:.1f}: {text}."
+    )
     return out
 
 
@@ -232,6 +276,7 @@ def d_comparisons(agents: dict) -> list[dict]:
 
 
 # ---------------------------------------------------------------- outputs
+
 
 def _minutes(seconds: float | None) -> str:
     if seconds is None:
@@ -248,13 +293,17 @@ def _point(p: dict | None, where: bool = True) -> str:
 
 def table(results: dict) -> str:
     m = results["machine"]
-    lines = ["# drone2d: the paper's agents, balloons per 100-s game", "",
-             "Periodic evaluations of train.py (20 balloon games of 100 s, evaluation seed 1000, deterministic "
-             "policy, 95% CI) against env frames (steps of 5 frames) and training wall clock (time/elapsed_s: "
-             "training and its periodic evaluations, resumes included; start-up and the final evaluation not). "
-             f"{machine_summary(m, results['loadavg_end'], 'runs made one after the other')}.", "",
-             "| agent | frames | wall-clock | best | final | time to 66 | paper's result |",
-             "|---|---:|---:|---:|---:|---:|---|"]
+    lines = [
+        "# drone2d: the paper's agents, balloons per 100-s game",
+        "",
+        "Periodic evaluations of train.py (20 balloon games of 100 s, evaluation seed 1000, deterministic "
+        "policy, 95% CI) against env frames (steps of 5 frames) and training wall clock (time/elapsed_s: "
+        "training and its periodic evaluations, resumes included; start-up and the final evaluation not). "
+        f"{machine_summary(m, results['loadavg_end'], 'runs made one after the other')}.",
+        "",
+        "| agent | frames | wall-clock | best | final | time to 66 | paper's result |",
+        "|---|---:|---:|---:|---:|---:|---|",
+    ]
     for name, a in results["agents"].items():
         wall = _minutes(a["train_elapsed_s"])
         if a.get("wall_s") is not None:
@@ -264,15 +313,26 @@ def table(results: dict) -> str:
             final += " (latest: the run had not finished)"
         elif a["total_frames"] and a["frames"] is not None and a["frames"] < a["total_frames"]:
             final += f" (stopped at {a['frames']:,} of its {a['total_frames']:,} frames)"
-        t66 = "not reached" if a["first_66"] is None else \
-            f"{_minutes(a['first_66']['elapsed_s'])}, {a['first_66']['frames']:,} frames"
+        t66 = (
+            "not reached"
+            if a["first_66"] is None
+            else f"{_minutes(a['first_66']['elapsed_s'])}, {a['first_66']['frames']:,} frames"
+        )
         frames = "-" if a["frames"] is None else f"{a['frames']:,}"
         lines.append(f"| {name} | {frames} | {wall} | {_point(a['best'])} | {final} | {t66} | {a['paper']} |")
     lines += [""]
-    lines += [c["sentence"] for c in results["d_comparison"]] or \
-        ["No comparison of d = 0.003 with d = 0.0006: the runs lack one of them."]
-    lines += ["", f"Dashed lines: the paper's SAC_2 ({PAPER_SCORE:g}) and the PID ({PID_SCORE}, its 20-game "
-              "tournament score).", "", "![learning curves](drone2d_agents.png)", "", "Runs:", ""]
+    lines += [c["sentence"] for c in results["d_comparison"]] or [
+        "No comparison of d = 0.003 with d = 0.0006: the runs lack one of them."
+    ]
+    lines += [
+        "",
+        f"Dashed lines: the paper's SAC_2 ({PAPER_SCORE:g}) and the PID ({PID_SCORE}, its 20-game tournament score).",
+        "",
+        "![learning curves](drone2d_agents.png)",
+        "",
+        "Runs:",
+        "",
+    ]
     for name, a in results["agents"].items():
         for cmd in a["commands"] or [a.get("launched") or "-"]:
             lines.append(f"- {name} (`{a['run_dir']}`): `{cmd}`")
@@ -282,6 +342,7 @@ def table(results: dict) -> str:
 
 def plot(results: dict, path: Path) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
@@ -293,12 +354,14 @@ def plot(results: dict, path: Path) -> None:
             continue
         y = np.array([p["balloons"] for p in c])
         e = np.array([p["ci95"] or 0.0 for p in c])
-        xs = (np.array([p["frames"] for p in c]) / 1e6,
-              np.array([p["elapsed_s"] if p["elapsed_s"] is not None else np.nan for p in c]) / 60.0)
-        for ax, x in zip(axes, xs):
+        xs = (
+            np.array([p["frames"] for p in c]) / 1e6,
+            np.array([p["elapsed_s"] if p["elapsed_s"] is not None else np.nan for p in c]) / 60.0,
+        )
+        for ax, x in zip(axes, xs, strict=True):
             ax.plot(x, y, marker=".", ms=3, color=f"C{i}", label=name)
             ax.fill_between(x, y - e, y + e, color=f"C{i}", alpha=0.15)
-    for ax, xlabel in zip(axes, ["env frames (millions of steps)", "training wall-clock minutes"]):
+    for ax, xlabel in zip(axes, ["env frames (millions of steps)", "training wall-clock minutes"], strict=True):
         ax.axhline(PAPER_SCORE, ls="--", color="k", lw=1, label=f"paper's SAC_2 ({PAPER_SCORE:g})")
         ax.axhline(PID_SCORE, ls="--", color="0.5", lw=1, label=f"PID ({PID_SCORE})")
         ax.set_xlabel(xlabel)
@@ -313,14 +376,31 @@ def plot(results: dict, path: Path) -> None:
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--agents", nargs="*", choices=AGENTS, default=None,
-                    help="agents to train (default: all, or none when --runs is given)")
+    ap.add_argument(
+        "--agents",
+        nargs="*",
+        choices=AGENTS,
+        default=None,
+        help="agents to train (default: all, or none when --runs is given)",
+    )
     ap.add_argument("--frames", type=int, default=600_000, help="total_frames of every trained agent")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--set", nargs="+", action="extend", default=[], metavar="AGENT:KEY=VALUE",
-                    help="an extra override of one agent's training, e.g. drone2d_ppo:total_frames=4000000")
-    ap.add_argument("--runs", nargs="+", action="extend", default=[], metavar="NAME=RUN_DIR",
-                    help="existing run folders to read instead of training")
+    ap.add_argument(
+        "--set",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="AGENT:KEY=VALUE",
+        help="an extra override of one agent's training, e.g. drone2d_ppo:total_frames=4000000",
+    )
+    ap.add_argument(
+        "--runs",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="NAME=RUN_DIR",
+        help="existing run folders to read instead of training",
+    )
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
     ap.add_argument("--runs-dir", type=Path, default=REPO / "outputs" / "drone2d_agents")
     args = ap.parse_args(argv)
@@ -335,15 +415,29 @@ def main(argv=None) -> dict:
     if set(given) & set(agents) or len(given) != len(args.runs):
         raise SystemExit("every run needs its own name (--runs names repeat, or name an agent being trained)")
     argv_used = sys.argv[1:] if argv is None else list(argv)
-    results = {"machine": machine_info(),
-               "settings": {"agents": agents, "frames": args.frames, "seed": args.seed, "sets": sets,
-                            "runs": {k: str(v) for k, v in given.items()}, "runs_dir": str(args.runs_dir),
-                            "command": " ".join(["python benchmarks/drone2d_agents.py", *argv_used])},
-               "paper_score": PAPER_SCORE, "pid_score": PID_SCORE, "agents": {}}
+    results = {
+        "machine": machine_info(),
+        "settings": {
+            "agents": agents,
+            "frames": args.frames,
+            "seed": args.seed,
+            "sets": sets,
+            "runs": {k: str(v) for k, v in given.items()},
+            "runs_dir": str(args.runs_dir),
+            "command": " ".join(["python -m benchmarks.drone2d_agents", *argv_used]),
+        },
+        "paper_score": PAPER_SCORE,
+        "pid_score": PID_SCORE,
+        "agents": {},
+    }
     for agent in agents:
         ran = train(agent, args.frames, args.seed, args.runs_dir, sets.get(agent, {}))
-        results["agents"][agent] = {**read_run(agent, ran["run_dir"]), "source": ran["source"],
-                                    "launched": ran["launched"], "wall_s": ran["wall_s"]}
+        results["agents"][agent] = {
+            **read_run(agent, ran["run_dir"]),
+            "source": ran["source"],
+            "launched": ran["launched"],
+            "wall_s": ran["wall_s"],
+        }
     for name, path in given.items():
         results["agents"][name] = {**read_run(name, path), "source": "collected", "launched": None, "wall_s": None}
     results["d_comparison"] = d_comparisons(results["agents"])

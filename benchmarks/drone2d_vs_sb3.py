@@ -26,32 +26,42 @@ Wall time counts everything after the agent's start, evaluations included (ours
 evaluates inline in train.py, so SB3's evaluations are counted too).  The machinery
 is shared with the other tasks' comparisons in benchmarks/vs_sb3_common.py.
 
-    python benchmarks/drone2d_vs_sb3.py --minutes 6
-    python benchmarks/drone2d_vs_sb3.py --algo dqn --minutes 25 --stop-at-target --parallel 2
-    python benchmarks/drone2d_vs_sb3.py --minutes 45 --stop-at-target --parallel 2 --agents ours,sb3_oursettings --tag to66
+    python -m benchmarks.drone2d_vs_sb3 --minutes 6
+    python -m benchmarks.drone2d_vs_sb3 --algo dqn --minutes 25 --stop-at-target --parallel 2
+    python -m benchmarks.drone2d_vs_sb3 --minutes 45 --stop-at-target --parallel 2 --agents ours,sb3_oursettings \
+        --tag to66
 """
+
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.vs_sb3_common import (Comparison, SB3Agent, compare, composed_config, header,  # noqa: E402
-                                      run_ours, run_sb3)
+from benchmarks.harness import composed_config
+from benchmarks.vs_sb3_common import SB3_FRAMES, Comparison, SB3Agent, compare, header, run_ours, run_sb3
 
 TARGET = 66.0  # the paper's balloons per 100 s
 METRIC = "eval/balloons_per_100s"
 DRONE2D = Comparison(
-    stem="drone2d_vs_sb3", env_conf="conf/env/drone2d.yaml", gym_id="torchrl_nav/Drone2D-v0",
-    train_args=("algo=sac",), metric="balloons_per_100s", point_key="balloons", target=TARGET,
-    target_tag="66", episodes=20, eval_seed=1000,
+    stem="drone2d_vs_sb3",
+    env_conf="conf/env/drone2d.yaml",
+    gym_id="torchrl_nav/Drone2D-v0",
+    train_args=("algo=sac",),
+    metric="balloons_per_100s",
+    point_key="balloons",
+    target=TARGET,
+    target_tag="66",
+    episodes=20,
+    eval_seed=1000,
     title="drone2d: ours vs SB3 SAC",
     what="Balloons per 100-s game on the same 20 games (seed 1000), 95% CI",
-    target_text="66", plot_title="drone2d: TorchRL SAC (ours) vs SB3 SAC",
-    ylabel="balloons per 100 s (20 games)", target_label="paper (66)", digits=1)
+    target_text="66",
+    plot_title="drone2d: TorchRL SAC (ours) vs SB3 SAC",
+    ylabel="balloons per 100 s (20 games)",
+    target_label="paper (66)",
+    digits=1,
+)
 DQN_EXPERIMENT = "experiment=drone2d_dqn_grid5"
 DQN_NOT_MIRRORED = (
     "SB3's DQN has no dueling head and no double-DQN target (ours: TorchRL's DuelingMlpDQNet and "
@@ -60,19 +70,34 @@ DQN_NOT_MIRRORED = (
     "envs (the same task code) in turn.",
 )
 DRONE2D_DQN = dataclasses.replace(
-    DRONE2D, stem="drone2d_vs_sb3_dqn", train_args=(DQN_EXPERIMENT,), action_mode="discrete",
-    gym_kwargs={"action_mode": "discrete", "discrete_set": "grid5"}, env_overrides={"discrete_set": "grid5"},
-    title="drone2d: our DQN vs SB3", plot_title="drone2d: TorchRL DQN (ours) vs SB3",
-    notes=DQN_NOT_MIRRORED)
+    DRONE2D,
+    stem="drone2d_vs_sb3_dqn",
+    train_args=(DQN_EXPERIMENT,),
+    action_mode="discrete",
+    gym_kwargs={"action_mode": "discrete", "discrete_set": "grid5"},
+    env_overrides={"discrete_set": "grid5"},
+    title="drone2d: our DQN vs SB3",
+    plot_title="drone2d: TorchRL DQN (ours) vs SB3",
+    notes=DQN_NOT_MIRRORED,
+)
 SB3_N_ENVS = 8
 
 
 def sb3_sac_oursettings() -> SB3Agent:
     from stable_baselines3 import SAC
 
-    ours = dict(batch_size=512, learning_rate=1e-3, tau=0.05, gamma=0.99, ent_coef="auto_0.05",
-                train_freq=2, gradient_steps=1, learning_starts=4096, buffer_size=300_000,
-                policy_kwargs=dict(net_arch=[64, 64]))
+    ours = dict(
+        batch_size=512,
+        learning_rate=1e-3,
+        tau=0.05,
+        gamma=0.99,
+        ent_coef="auto_0.05",
+        train_freq=2,
+        gradient_steps=1,
+        learning_starts=4096,
+        buffer_size=300_000,
+        policy_kwargs=dict(net_arch=[64, 64]),
+    )
     return SB3Agent(SAC, n_envs=SB3_N_ENVS, kwargs=ours, reward_scale=0.01)
 
 
@@ -80,38 +105,65 @@ def sb3_dqn_oursettings(algo) -> SB3Agent:
     """SB3 DQN with our DQN's numbers (``algo``: the composed config's algo section)."""
     from stable_baselines3 import DQN
 
-    from benchmarks.vs_sb3_common import SB3_FRAMES
     from torchrl_nav.models.mlp import ACTIVATIONS
 
     frames_per_update = round(1 / algo.utd_ratio)  # 16 env steps per gradient step
-    kwargs = dict(batch_size=algo.batch_size, learning_rate=algo.lr, gamma=algo.gamma, tau=algo.tau,
-                  # SB3 soft-updates every target_update_interval // n_envs vector steps: once per gradient step
-                  target_update_interval=frames_per_update, train_freq=frames_per_update // SB3_N_ENVS,
-                  gradient_steps=1, learning_starts=algo.warmup_frames, buffer_size=algo.buffer_size,
-                  exploration_initial_eps=algo.eps_start, exploration_final_eps=algo.eps_end,
-                  exploration_fraction=algo.eps_annealing_frames / SB3_FRAMES,  # of SB3's total_timesteps
-                  n_steps=algo.n_step, max_grad_norm=algo.grad_clip,
-                  policy_kwargs=dict(net_arch=list(algo.hidden), activation_fn=ACTIVATIONS[algo.activation]))
+    kwargs = dict(
+        batch_size=algo.batch_size,
+        learning_rate=algo.lr,
+        gamma=algo.gamma,
+        tau=algo.tau,
+        # SB3 soft-updates every target_update_interval // n_envs vector steps: once per gradient step
+        target_update_interval=frames_per_update,
+        train_freq=frames_per_update // SB3_N_ENVS,
+        gradient_steps=1,
+        learning_starts=algo.warmup_frames,
+        buffer_size=algo.buffer_size,
+        exploration_initial_eps=algo.eps_start,
+        exploration_final_eps=algo.eps_end,
+        exploration_fraction=algo.eps_annealing_frames / SB3_FRAMES,  # of SB3's total_timesteps
+        n_steps=algo.n_step,
+        max_grad_norm=algo.grad_clip,
+        policy_kwargs=dict(net_arch=list(algo.hidden), activation_fn=ACTIVATIONS[algo.activation]),
+    )
     return SB3Agent(DQN, n_envs=SB3_N_ENVS, kwargs=kwargs, reward_scale=float(algo.reward_scale))
 
 
 def runners(algo: str, args) -> tuple[Comparison, dict]:
     """The comparison and its agents' runners for ``--algo``."""
-    ours = lambda cmp: lambda: run_ours(cmp, args.minutes, args.ours_eval_interval,  # noqa: E731
-                                        stop_at_target=args.stop_at_target)
-    sb3 = lambda cmp, name, agent: lambda: run_sb3(cmp, name, agent, args.minutes, args.eval_every,  # noqa: E731
-                                                   stop_at_target=args.stop_at_target)
+    ours = lambda cmp: (
+        lambda: run_ours(
+            cmp,
+            args.minutes,
+            args.ours_eval_interval,  # noqa: E731
+            stop_at_target=args.stop_at_target,
+        )
+    )
+    sb3 = lambda cmp, name, agent: (
+        lambda: run_sb3(
+            cmp,
+            name,
+            agent,
+            args.minutes,
+            args.eval_every,  # noqa: E731
+            stop_at_target=args.stop_at_target,
+        )
+    )
     if algo == "sac":
         from stable_baselines3 import SAC
 
-        return DRONE2D, {"ours": ours(DRONE2D),
-                         "sb3_default": sb3(DRONE2D, "sb3_default", SB3Agent(SAC, n_envs=1, defaults=True)),
-                         "sb3_oursettings": sb3(DRONE2D, "sb3_oursettings", sb3_sac_oursettings())}
+        return DRONE2D, {
+            "ours": ours(DRONE2D),
+            "sb3_default": sb3(DRONE2D, "sb3_default", SB3Agent(SAC, n_envs=1, defaults=True)),
+            "sb3_oursettings": sb3(DRONE2D, "sb3_oursettings", sb3_sac_oursettings()),
+        }
     dqn = sb3_dqn_oursettings(composed_config([DQN_EXPERIMENT]).algo)
-    return DRONE2D_DQN, {"ours": ours(DRONE2D_DQN),
-                         "sb3_oursettings": sb3(DRONE2D_DQN, "sb3_oursettings", dqn),
-                         # SAC plays the continuous env: its own comparison's evaluator, this table's row
-                         "sb3_sac_oursettings": sb3(DRONE2D, "sb3_sac_oursettings", sb3_sac_oursettings())}
+    return DRONE2D_DQN, {
+        "ours": ours(DRONE2D_DQN),
+        "sb3_oursettings": sb3(DRONE2D_DQN, "sb3_oursettings", dqn),
+        # SAC plays the continuous env: its own comparison's evaluator, this table's row
+        "sb3_sac_oursettings": sb3(DRONE2D, "sb3_sac_oursettings", sb3_sac_oursettings()),
+    }
 
 
 DEFAULT_AGENTS = {"sac": "ours,sb3_default,sb3_oursettings", "dqn": "ours,sb3_oursettings,sb3_sac_oursettings"}
@@ -126,14 +178,21 @@ def main():
     p.add_argument("--stop-at-target", action="store_true", help="end each agent at its first score >= 66")
     p.add_argument("--parallel", type=int, default=1, help="agents trained at a time (each single-threaded)")
     p.add_argument("--agents", default=None, help="comma-separated; default: all of the comparison's")
-    p.add_argument("--tag", default="", help="suffix of the output files (<stem>_<tag>.*), to keep another "
-                                             "study's results beside the default one's")
+    p.add_argument(
+        "--tag",
+        default="",
+        help="suffix of the output files (<stem>_<tag>.*), to keep another study's results beside the default one's",
+    )
     args = p.parse_args()
     cmp, agents = runners(args.algo, args)
     if args.tag:
         cmp = dataclasses.replace(cmp, stem=f"{cmp.stem}_{args.tag}")
-    out = header(cmp, args.minutes, "20 games, seed 1000, deterministic policy",
-                 "python benchmarks/drone2d_vs_sb3.py " + " ".join(sys.argv[1:]))
+    out = header(
+        cmp,
+        args.minutes,
+        "20 games, seed 1000, deterministic policy",
+        "python -m benchmarks.drone2d_vs_sb3 " + " ".join(sys.argv[1:]),
+    )
     names = (args.agents or DEFAULT_AGENTS[args.algo]).split(",")
     print(compare(cmp, out, names, agents, parallel=args.parallel))
 

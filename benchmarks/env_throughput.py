@@ -1,6 +1,6 @@
 """Env throughput of drone2d: ours against the raw MuJoCo batch and the usual peers.
 
-    python benchmarks/env_throughput.py [--quick] [--num-envs 256] [--out benchmarks/results]
+    python -m benchmarks.env_throughput [--quick] [--num-envs 256] [--out benchmarks/results]
 
 Counts env steps per second ("frames" in TorchRL's sense: one env step of one
 env = 5 physics frames of 1/60 s) under uniformly random actions, for
@@ -22,128 +22,47 @@ that a load spike on this shared machine hits every row alike, and the best repe
 of each row is kept.  Ratios are taken between rows of the same run.  Results go to
 ``<out>/env_throughput.json`` (every repeat, machine info) and ``<out>/env_throughput.md``.
 """
+
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 import functools
-import importlib.metadata
 import json
-import math
 import multiprocessing
 import os
-import platform
-import sys
 import time
 import traceback
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+
+from benchmarks.harness import (
+    PLAIN_GYM_ID,
+    Bench,
+    bench_raw_batch,
+    bench_result,
+    bench_sb3,
+    bench_torchrl_mujoco,
+    fmt,
+    machine_info,
+    task_loop_bench,
+    time_once,
+    torchrl_bench,
+    warm_up,
+)
 
 REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
-import numpy as np  # noqa: E402
-
 OURS_GYM_ID = "torchrl_nav/Drone2D-v0"
-PLAIN_GYM_ID = "peers/Drone2DPlain-v0"  # registered by benchmarks/peers/drone2d_plain_gym.py
-
-
-# ---- timing ----------------------------------------------------------------------
-
-@dataclass
-class Bench:
-    """One row: ``run(k)`` runs k calls of its loop body, each ``frames_per_call`` env steps."""
-    key: str
-    label: str
-    envs: int
-    run: Callable[[int], None]
-    frames_per_call: int
-    close: Callable[[], None] = lambda: None
-    extra: Callable[[], dict] = dict  # row-specific numbers gathered after timing
-    calls: int = 0
-    seconds: list = field(default_factory=list)
-
-
-def warm_up(bench: Bench, target_s: float, warm_s: float) -> int:
-    """Call ``run(1)`` until at least 2 calls and ``warm_s`` seconds; the rate of
-    the calls after the first fixes the calls per repeat (about ``target_s``)."""
-    calls, t0, t_first = 0, time.perf_counter(), None
-    while True:
-        bench.run(1)
-        calls += 1
-        now = time.perf_counter()
-        if t_first is None:
-            t_first = now
-        if calls >= 2 and now - t0 >= warm_s:
-            break
-    rate = (calls - 1) / max(now - t_first, 1e-9)
-    bench.calls = max(1, math.ceil(target_s * rate))
-    return calls
-
-
-def time_once(bench: Bench) -> None:
-    t = time.perf_counter()
-    bench.run(bench.calls)
-    bench.seconds.append(time.perf_counter() - t)
-
-
-def bench_result(bench: Bench) -> dict:
-    fps = [bench.calls * bench.frames_per_call / s for s in bench.seconds]
-    return {"label": bench.label, "envs": bench.envs, "steps_per_s": max(fps), "steps_per_s_repeats": fps,
-            "seconds_repeats": bench.seconds, "calls_per_repeat": bench.calls,
-            "env_steps_per_repeat": bench.calls * bench.frames_per_call, **bench.extra()}
 
 
 # ---- rows ------------------------------------------------------------------------
-
-def bench_raw_batch(num_envs: int, nthread: int) -> Bench:
-    import mujoco
-    import mujoco.batch
-
-    from torchrl_nav.envs.task import load_mjcf
-
-    batch = mujoco.batch.Batch(load_mjcf("drone2d.xml"), nsim=num_envs, nthread=nthread)
-    ctrl = batch.bind("ctrl")
-    rng = np.random.default_rng(0)
-    hover = 4.905
-
-    def run(k):
-        for _ in range(k):
-            ctrl[:] = rng.uniform(0.0, 2.0 * hover, (num_envs, 2))  # random thrusts over the action range
-            batch.step(nstep=5)
-
-    return Bench(f"raw/nthread={nthread}", f"mujoco.batch.Batch({num_envs}, nthread={nthread}) ctrl + step(nstep=5)",
-                 num_envs, run, num_envs)
-
-
-def task_loop_bench(task, label: str) -> Bench:
-    """The NumPy-level loop: uniform random actions, ``step``, then ``reset`` of the finished envs."""
-    n = task.num_envs
-    task.reset()
-    rng = np.random.default_rng(0)
-    counts = {"steps": 0, "resets": 0}
-
-    def run(k):
-        for _ in range(k):
-            r = task.step(rng.uniform(-1.0, 1.0, (n, task.action_dim)))
-            done = np.flatnonzero(r.terminated | r.truncated)
-            if len(done):
-                task.reset(done)
-            counts["steps"] += 1
-            counts["resets"] += len(done)
-
-    return Bench("ours/numpy", label, n, run, n,
-                 extra=lambda: {"env_resets_per_env_step": counts["resets"] / max(counts["steps"] * n, 1)})
 
 
 def bench_task(num_envs: int) -> Bench:
     from torchrl_nav.envs.builder import make_task
 
-    return task_loop_bench(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=0),
-                           "Drone2DTask step + reset(done ids)")
+    return task_loop_bench(
+        make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=0), "Drone2DTask step + reset(done ids)"
+    )
 
 
 def _make_ours_env(num_envs: int, nthread: int = 0):
@@ -153,50 +72,15 @@ def _make_ours_env(num_envs: int, nthread: int = 0):
     return BatchedMujocoEnv(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=nthread))
 
 
-def _uniform_sampler(spec):
-    """Uniform actions in a bounded spec's box with one torch.rand call: TorchRL's spec.rand()
-    costs about 25 us a call here, more than the raw rows spend drawing theirs with NumPy."""
-    import torch
-    from torchrl.data import Bounded
-
-    if not isinstance(spec, Bounded):
-        return spec.rand
-    low, high = spec.space.low, spec.space.high
-    return lambda: low + (high - low) * torch.rand(spec.shape, dtype=spec.dtype)
-
-
-def _torchrl_loop(env):
-    """The loop every TorchRL row times: random action, step_and_maybe_reset."""
-    state = {"td": env.reset()}
-    sample = _uniform_sampler(env.action_spec)
-
-    def run(k):
-        td = state["td"]
-        for _ in range(k):
-            td["action"] = sample()
-            _, td = env.step_and_maybe_reset(td)
-        state["td"] = td
-
-    return run
-
-
-def torchrl_bench(task, key: str = "ours/torchrl", label: str | None = None) -> Bench:
-    """The TorchRL row of any task: ``_torchrl_loop`` over ``BatchedMujocoEnv(task)``."""
-    from torchrl_nav.envs.batched import BatchedMujocoEnv
-
-    env = BatchedMujocoEnv(task)
-    bench = Bench(key, label or f"BatchedMujocoEnv({type(task).__name__}) step_and_maybe_reset", task.num_envs,
-                  _torchrl_loop(env), task.num_envs, close=env.close)
-    bench.env = env  # for the breakdown pass
-    return bench
-
-
 def bench_torchrl(num_envs: int, nthread: int = 0) -> Bench:
     from torchrl_nav.envs.builder import make_task
 
     key = "ours/torchrl" if nthread == 0 else f"ours/torchrl/nthread={nthread}"
-    return torchrl_bench(make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=nthread), key,
-                         f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset")
+    return torchrl_bench(
+        make_task({"name": "drone2d"}, num_envs=num_envs, seed=0, nthread=nthread),
+        key,
+        f"BatchedMujocoEnv(nthread={nthread}) step_and_maybe_reset",
+    )
 
 
 def breakdown_torchrl(env, run, steps: int) -> dict:
@@ -214,6 +98,7 @@ def breakdown_torchrl(env, run, steps: int) -> dict:
                 return fn(*a, **kw)
             finally:
                 spent[attr] += time.perf_counter() - t
+
         setattr(task, attr, wrapper)  # an instance attribute shadows the method
 
     for attr in spent:
@@ -232,9 +117,12 @@ def breakdown_torchrl(env, run, steps: int) -> dict:
         "task reset (Batch.reset + NumPy)": spent["reset"],
         "TorchRL/tensordict (EnvBase.step, maybe_reset, specs, TensorDicts)": total - spent["step"] - spent["reset"],
     }
-    return {"env_steps": steps, "seconds": total,
-            "ms_per_env_step": {k: 1e3 * v / steps for k, v in parts.items()},
-            "fraction": {k: v / total for k, v in parts.items()}}
+    return {
+        "env_steps": steps,
+        "seconds": total,
+        "ms_per_env_step": {k: 1e3 * v / steps for k, v in parts.items()},
+        "fraction": {k: v / total for k, v in parts.items()},
+    }
 
 
 def bench_collector(num_envs: int, steps_per_batch: int = 32) -> Bench:
@@ -249,109 +137,18 @@ def bench_collector(num_envs: int, steps_per_batch: int = 32) -> Bench:
         for _ in range(k):
             next(it)
 
-    return Bench("ours/collector", f"torchrl Collector(BatchedMujocoEnv, policy=None), {fpb} frames/batch",
-                 num_envs, run, fpb, close=collector.shutdown, extra=lambda: {"frames_per_batch": fpb})
-
-
-def _gym_factory(gym_id: str, root: str):
-    """Build a Gymnasium env in this or a SubprocVecEnv worker process."""
-    import sys as _sys
-    import warnings as _warnings
-
-    if root not in _sys.path:
-        _sys.path.insert(0, root)
-    _warnings.filterwarnings("ignore", module="gymnasium")
-    import gymnasium
-
-    if gym_id == PLAIN_GYM_ID:
-        import benchmarks.peers.drone2d_plain_gym  # noqa: F401
-    else:
-        import torchrl_nav  # noqa: F401  (registers our Gymnasium ids)
-    return gymnasium.make(gym_id)
-
-
-def bench_sb3(gym_id: str, tag: str, vec: str, n: int) -> Bench:
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    fns = [functools.partial(_gym_factory, gym_id, str(REPO)) for _ in range(n)]
-    venv = DummyVecEnv(fns) if vec == "DummyVecEnv" else SubprocVecEnv(fns)
-    venv.seed(0)
-    venv.reset()
-    rng = np.random.default_rng(0)
-
-    def run(k):
-        for _ in range(k):
-            venv.step(rng.uniform(-1.0, 1.0, (n, *venv.action_space.shape)).astype(np.float32))
-
-    return Bench(f"sb3/{tag}/{vec}x{n}", f"SB3 {vec}({n}) over gym.make('{gym_id}')", n, run, n, close=venv.close)
-
-
-def bench_torchrl_mujoco(workers: int, status: dict) -> list[Bench]:
-    """TorchRL's MujocoEnv (backend "mujoco") on drone2d: one env, and a ParallelEnv of ``workers``.
-
-    If MujocoEnv cannot run, both rows fall back to torchrl.envs.GymEnv over the
-    plain Gymnasium peer, labelled as such, and ``status`` records why.
-    """
-    from torchrl.envs import ParallelEnv
-
-    from benchmarks.peers.drone2d_plain_gym import make_torchrl_gymenv, make_torchrl_mujoco_env
-
-    status.update(impl="subclass of torchrl.envs.custom.mujoco.MujocoEnv, backend='mujoco'", error=None)
-    name, factory = "MujocoEnv(backend='mujoco')", make_torchrl_mujoco_env
-    try:
-        single = make_torchrl_mujoco_env()
-        td = single.rand_step(single.reset())
-        assert td["next", "observation"].shape[-1] == 9, "unexpected observation size"
-    except Exception as err:  # noqa: BLE001  (any failure means: use the fallback, and say why)
-        status.update(error=f"MujocoEnv could not run: {type(err).__name__}: {err}", traceback=traceback.format_exc(),
-                      impl="FALLBACK: torchrl.envs.GymEnv over benchmarks/peers PlainDrone2DEnv")
-        name, factory = "FALLBACK GymEnv(plain gym peer)", make_torchrl_gymenv
-        single = make_torchrl_gymenv()
-    single.set_seed(0)
-    penv = ParallelEnv(workers, factory)
-    penv.set_seed(0)
-    return [Bench("torchrl-mujocoenv/single", f"{name}, 1 env, in process", 1, _torchrl_loop(single), 1,
-                  close=single.close),
-            Bench("torchrl-mujocoenv/parallel", f"ParallelEnv({workers}, {name})", workers, _torchrl_loop(penv),
-                  workers, close=penv.close)]
+    return Bench(
+        "ours/collector",
+        f"torchrl Collector(BatchedMujocoEnv, policy=None), {fpb} frames/batch",
+        num_envs,
+        run,
+        fpb,
+        close=collector.shutdown,
+        extra=lambda: {"frames_per_batch": fpb},
+    )
 
 
 # ---- report ----------------------------------------------------------------------
-
-def machine_info() -> dict:
-    versions = {}
-    for pkg in ("torch", "torchrl", "tensordict", "mujoco", "gymnasium", "stable-baselines3", "numpy"):
-        try:
-            versions[pkg] = importlib.metadata.version(pkg)
-        except importlib.metadata.PackageNotFoundError:
-            versions[pkg] = None
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:
-        usable = os.cpu_count()
-    cpu_model = None
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu_model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"date": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
-            "cpu_count": os.cpu_count(), "cpus_usable": usable, "cpu_model": cpu_model,
-            "platform": platform.platform(), "python": platform.python_version(), "versions": versions,
-            "loadavg_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
-
-
-def machine_summary(machine: dict, loadavg_end: list, compare: str = "rows of one run") -> str:
-    """The machine line of a results table: CPU, usable CPUs and the load around the run."""
-    return (f"{machine['cpu_model']}, {machine['cpus_usable']} usable CPUs, load average "
-            f"{machine['loadavg_start'][0]:.2f} at the start and {loadavg_end[0]:.2f} at the end (other jobs share "
-            f"the machine: compare {compare} only)")
-
-
-def fmt(x: float) -> str:
-    return f"{x:,.0f}"
 
 
 def _renamed(build, key: str):
@@ -382,20 +179,36 @@ def build_ratios(rows: dict[str, dict]) -> list[dict]:
         (f"ours-numpy / raw-batch-best ({raw})", "ours/numpy", raw, None, "(reference)"),
         (f"ours-TorchRL / SB3-best ({sb3})", "ours/torchrl", sb3, 3.0, "target >= 3"),
         ("raw-batch-best / SB3-best", raw, sb3, None, "(reference: the ceiling of ours/SB3)"),
-        ("ours-TorchRL / TorchRL-MujocoEnv-ParallelEnv", "ours/torchrl", "torchrl-mujocoenv/parallel", 20.0,
-         "target >= 20"),
+        (
+            "ours-TorchRL / TorchRL-MujocoEnv-ParallelEnv",
+            "ours/torchrl",
+            "torchrl-mujocoenv/parallel",
+            20.0,
+            "target >= 20",
+        ),
     ]
     big = best_of("scale/ours")
     if big:
         raw_big = best_of("scale/raw")
-        specs += [(f"{big} / {raw_big}", big, raw_big, None, "(4x the envs)"),
-                  (f"{big} / SB3-best ({sb3})", big, sb3, None, "(4x the envs)")]
+        specs += [
+            (f"{big} / {raw_big}", big, raw_big, None, "(4x the envs)"),
+            (f"{big} / SB3-best ({sb3})", big, sb3, None, "(4x the envs)"),
+        ]
     out = []
     for name, num, den, target, note in specs:
         a, b = (sps(num) if num else None), (sps(den) if den else None)
         value = a / b if a is not None and b else None
-        out.append({"name": name, "numerator": num, "denominator": den, "value": value, "target": target,
-                    "met": None if target is None or value is None else value >= target, "note": note})
+        out.append(
+            {
+                "name": name,
+                "numerator": num,
+                "denominator": den,
+                "value": value,
+                "target": target,
+                "met": None if target is None or value is None else value >= target,
+                "note": note,
+            }
+        )
     return out
 
 
@@ -423,11 +236,14 @@ def table_lines(rows: dict[str, dict], ratios: list[dict], cfg: dict, markdown: 
     else:
         widths = [max(len(header[i]), *(len(b[i]) for b in body)) for i in range(len(header))]
         sep = "  "
-        lines.append(sep.join(h.ljust(w) for h, w in zip(header, widths)))
+        lines.append(sep.join(h.ljust(w) for h, w in zip(header, widths, strict=True)))
         lines.append(sep.join("-" * w for w in widths))
         for b in body:
-            lines.append(sep.join([b[0].ljust(widths[0]), b[1].ljust(widths[1]), b[2].rjust(widths[2]),
-                                   b[3].rjust(widths[3]), b[4]]))
+            lines.append(
+                sep.join(
+                    [b[0].ljust(widths[0]), b[1].ljust(widths[1]), b[2].rjust(widths[2]), b[3].rjust(widths[3]), b[4]]
+                )
+            )
         lines.append("")
         for q in ratios:
             v = "n/a" if q["value"] is None else f"{q['value']:.2f}"
@@ -451,8 +267,11 @@ def main(argv=None) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
-           else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3})
+    cfg = (
+        {"target_s": 0.15, "repeats": 2, "warm_s": 0.05}
+        if args.quick
+        else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3}
+    )
     n = args.num_envs
     info = machine_info()
     t_start = time.perf_counter()
@@ -460,12 +279,17 @@ def main(argv=None) -> dict:
     mujocoenv_status: dict = {}
 
     builders = [(f"raw/nthread={t}", bench_raw_batch, (n, t)) for t in (0, 1)]
-    builders += [("ours/numpy", bench_task, (n,)), ("ours/torchrl", bench_torchrl, (n,)),
-                 ("ours/torchrl/nthread=1", bench_torchrl, (n, 1)),  # reference: the pool's worth here
-                 ("ours/collector", bench_collector, (n,))]
+    builders += [
+        ("ours/numpy", bench_task, (n,)),
+        ("ours/torchrl", bench_torchrl, (n,)),
+        ("ours/torchrl/nthread=1", bench_torchrl, (n, 1)),  # reference: the pool's worth here
+        ("ours/collector", bench_collector, (n,)),
+    ]
     # how the fixed per-step Python cost amortises: the same two rows with 4x the envs
-    builders += [("scale/raw", _renamed(bench_raw_batch, f"scale/raw-{4 * n}"), (4 * n, 0)),
-                 ("scale/ours", _renamed(bench_torchrl, f"scale/ours-torchrl-{4 * n}"), (4 * n,))]
+    builders += [
+        ("scale/raw", _renamed(bench_raw_batch, f"scale/raw-{4 * n}"), (4 * n, 0)),
+        ("scale/ours", _renamed(bench_torchrl, f"scale/ours-torchrl-{4 * n}"), (4 * n,)),
+    ]
     for gym_id, tag in ((OURS_GYM_ID, "ours-gym"), (PLAIN_GYM_ID, "plain-gym")):
         for vec, k in (("DummyVecEnv", 8), ("SubprocVecEnv", 2), ("SubprocVecEnv", 8)):
             builders.append((f"sb3/{tag}/{vec}x{k}", bench_sb3, (gym_id, tag, vec, k)))
@@ -478,8 +302,13 @@ def main(argv=None) -> dict:
             made = build(*bargs)
             benches += made if isinstance(made, list) else [made]
         except Exception as err:  # noqa: BLE001  (one broken peer must not lose the other rows)
-            failed[key] = {"steps_per_s": None, "label": key, "envs": "", "error": f"{type(err).__name__}: {err}",
-                           "traceback": traceback.format_exc()}
+            failed[key] = {
+                "steps_per_s": None,
+                "label": key,
+                "envs": "",
+                "error": f"{type(err).__name__}: {err}",
+                "traceback": traceback.format_exc(),
+            }
             print(f"    FAILED: {failed[key]['error']}", flush=True)
         torch.set_num_threads(1)  # ParallelEnv adjusts the parent's torch threads
     for b in benches:  # ... then warmed up ...
@@ -505,10 +334,12 @@ def main(argv=None) -> dict:
 
 
 def finish(args, cfg, info, rows, ratios, breakdown, mujocoenv_status, total) -> dict:
-    method = (f"uniformly random actions; every row built and warmed up first, then a fixed number of calls "
-              f"per row (~{cfg['target_s']} s) timed with time.perf_counter, {cfg['repeats']} repeats taken "
-              f"round-robin over all rows (same machine load for all), best repeat kept; an env step = "
-              f"5 physics frames of drone2d (1/60 s each)")
+    method = (
+        f"uniformly random actions; every row built and warmed up first, then a fixed number of calls "
+        f"per row (~{cfg['target_s']} s) timed with time.perf_counter, {cfg['repeats']} repeats taken "
+        f"round-robin over all rows (same machine load for all), best repeat kept; an env step = "
+        f"5 physics frames of drone2d (1/60 s each)"
+    )
     print()
     print(f"drone2d env steps per second, {info['cpus_usable']} CPUs ({info['cpu_model']}), {info['date']}")
     print(method)
@@ -528,23 +359,46 @@ def finish(args, cfg, info, rows, ratios, breakdown, mujocoenv_status, total) ->
     if not out.is_absolute():
         out = Path.cwd() / out
     out.mkdir(parents=True, exist_ok=True)
-    result = {"benchmark": "drone2d env throughput", "unit": "env steps per second (TorchRL frames)",
-              "method": method, "quick": bool(args.quick), "num_envs": args.num_envs, "settings": cfg,
-              "machine": info, "rows": rows, "ratios": ratios, "ours_torchrl_breakdown": breakdown,
-              "torchrl_mujocoenv": mujocoenv_status, "total_seconds": total}
+    result = {
+        "benchmark": "drone2d env throughput",
+        "unit": "env steps per second (TorchRL frames)",
+        "method": method,
+        "quick": bool(args.quick),
+        "num_envs": args.num_envs,
+        "settings": cfg,
+        "machine": info,
+        "rows": rows,
+        "ratios": ratios,
+        "ours_torchrl_breakdown": breakdown,
+        "torchrl_mujocoenv": mujocoenv_status,
+        "total_seconds": total,
+    }
     (out / "env_throughput.json").write_text(json.dumps(result, indent=2) + "\n")
-    md = [f"# drone2d env throughput ({info['date']})", "",
-          f"{info['cpus_usable']} CPUs ({info['cpu_model']}); "
-          + ", ".join(f"{k} {v}" for k, v in info["versions"].items()) + ".", "",
-          method + ("; **--quick run**" if args.quick else "") + ".", ""]
+    md = [
+        f"# drone2d env throughput ({info['date']})",
+        "",
+        f"{info['cpus_usable']} CPUs ({info['cpu_model']}); "
+        + ", ".join(f"{k} {v}" for k, v in info["versions"].items())
+        + ".",
+        "",
+        method + ("; **--quick run**" if args.quick else "") + ".",
+        "",
+    ]
     md += table_lines(rows, ratios, cfg, markdown=True)
     if mujocoenv_status.get("error"):
         md += ["", f"TorchRL MujocoEnv rows: {mujocoenv_status['error']}; fell back to {mujocoenv_status['impl']}."]
     if breakdown:
-        md += ["", "Where ours/torchrl spends an env step (instrumented extra pass):", "",
-               "| part | ms per step | share |", "|---|---:|---:|"]
-        md += [f"| {k} | {ms:.3f} | {100 * breakdown['fraction'][k]:.1f} % |"
-               for k, ms in breakdown["ms_per_env_step"].items()]
+        md += [
+            "",
+            "Where ours/torchrl spends an env step (instrumented extra pass):",
+            "",
+            "| part | ms per step | share |",
+            "|---|---:|---:|",
+        ]
+        md += [
+            f"| {k} | {ms:.3f} | {100 * breakdown['fraction'][k]:.1f} % |"
+            for k, ms in breakdown["ms_per_env_step"].items()
+        ]
     (out / "env_throughput.md").write_text("\n".join(md) + "\n")
     print(f"wrote {out / 'env_throughput.json'} and {out / 'env_throughput.md'}")
     return result

@@ -1,7 +1,7 @@
 """kuka_grasp: each agent variant's training time to 50% rolling success and its success on test
 objects, in the paper's table format (docs/papers/kuka_grasp.md).
 
-    python benchmarks/kuka_agents.py [--variants kuka_ppo kuka_dqn ...] [--seed 0] [--episodes 1000]
+    python -m benchmarks.kuka_agents [--variants kuka_ppo kuka_dqn ...] [--seed 0] [--episodes 1000]
         [--runs outputs/benchmarks/kuka] [--out benchmarks/results]
 
 Per variant: ``python launch/train.py experiment=<variant> seed=<seed>`` (reused if complete),
@@ -11,6 +11,7 @@ final policy's success over ``--episodes`` episodes with the held-out test objec
 seed 1000, 95% CI). Writes kuka_agents.json and kuka_agents.md to ``--out`` after every variant
 (rows of other variants from earlier runs are kept).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,16 +21,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+from benchmarks.harness import KUKA_PAPER, machine_info
 
-from benchmarks.env_throughput import machine_info  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 VARIANTS = ["kuka_dqn", "kuka_ppo", "kuka_ppov1", "kuka_ppov2", "kuka_ppov3", "kuka_ppov4", "kuka_ppo_keypoints"]
 # the paper's table: success over 1000 test episodes and training time to its 50% early stop
-PAPER = {"kuka_dqn": (0.478, "2.1 h"), "kuka_ppo": (0.497, "5.2 h"), "kuka_ppov1": (0.502, "1.9 h"),
-         "kuka_ppov2": (0.491, "35 min"), "kuka_ppov3": (0.524, "9.5 min"), "kuka_ppov4": (0.507, "32 min")}
+PAPER = KUKA_PAPER
 
 
 def train(variant: str, seed: int, run_dir: Path) -> list[str]:
@@ -64,7 +62,7 @@ def test_success(run_dir: Path, episodes: int) -> tuple[float, float]:
     import torch
 
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-    from torchrl_nav.evaluation.scoring import load_trained_agent
+    from torchrl_nav.evaluation.loading import load_trained_agent
 
     torch.set_num_threads(1)
     cfg, action_mode, agent, _ = load_trained_agent(run_dir)
@@ -78,18 +76,24 @@ def final_elapsed(run_dir: Path) -> float:
 
 
 def table(results: dict) -> str:
-    lines = [f"kuka_grasp agents, success over {results['episodes']} episodes with held-out test objects "
-             f"(evaluation seed 1000, 95% CI); {results['machine']['cpus_usable']} CPUs "
-             f"({results['machine']['cpu_model']}).", "",
-             "| agent | success (test objects) | time to 50% rolling success | frames then | training in all | "
-             "paper success | paper time |", "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        f"kuka_grasp agents, success over {results['episodes']} episodes with held-out test objects "
+        f"(evaluation seed 1000, 95% CI); {results['machine']['cpus_usable']} CPUs "
+        f"({results['machine']['cpu_model']}).",
+        "",
+        "| agent | success (test objects) | time to 50% rolling success | frames then | training in all | "
+        "paper success | paper time |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in results["runs"]:
         t50 = "not reached" if r["time_to_50_s"] is None else f"{r['time_to_50_s'] / 60:.1f} min"
         frames = "-" if r["frames_to_50"] is None else f"{r['frames_to_50']:,}"
         paper = PAPER.get(r["variant"], (None, None))
-        lines.append(f"| {r['variant']} (seed {r['seed']}) | {r['success']:.3f} +- {r['success_ci95']:.3f} | {t50} | "
-                     f"{frames} | {r['train_wall_s'] / 60:.1f} min | {paper[0] if paper[0] else '-'} | "
-                     f"{paper[1] or '-'} |")
+        lines.append(
+            f"| {r['variant']} (seed {r['seed']}) | {r['success']:.3f} +- {r['success_ci95']:.3f} | {t50} | "
+            f"{frames} | {r['train_wall_s'] / 60:.1f} min | {paper[0] if paper[0] else '-'} | "
+            f"{paper[1] or '-'} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -113,9 +117,18 @@ def main(argv=None) -> dict:
         t50, f50 = time_to_rolling(run_dir)
         mean, half = test_success(run_dir, args.episodes)
         results["runs"] = [r for r in results["runs"] if (r["variant"], r["seed"]) != (variant, args.seed)]
-        results["runs"].append({"variant": variant, "seed": args.seed, "command": "python " + " ".join(command),
-                                "time_to_50_s": t50, "frames_to_50": f50, "train_wall_s": final_elapsed(run_dir),
-                                "success": mean, "success_ci95": half})
+        results["runs"].append(
+            {
+                "variant": variant,
+                "seed": args.seed,
+                "command": "python " + " ".join(command),
+                "time_to_50_s": t50,
+                "frames_to_50": f50,
+                "train_wall_s": final_elapsed(run_dir),
+                "success": mean,
+                "success_ci95": half,
+            }
+        )
         print(results["runs"][-1], flush=True)
         (args.out / "kuka_agents.json").write_text(json.dumps(results, indent=2))
         (args.out / "kuka_agents.md").write_text(table(results))

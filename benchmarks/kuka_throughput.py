@@ -1,6 +1,6 @@
 """kuka_grasp throughput: rendering + physics frames per second against raw MuJoCo, in one run.
 
-    python benchmarks/kuka_throughput.py [--num-envs 1 4 16 64] [--sizes 48 84] [--nthread 1] [--out benchmarks/results]
+    python -m benchmarks.kuka_throughput [--num-envs 1 4 16 64] [--sizes 48 84] [--nthread 1] [--out benchmarks/results]
 
 For each batch size, uniformly random actions:
 
@@ -20,83 +20,41 @@ For each batch size, uniformly random actions:
 
 Rows 1 and 5-6 count env steps per second (one env step = one image and 1/3 s of physics);
 rows 2-4 count frames per second.  A last pass with timers on the task's parts says where an
-env step goes.  Timing as in benchmarks/env_throughput.py (warm-up, then repeats taken
+env step goes.  Timing as in benchmarks/harness.py (warm-up, then repeats taken
 round-robin over rows, best repeat kept).  Writes kuka_throughput.json and .md to ``--out``, and
 kuka_throughput.png: oracle episodes as the policy sees them (84 x 84, reset image then each step).
 """
+
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: headless rendering
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmarks.env_throughput import (Bench, _torchrl_loop, bench_result, fmt, machine_info,  # noqa: E402
-                                       machine_summary, time_once, warm_up)
+from benchmarks.harness import (  # noqa: E402
+    Bench,
+    bench_result,
+    fmt,
+    kuka_free_camera,
+    kuka_raw_physics,
+    kuka_render_loop,
+    kuka_task,
+    kuka_torchrl_bench,
+    machine_info,
+    machine_summary,
+    time_once,
+    warm_up,
+)
 from torchrl_nav.sim.batch_render import BatchRenderer  # noqa: E402
 
-
-def _task(num_envs: int, size: int, nthread: int):
-    from torchrl_nav.envs.builder import make_task
-
-    return make_task({"name": "kuka_grasp", "image_size": size}, num_envs=num_envs, seed=0, nthread=nthread)
-
-
-def bench_raw_physics(task) -> Bench:
-    task.reset()
-    n, nstep = task.num_envs, task.frame_skip
-
-    def run(k):
-        for _ in range(k):
-            task.batch.step(nstep=nstep)
-
-    return Bench("raw/physics", f"task.batch.step(nstep={nstep}), servo targets held", n, run, n)
-
-
-def _free_camera(task) -> mujoco.MjvCamera:
-    cam, nominal = mujoco.MjvCamera(), task.camera_nominal
-    cam.lookat[:], cam.distance = nominal["lookat"], float(nominal["distance"])
-    cam.azimuth, cam.elevation = float(nominal["azimuth"]), float(nominal["elevation"])
-    return cam
-
-
-def bench_render_loop(task, size: int, default_quality: bool = False) -> Bench:
-    """MuJoCo's Renderer, one simulation at a time, same model (or with MuJoCo's default
-    tessellation), same free camera."""
-    model = task.model
-    if default_quality:
-        model = model.__copy__()
-        model.vis.quality.numslices, model.vis.quality.numstacks, model.vis.quality.numquads = 28, 16, 4
-    renderer = mujoco.Renderer(model, size, size)
-    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
-        renderer.scene.flags[flag] = 0
-    data, cam = mujoco.MjData(model), _free_camera(task)
-    qpos, n = task.qpos, task.num_envs
-
-    def run(k):
-        for _ in range(k):
-            for i in range(n):
-                data.qpos[:] = qpos[i]
-                mujoco.mj_kinematics(model, data)
-                mujoco.mj_camlight(model, data)
-                renderer.update_scene(data, cam)
-                renderer.render()
-
-    tag = "default-quality" if default_quality else "loop"
-    what = "MuJoCo's default tessellation" if default_quality else "the MJCF's coarse tessellation"
-    return Bench(f"raw/render-{tag}/{size}px", f"mujoco.Renderer({size}x{size}), one sim after another, {what}",
-                 n, run, n, close=renderer.close)
+REPO = Path(__file__).resolve().parents[1]
 
 
 def bench_render_batch(task, size: int) -> Bench:
@@ -107,8 +65,9 @@ def bench_render_batch(task, size: int) -> Bench:
         for _ in range(k):
             renderer.render(qpos, cam)
 
-    return Bench(f"ours/render/{size}px", f"BatchRenderer({size}x{size}): the task's renderer", n, run, n,
-                 close=renderer.close)
+    return Bench(
+        f"ours/render/{size}px", f"BatchRenderer({size}x{size}): the task's renderer", n, run, n, close=renderer.close
+    )
 
 
 def bench_render_tiled(task, size: int) -> Bench:
@@ -126,7 +85,7 @@ def bench_render_tiled(task, size: int) -> Bench:
     gl.make_current()
     context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
     mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, context)
-    data, cam = mujoco.MjData(model), _free_camera(task)
+    data, cam = mujoco.MjData(model), kuka_free_camera(task)
     pixels = np.zeros((rows * size, cols * size, 3), np.uint8)
     qpos = task.qpos
 
@@ -147,8 +106,7 @@ def bench_render_tiled(task, size: int) -> Bench:
         gl.free()
 
     what = f"{cols}x{rows} tiles of {size}x{size} in one framebuffer, one read-back"
-    return Bench(f"alt/render-tiled/{size}px", what,
-                 n, run, n, close=close)
+    return Bench(f"alt/render-tiled/{size}px", what, n, run, n, close=close)
 
 
 def bench_task(task, label: str, key: str = "ours/numpy") -> Bench:
@@ -168,20 +126,15 @@ def bench_task(task, label: str, key: str = "ours/numpy") -> Bench:
     return Bench(key, label, n, run, n * steps)
 
 
-def bench_torchrl(task) -> Bench:
-    from torchrl_nav.envs.batched import BatchedMujocoEnv
-
-    env = BatchedMujocoEnv(task)
-    loop = _torchrl_loop(env)
-    return Bench("ours/torchrl", "BatchedMujocoEnv(KukaGraspTask) step_and_maybe_reset", task.num_envs,
-                 lambda k: loop(k * task.max_steps), task.num_envs * task.max_steps)
-
-
 def breakdown(task, steps: int) -> dict:
     """Seconds per env step in each part of the task, from timers wrapped around its methods."""
     task.reset()  # before the timers: the pass below counts its own resets only
-    parts = {"ik": (task.ik, "solve"), "physics": (task, "_rollout"), "render": (task, "_render"),
-             "reset_settle": (task, "_reset_sims")}
+    parts = {
+        "ik": (task.ik, "solve"),
+        "physics": (task, "_rollout"),
+        "render": (task, "_render"),
+        "reset_settle": (task, "_reset_sims"),
+    }
     spent = {k: 0.0 for k in parts}
     originals = {}
     for key, (obj, name) in parts.items():
@@ -194,6 +147,7 @@ def breakdown(task, steps: int) -> dict:
                 return _fn(*a, **kw)
             finally:
                 spent[_key] += time.perf_counter() - t
+
         setattr(obj, name, timed)
     rng = np.random.default_rng(1)
     t0 = time.perf_counter()
@@ -217,7 +171,7 @@ def save_frames(path: Path, size: int = 84, rows: int = 4) -> None:
 
     from torchrl_nav.tasks.kuka_grasp.grasp_oracle import GraspOracle
 
-    task = _task(rows, size, 1)
+    task = kuka_task(rows, size, 1)
     oracle = GraspOracle(task.p.move_step, task.p.rotate_step)
     frames = [task.reset()]
     for _ in range(task.max_steps):
@@ -240,21 +194,28 @@ def main(argv=None) -> dict:
     benches: list[Bench] = []
     tasks = []
     for n in args.num_envs:
-        task = _task(n, args.sizes[0], args.nthread)
+        task = kuka_task(n, args.sizes[0], args.nthread)
         tasks.append(task)
-        benches.append(bench_raw_physics(task))
+        benches.append(kuka_raw_physics(task))
         largest = n == max(args.num_envs)
         for size in args.sizes if largest else args.sizes[:1]:  # the other sizes and MuJoCo's default
-            benches += [bench_render_loop(task, size), bench_render_batch(task, size), bench_render_tiled(task, size)]
-            if largest:                                          # tessellation at the largest batch only
-                benches.append(bench_render_loop(task, size, default_quality=True))
-        benches.append(bench_task(_task(n, args.sizes[0], args.nthread),
-                                  f"KukaGraspTask({args.sizes[0]}px) step + reset(done ids)"))
-        benches.append(bench_torchrl(_task(n, args.sizes[0], args.nthread)))
+            benches += [kuka_render_loop(task, size), bench_render_batch(task, size), bench_render_tiled(task, size)]
+            if largest:  # tessellation at the largest batch only
+                benches.append(kuka_render_loop(task, size, default_quality=True))
+        benches.append(
+            bench_task(
+                kuka_task(n, args.sizes[0], args.nthread), f"KukaGraspTask({args.sizes[0]}px) step + reset(done ids)"
+            )
+        )
+        benches.append(kuka_torchrl_bench(kuka_task(n, args.sizes[0], args.nthread)))
         if len(args.sizes) > 1 and largest:
-            benches.append(bench_task(_task(n, args.sizes[1], args.nthread),
-                                      f"KukaGraspTask({args.sizes[1]}px) step + reset(done ids)",
-                                      key=f"ours/numpy/{args.sizes[1]}px"))
+            benches.append(
+                bench_task(
+                    kuka_task(n, args.sizes[1], args.nthread),
+                    f"KukaGraspTask({args.sizes[1]}px) step + reset(done ids)",
+                    key=f"ours/numpy/{args.sizes[1]}px",
+                )
+            )
     for b in benches:
         warm_up(b, args.target_s, warm_s=0.3)
     for _ in range(args.repeats):
@@ -263,15 +224,26 @@ def main(argv=None) -> dict:
     rows = [{"key": b.key, **bench_result(b)} for b in benches]
     for b in benches:
         b.close()
-    parts = {n: breakdown(_task(n, args.sizes[0], args.nthread), steps=16) for n in (max(args.num_envs),)}
+    parts = {n: breakdown(kuka_task(n, args.sizes[0], args.nthread), steps=16) for n in (max(args.num_envs),)}
     total = time.perf_counter() - t_start
     t = tasks[0]
     grasp = t.close_steps + t.lift_steps + t.hold_steps
-    budget = {"steps": t.max_steps, "frame_skip": t.frame_skip, "grasp": grasp, "settle": t.settle_steps,
-              "ratio": (t.max_steps * t.frame_skip + grasp + t.settle_steps) / (t.max_steps * t.frame_skip)}
-    result = {"machine": info, "config": vars(args), "rows": rows, "breakdown_s_per_env_step": parts,
-              "physics_substeps_per_episode": budget,
-              "seconds": total, "loadavg_end": list(os.getloadavg())}
+    budget = {
+        "steps": t.max_steps,
+        "frame_skip": t.frame_skip,
+        "grasp": grasp,
+        "settle": t.settle_steps,
+        "ratio": (t.max_steps * t.frame_skip + grasp + t.settle_steps) / (t.max_steps * t.frame_skip),
+    }
+    result = {
+        "machine": info,
+        "config": vars(args),
+        "rows": rows,
+        "breakdown_s_per_env_step": parts,
+        "physics_substeps_per_episode": budget,
+        "seconds": total,
+        "loadavg_end": list(os.getloadavg()),
+    }
     write(result, Path(args.out))
     save_frames(Path(args.out) / "kuka_throughput.png")
     return result
@@ -281,26 +253,41 @@ def write(result: dict, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "kuka_throughput.json").write_text(json.dumps(result, indent=2))
     m, cfg = result["machine"], result["config"]
-    lines = [f"# kuka_grasp throughput ({m['date']})", "",
-             machine_summary(m, result["loadavg_end"])
-             + f"; MuJoCo nthread={cfg['nthread']}, MUJOCO_GL={os.environ.get('MUJOCO_GL')}; uniformly random "
-             f"actions; best of {cfg['repeats']} repeats taken round-robin over rows. One env step = one image and "
-             "80 physics substeps (1/3 s); render rows count frames.", "",
-             "| envs | row | what | per s | repeats |", "|---:|---|---|---:|---:|"]
+    lines = [
+        f"# kuka_grasp throughput ({m['date']})",
+        "",
+        machine_summary(m, result["loadavg_end"])
+        + f"; MuJoCo nthread={cfg['nthread']}, MUJOCO_GL={os.environ.get('MUJOCO_GL')}; uniformly random "
+        f"actions; best of {cfg['repeats']} repeats taken round-robin over rows. One env step = one image and "
+        "80 physics substeps (1/3 s); render rows count frames.",
+        "",
+        "| envs | row | what | per s | repeats |",
+        "|---:|---|---|---:|---:|",
+    ]
     for r in result["rows"]:
         reps = " / ".join(fmt(x) for x in r["steps_per_s_repeats"])
         lines.append(f"| {r['envs']} | {r['key']} | {r['label']} | {fmt(r['steps_per_s'])} | {reps} |")
-    lines += ["", "Where an env step goes (one extra pass, 16 steps with resets), seconds per env step of the batch:",
-              "", "| envs | IK | physics | render | reset + settle | other | total |",
-              "|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += [
+        "",
+        "Where an env step goes (one extra pass, 16 steps with resets), seconds per env step of the batch:",
+        "",
+        "| envs | IK | physics | render | reset + settle | other | total |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for n, p in result["breakdown_s_per_env_step"].items():
-        lines.append(f"| {n} | {p['ik']:.4f} | {p['physics']:.4f} | {p['render']:.4f} | {p['reset_settle']:.4f} | "
-                     f"{p['other']:.4f} | {p['total']:.4f} |")
+        lines.append(
+            f"| {n} | {p['ik']:.4f} | {p['physics']:.4f} | {p['render']:.4f} | {p['reset_settle']:.4f} | "
+            f"{p['other']:.4f} | {p['total']:.4f} |"
+        )
     b = result["physics_substeps_per_episode"]
-    lines += ["", f"Physics per episode: {b['steps']} steps x {b['frame_skip']} substeps + {b['grasp']} (close, lift, "
-              f"hold) + {b['settle']} (drop and settle) = {b['ratio']:.2f} x the raw/physics row's substeps, so "
-              f"raw/physics / {b['ratio']:.2f} is the most an env could do without rendering and IK.",
-              "", f"Whole run: {result['seconds']:.0f} s."]
+    lines += [
+        "",
+        f"Physics per episode: {b['steps']} steps x {b['frame_skip']} substeps + {b['grasp']} (close, lift, "
+        f"hold) + {b['settle']} (drop and settle) = {b['ratio']:.2f} x the raw/physics row's substeps, so "
+        f"raw/physics / {b['ratio']:.2f} is the most an env could do without rendering and IK.",
+        "",
+        f"Whole run: {result['seconds']:.0f} s.",
+    ]
     (out / "kuka_throughput.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

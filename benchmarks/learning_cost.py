@@ -1,6 +1,6 @@
 """Learning cost: frames and wall-clock to reach each paper's headline result on this machine, per task and algorithm.
 
-    python benchmarks/learning_cost.py [--drone2d-run DIR ...] [--results benchmarks/results] [--out benchmarks/results]
+    python -m benchmarks.learning_cost [--drone2d-run DIR ...] [--results benchmarks/results] [--out benchmarks/results]
 
 Nothing is trained or rerun: the rows are assembled from the learning studies' JSON already in
 ``--results``, each row naming its source file, the command that reruns that source and the source's
@@ -8,7 +8,8 @@ own machine and date fields where it has them:
 
 - drone2d, SAC with d = 0.003 (the paper's 66 balloons per 100-s game): ``drone2d_vs_sb3.json``, each
   agent's first periodic evaluation at or above 66, its best and its last. ``--drone2d-run DIR ...`` adds
-  a row per training run folder (SAC or DQN) (its metrics.csv evaluations, config.yaml and run.json), read once here and stored
+  a row per training run folder (SAC or DQN) (its metrics.csv evaluations, config.yaml and run.json), read once here
+  and stored
   in the JSON, so the table can be rendered again without the run folder;
 - social_nav, PPO (the paper's 0.70 success): ``social_nav_vs_sb3.json`` where it exists, else a row
   saying it is not measured yet;
@@ -21,6 +22,7 @@ own machine and date fields where it has them:
 Writes ``learning_cost.json`` (the rows) and ``learning_cost.md`` (the table) to ``--out``.
 benchmarks/readme_results.py renders the README's block from the JSON alone with :func:`table`.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,11 +32,9 @@ import json
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+from benchmarks.harness import KUKA_PAPER
 
-from benchmarks.kuka_agents import PAPER as KUKA_PAPER  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 RESULTS = REPO / "benchmarks" / "results"
 STEM = "learning_cost"
@@ -42,21 +42,44 @@ STEM = "learning_cost"
 # the papers' headline results (docs/papers/*.md)
 DRONE2D_PAPER = {"headline": "66 balloons per 100-s game (SAC_2, d = 0.003, 5M steps)", "value": 66.0}
 SOCIAL_NAV_PAPER = {"headline": "0.70 success on 20 test episodes (plain PPO, 3 people)", "value": 0.70}
-TARGET_FOLLOW_PAPER = {"headline": "0.758 success (758 of 1000 test episodes) on the physics robot after "
-                                   "fine-tuning", "value": 0.758}
-MAZE_PAPER = {"headline": "no rate: its student exited its training maze (in 256 s) and one unfamiliar maze",
-              "value": None}
+TARGET_FOLLOW_PAPER = {
+    "headline": "0.758 success (758 of 1000 test episodes) on the physics robot after fine-tuning",
+    "value": 0.758,
+}
+MAZE_PAPER = {
+    "headline": "no rate: its student exited its training maze (in 256 s) and one unfamiliar maze",
+    "value": None,
+}
 KUKA_STOP = 0.5  # the paper's early stop: mean reward 0.5 over the last 100 episodes (50% success)
 SOCIAL_NAV_COMMAND = "python benchmarks/social_nav_vs_sb3.py --minutes 5"
 DRONE2D_EVAL = "eval/balloons_per_100s"
 
 VS_SB3_AGENTS = {"ours": "ours", "sb3_default": "SB3 at its defaults", "sb3_oursettings": "SB3 at our settings"}
-TRANSFER_PATHS = (("transfer", "kinematic pre-training + fine-tuning on wheels", "transfer_time_to_target_s"),
-                  ("scratch", "on wheels from scratch", "scratch_time_to_target_s"))
-KUKA_NAMES = {"kuka_dqn": "DQN", "kuka_ppo": "PPO", "kuka_ppov1": "PPOv1", "kuka_ppov2": "PPOv2",
-              "kuka_ppov3": "PPOv3", "kuka_ppov4": "PPOv4", "kuka_ppo_keypoints": "PPO, spatial-softmax keypoints"}
-HEADER = ["task", "algorithm", "ours", "paper's headline", "threshold used", "reached", "frames to it",
-          "wall-clock to it", "best", "source"]
+TRANSFER_PATHS = (
+    ("transfer", "kinematic pre-training + fine-tuning on wheels", "transfer_time_to_target_s"),
+    ("scratch", "on wheels from scratch", "scratch_time_to_target_s"),
+)
+KUKA_NAMES = {
+    "kuka_dqn": "DQN",
+    "kuka_ppo": "PPO",
+    "kuka_ppov1": "PPOv1",
+    "kuka_ppov2": "PPOv2",
+    "kuka_ppov3": "PPOv3",
+    "kuka_ppov4": "PPOv4",
+    "kuka_ppo_keypoints": "PPO, spatial-softmax keypoints",
+}
+HEADER = [
+    "task",
+    "algorithm",
+    "ours",
+    "paper's headline",
+    "threshold used",
+    "reached",
+    "frames to it",
+    "wall-clock to it",
+    "best",
+    "source",
+]
 
 
 class LearningCostError(Exception):
@@ -65,15 +88,41 @@ class LearningCostError(Exception):
 
 # ---- rows ------------------------------------------------------------------------------
 
-def make_row(task: str, algorithm: str, agent: str, paper: dict, threshold: float | None, threshold_text: str,
-             reached: bool | None, frames_to: int | None, seconds_to: float | None, best: dict | None,
-             source: str, command: str | None, measured: dict | None, **extra) -> dict:
+
+def make_row(
+    task: str,
+    algorithm: str,
+    agent: str,
+    paper: dict,
+    threshold: float | None,
+    threshold_text: str,
+    reached: bool | None,
+    frames_to: int | None,
+    seconds_to: float | None,
+    best: dict | None,
+    source: str,
+    command: str | None,
+    measured: dict | None,
+    **extra,
+) -> dict:
     """One row of the table. ``reached`` None: not measured (or no threshold to reach); ``best``:
     ``{"value", "ci95", "text"}``, the best result the source measured, ``text`` how it reads in the table."""
-    return {"task": task, "algorithm": algorithm, "agent": agent, "paper": paper,
-            "threshold": threshold, "threshold_text": threshold_text, "reached": reached,
-            "frames_to": frames_to, "seconds_to": seconds_to, "best": best, "source": source,
-            "command": command, "measured": measured or {}, **extra}
+    return {
+        "task": task,
+        "algorithm": algorithm,
+        "agent": agent,
+        "paper": paper,
+        "threshold": threshold,
+        "threshold_text": threshold_text,
+        "reached": reached,
+        "frames_to": frames_to,
+        "seconds_to": seconds_to,
+        "best": best,
+        "source": source,
+        "command": command,
+        "measured": measured or {},
+        **extra,
+    }
 
 
 def source_name(path: Path) -> str:
@@ -103,24 +152,34 @@ def machine_fields(d: dict) -> dict:
     """What a source JSON records about where and when it was measured."""
     fields = {key: d[key] for key in ("machine", "torch", "date") if key in d}
     machine = fields.get("machine")
-    if isinstance(machine, dict):  # benchmarks.env_throughput.machine_info: keep the identifying part
-        fields["machine"] = {k: machine[k] for k in ("date", "cpu_model", "cpus_usable", "platform", "versions")
-                             if k in machine}
+    if isinstance(machine, dict):  # benchmarks.harness.machine_info: keep the identifying part
+        fields["machine"] = {
+            k: machine[k] for k in ("date", "cpu_model", "cpus_usable", "platform", "versions") if k in machine
+        }
     return fields
 
 
 # drone2d and social_nav: ours vs SB3 under one wall-clock budget (benchmarks/vs_sb3_common.py)
 
+
 def vs_sb3_keys(summary: dict) -> tuple[str, str | None]:
     """The summary's target tag (``wall_s_to_<tag>``) and the score's name in its curve points."""
-    tag = next(k[len("wall_s_to_"):] for k in summary if k.startswith("wall_s_to_"))
+    tag = next(k[len("wall_s_to_") :] for k in summary if k.startswith("wall_s_to_"))
     point = summary.get("best") or summary.get("final") or {}
     score = next((k for k in point if k not in ("wall_s", "frames", "ci95")), None)
     return tag, score
 
 
-def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text: str, digits: int,
-                source: str, algorithms: dict[str, str] | None = None) -> list[dict]:
+def vs_sb3_rows(
+    d: dict,
+    task: str,
+    algorithm: str,
+    paper: dict,
+    threshold_text: str,
+    digits: int,
+    source: str,
+    algorithms: dict[str, str] | None = None,
+) -> list[dict]:
     """A row per agent of one ours-vs-SB3 JSON; ``algorithms`` names an agent's algorithm where it is
     not ``algorithm``."""
     rows = []
@@ -137,40 +196,90 @@ def vs_sb3_rows(d: dict, task: str, algorithm: str, paper: dict, threshold_text:
             label += f", {d['parallel']} agents at a time (a core each)"
         best_cell = None
         if best is not None:
-            text = (f"{scored(best[score], best['ci95'], digits)} at {best['frames']:,} frames, "
-                    f"{best['wall_s']:.0f} s; last {last[score]:.{digits}f}")
-            best_cell = {"value": best[score], "ci95": best["ci95"], "frames": best["frames"],
-                         "seconds": best["wall_s"], "text": text}
-        rows.append(make_row(
-            task, (algorithms or {}).get(name, algorithm), label, paper, d["target"], threshold_text, s[f"wall_s_to_{tag}"] is not None,
-            s[f"frames_to_{tag}"], s[f"wall_s_to_{tag}"], best_cell, source, d.get("command"), machine_fields(d),
-            last=None if last is None else {"value": last[score], "ci95": last["ci95"], "frames": last["frames"],
-                                            "seconds": last["wall_s"]},
-            spent={"frames": s.get("frames_total"), "seconds": s.get("wall_s_total")},
-            error=agent.get("error")))
+            text = (
+                f"{scored(best[score], best['ci95'], digits)} at {best['frames']:,} frames, "
+                f"{best['wall_s']:.0f} s; last {last[score]:.{digits}f}"
+            )
+            best_cell = {
+                "value": best[score],
+                "ci95": best["ci95"],
+                "frames": best["frames"],
+                "seconds": best["wall_s"],
+                "text": text,
+            }
+        rows.append(
+            make_row(
+                task,
+                (algorithms or {}).get(name, algorithm),
+                label,
+                paper,
+                d["target"],
+                threshold_text,
+                s[f"wall_s_to_{tag}"] is not None,
+                s[f"frames_to_{tag}"],
+                s[f"wall_s_to_{tag}"],
+                best_cell,
+                source,
+                d.get("command"),
+                machine_fields(d),
+                last=None
+                if last is None
+                else {"value": last[score], "ci95": last["ci95"], "frames": last["frames"], "seconds": last["wall_s"]},
+                spent={"frames": s.get("frames_total"), "seconds": s.get("wall_s_total")},
+                error=agent.get("error"),
+            )
+        )
     return rows
 
 
-DRONE2D_DQN_ALGORITHMS = {"ours": "DQN, grid5 actions", "sb3_oursettings": "DQN, grid5 actions",
-                          "sb3_sac_oursettings": "SAC, d = 0.003"}
+DRONE2D_DQN_ALGORITHMS = {
+    "ours": "DQN, grid5 actions",
+    "sb3_oursettings": "DQN, grid5 actions",
+    "sb3_sac_oursettings": "SAC, d = 0.003",
+}
 
 
 def drone2d_rows(results: Path) -> list[dict]:
     d = load(results, "drone2d_vs_sb3")
     source = source_name(Path(results) / "drone2d_vs_sb3.json")
     if d is None:
-        return [missing_row("drone2d", "SAC, d = 0.003", DRONE2D_PAPER, 66.0, "66 balloons per 100-s game",
-                            source, "python benchmarks/drone2d_vs_sb3.py --minutes 6")]
-    rows = vs_sb3_rows(d, "drone2d", "SAC, d = 0.003", DRONE2D_PAPER,
-                       f"{d['target']:g} balloons per 100-s game ({d['eval']})", 1, source)
+        return [
+            missing_row(
+                "drone2d",
+                "SAC, d = 0.003",
+                DRONE2D_PAPER,
+                66.0,
+                "66 balloons per 100-s game",
+                source,
+                "python benchmarks/drone2d_vs_sb3.py --minutes 6",
+            )
+        ]
+    rows = vs_sb3_rows(
+        d,
+        "drone2d",
+        "SAC, d = 0.003",
+        DRONE2D_PAPER,
+        f"{d['target']:g} balloons per 100-s game ({d['eval']})",
+        1,
+        source,
+    )
     # the runs to the target (--stop-at-target) and our DQN against SB3's, where they have been run
-    for stem, algorithm, algorithms in (("drone2d_vs_sb3_to66", "SAC, d = 0.003", None),
-                                        ("drone2d_vs_sb3_dqn", "DQN, grid5 actions", DRONE2D_DQN_ALGORITHMS)):
+    for stem, algorithm, algorithms in (
+        ("drone2d_vs_sb3_to66", "SAC, d = 0.003", None),
+        ("drone2d_vs_sb3_dqn", "DQN, grid5 actions", DRONE2D_DQN_ALGORITHMS),
+    ):
         more = load(results, stem)
         if more is not None:
-            rows += vs_sb3_rows(more, "drone2d", algorithm, DRONE2D_PAPER,
-                                f"{more['target']:g} balloons per 100-s game ({more['eval']})", 1,
-                                source_name(Path(results) / f"{stem}.json"), algorithms)
+            rows += vs_sb3_rows(
+                more,
+                "drone2d",
+                algorithm,
+                DRONE2D_PAPER,
+                f"{more['target']:g} balloons per 100-s game ({more['eval']})",
+                1,
+                source_name(Path(results) / f"{stem}.json"),
+                algorithms,
+            )
     return rows
 
 
@@ -178,21 +287,45 @@ def social_nav_rows(results: Path) -> list[dict]:
     d = load(results, "social_nav_vs_sb3")
     source = source_name(Path(results) / "social_nav_vs_sb3.json")
     if d is None:
-        return [missing_row("social_nav", "PPO", SOCIAL_NAV_PAPER, SOCIAL_NAV_PAPER["value"],
-                            f"{SOCIAL_NAV_PAPER['value']:.2f} success", source, SOCIAL_NAV_COMMAND)]
-    return vs_sb3_rows(d, "social_nav", "PPO", SOCIAL_NAV_PAPER, f"{d['target']:.2f} success ({d['eval']})", 2,
-                       source)
+        return [
+            missing_row(
+                "social_nav",
+                "PPO",
+                SOCIAL_NAV_PAPER,
+                SOCIAL_NAV_PAPER["value"],
+                f"{SOCIAL_NAV_PAPER['value']:.2f} success",
+                source,
+                SOCIAL_NAV_COMMAND,
+            )
+        ]
+    return vs_sb3_rows(d, "social_nav", "PPO", SOCIAL_NAV_PAPER, f"{d['target']:.2f} success ({d['eval']})", 2, source)
 
 
-def missing_row(task: str, algorithm: str, paper: dict, threshold: float | None, threshold_text: str,
-                source: str, command: str) -> dict:
+def missing_row(
+    task: str, algorithm: str, paper: dict, threshold: float | None, threshold_text: str, source: str, command: str
+) -> dict:
     """The row of a study whose JSON is not in the results folder (yet)."""
-    return make_row(task, algorithm, "-", paper, threshold, threshold_text, None, None, None, None, source,
-                    command, None, not_measured=f"not measured yet ({command})",
-                    source_missing=not (REPO / source).is_file())
+    return make_row(
+        task,
+        algorithm,
+        "-",
+        paper,
+        threshold,
+        threshold_text,
+        None,
+        None,
+        None,
+        None,
+        source,
+        command,
+        None,
+        not_measured=f"not measured yet ({command})",
+        source_missing=not (REPO / source).is_file(),
+    )
 
 
 # drone2d: one long training run's folder
+
 
 def read_run_meta(run: Path) -> tuple[dict, list[dict]]:
     """The run's config.yaml (as a dict; {} if absent) and run.json's segments (one per start or resume)."""
@@ -211,11 +344,16 @@ def read_run_meta(run: Path) -> tuple[dict, list[dict]]:
 def eval_point(row: dict, metrics: Path) -> dict:
     ci = row.get(DRONE2D_EVAL + "_ci95")
     try:
-        return {"frames": int(float(row["frames"])), "seconds": float(row["time/elapsed_s"]),
-                "value": float(row[DRONE2D_EVAL]), "ci95": float(ci) if ci not in (None, "") else None}
+        return {
+            "frames": int(float(row["frames"])),
+            "seconds": float(row["time/elapsed_s"]),
+            "value": float(row[DRONE2D_EVAL]),
+            "ci95": float(ci) if ci not in (None, "") else None,
+        }
     except (KeyError, TypeError, ValueError):
-        raise LearningCostError(f"{metrics}: an evaluation row without numeric frames, time/elapsed_s and "
-                                f"{DRONE2D_EVAL}: {row}") from None
+        raise LearningCostError(
+            f"{metrics}: an evaluation row without numeric frames, time/elapsed_s and {DRONE2D_EVAL}: {row}"
+        ) from None
 
 
 def read_drone2d_run(run: Path, target: float) -> dict:
@@ -268,25 +406,47 @@ def drone2d_run_row(run: dict, target: float = DRONE2D_PAPER["value"]) -> dict:
     if run["num_envs"]:
         agent += f", {run['num_envs']} batched envs"
     if run["total_frames"] and run["frames_run"] > 1.01 * run["total_frames"]:  # resumed with a larger total_frames=
-        agent += f"; {run['frames_run']:,} frames when read (resumed past its first total_frames, {run['total_frames']:,})"
+        agent += (
+            f"; {run['frames_run']:,} frames when read (resumed past its first total_frames, {run['total_frames']:,})"
+        )
     elif run["total_frames"]:
         agent += f"; {run['frames_run']:,} of {run['total_frames']:,} frames when read"
     episodes = run["eval_episodes"]
     threshold_text = f"{target:g} balloons per 100-s game" + (
-        "" if episodes is None else f" ({episodes} games, seed {run['eval_seed']}, deterministic policy)")
-    text = (f"{scored(best['value'], best['ci95'], 1)} at {best['frames']:,} frames, {best['seconds']:.0f} s; "
-            f"last {last['value']:.1f}")
+        "" if episodes is None else f" ({episodes} games, seed {run['eval_seed']}, deterministic policy)"
+    )
+    text = (
+        f"{scored(best['value'], best['ci95'], 1)} at {best['frames']:,} frames, {best['seconds']:.0f} s; "
+        f"last {last['value']:.1f}"
+    )
     return make_row(
-        "drone2d", algorithm, agent, DRONE2D_PAPER, target, threshold_text, first is not None,
-        None if first is None else first["frames"], None if first is None else first["seconds"],
-        {"value": best["value"], "ci95": best["ci95"], "frames": best["frames"], "seconds": best["seconds"],
-         "text": text},
-        run["dir"] + "/metrics.csv", run["commands"][0] if run["commands"] else None,
+        "drone2d",
+        algorithm,
+        agent,
+        DRONE2D_PAPER,
+        target,
+        threshold_text,
+        first is not None,
+        None if first is None else first["frames"],
+        None if first is None else first["seconds"],
+        {
+            "value": best["value"],
+            "ci95": best["ci95"],
+            "frames": best["frames"],
+            "seconds": best["seconds"],
+            "text": text,
+        },
+        run["dir"] + "/metrics.csv",
+        run["commands"][0] if run["commands"] else None,
         {"started": run["started"], "metrics_modified": run["metrics_modified"], "commits": run["commits"]},
-        last=last, spent={"frames": run["frames_run"], "seconds": run["seconds_run"]}, run=run)
+        last=last,
+        spent={"frames": run["frames_run"], "seconds": run["seconds_run"]},
+        run=run,
+    )
 
 
 # target_follow: kinematic pre-training + fine-tuning against training on wheels from scratch
+
 
 def seconds_list(values: list) -> str:
     return ", ".join("-" if v is None else f"{v:.0f}" for v in values)
@@ -306,29 +466,56 @@ def target_follow_rows(results: Path) -> list[dict]:
             times = [e[key] for e in seeds.values()]
             reached = [t for t in times if t is not None]
             if path == "transfer":
-                agent = (f"{what}: {cfg['pretrain_frames'] // 1000}k + {cfg['finetune_frames'] // 1000}k frames, "
-                         f"seeds {', '.join(map(str, seeds))}")
+                agent = (
+                    f"{what}: {cfg['pretrain_frames'] // 1000}k + {cfg['finetune_frames'] // 1000}k frames, "
+                    f"seeds {', '.join(map(str, seeds))}"
+                )
                 success = [e["finetuned"] for e in seeds.values()]
             else:
                 agent = f"{what}: {scratch_frames // 1000}k frames, seeds {', '.join(map(str, seeds))}"
                 success = [e["scratch"] for e in seeds.values()]
             mean_success = sum(s[0] for s in success) / len(success)
             worst_ci = max(s[1] for s in success)
-            best = {"value": mean_success, "ci95": worst_ci, "per_seed": success,
-                    "text": f"{scored(mean_success, worst_ci, 3)} ({cfg['episodes']} test episodes on wheels, "
-                            f"mean of {len(success)} seeds)"}
-            note = None if path != "transfer" else (
-                "the pre-training's own evaluations ran on wheels: its time to the target where it got there, "
-                "else the whole pre-training plus the fine-tuning's time" if wheels_in_pretraining else
-                "its pre-training was not scored on wheels: the whole pre-training plus the fine-tuning's time")
-            rows.append(make_row(
-                "target_follow", "DDPG", agent, TARGET_FOLLOW_PAPER, cfg["target"],
-                f"{cfg['target']:.2f} success on wheels (stricter than the paper's "
-                f"{TARGET_FOLLOW_PAPER['value']:.3f})",
-                len(reached) == len(times), None, sum(reached) / len(reached) if reached else None, best,
-                source_name(Path(results) / f"{stem}.json"), transfer_command(cfg), machine_fields(d),
-                seconds_to_per_seed=times, seeds_reached=len(reached), seeds=len(times),
-                frames_to_note="not recorded in the source", note=note))
+            best = {
+                "value": mean_success,
+                "ci95": worst_ci,
+                "per_seed": success,
+                "text": f"{scored(mean_success, worst_ci, 3)} ({cfg['episodes']} test episodes on wheels, "
+                f"mean of {len(success)} seeds)",
+            }
+            note = (
+                None
+                if path != "transfer"
+                else (
+                    "the pre-training's own evaluations ran on wheels: its time to the target where it got there, "
+                    "else the whole pre-training plus the fine-tuning's time"
+                    if wheels_in_pretraining
+                    else "its pre-training was not scored on wheels: the whole pre-training plus the fine-tuning's time"
+                )
+            )
+            rows.append(
+                make_row(
+                    "target_follow",
+                    "DDPG",
+                    agent,
+                    TARGET_FOLLOW_PAPER,
+                    cfg["target"],
+                    f"{cfg['target']:.2f} success on wheels (stricter than the paper's "
+                    f"{TARGET_FOLLOW_PAPER['value']:.3f})",
+                    len(reached) == len(times),
+                    None,
+                    sum(reached) / len(reached) if reached else None,
+                    best,
+                    source_name(Path(results) / f"{stem}.json"),
+                    transfer_command(cfg),
+                    machine_fields(d),
+                    seconds_to_per_seed=times,
+                    seeds_reached=len(reached),
+                    seeds=len(times),
+                    frames_to_note="not recorded in the source",
+                    note=note,
+                )
+            )
     return rows
 
 
@@ -337,20 +524,31 @@ def transfer_command(cfg: dict) -> str:
     for name in ("seeds", "pretrain_frames", "finetune_frames", "scratch_frames", "episodes", "target"):
         value = cfg.get(name)
         if value is not None:
-            parts.append(f"--{name.replace('_', '-')} " + (" ".join(map(str, value)) if isinstance(value, list)
-                                                           else str(value)))
+            parts.append(
+                f"--{name.replace('_', '-')} " + (" ".join(map(str, value)) if isinstance(value, list) else str(value))
+            )
     return " ".join(parts)
 
 
 # maze: behaviour cloning + DAgger
+
 
 def maze_rows(results: Path) -> list[dict]:
     d = load(results, "maze_student")
     source = source_name(Path(results) / "maze_student.json")
     runs = [] if d is None else [r for r in d["runs"] if r["method"] == "dagger"]
     if not runs:
-        return [missing_row("maze", "BC + DAgger", MAZE_PAPER, None, "none (the paper reports no rate)", source,
-                            "python benchmarks/maze_student.py --seeds 0 1 2 --paper-seeds 0")]
+        return [
+            missing_row(
+                "maze",
+                "BC + DAgger",
+                MAZE_PAPER,
+                None,
+                "none (the paper reports no rate)",
+                source,
+                "python benchmarks/maze_student.py --seeds 0 1 2 --paper-seeds 0",
+            )
+        ]
     sizes = list(runs[0]["solo"])
     per_size = {size: [r["solo"][size]["success"] for r in runs] for size in sizes}
     mazes = {size: sum(r["solo"][size]["episodes"] for r in runs) for size in sizes}
@@ -361,21 +559,41 @@ def maze_rows(results: Path) -> list[dict]:
     frames = sorted({r["frames"] for r in runs})
     seeds = [r["seed"] for r in runs]
     papers = sorted({r["seed"] for r in d["runs"] if r["method"] == "paper"})
-    command = (f"python benchmarks/maze_student.py --seeds {' '.join(map(str, sorted(set(seeds))))}"
-               + (f" --paper-seeds {' '.join(map(str, papers))}" if papers else "") + f" --episodes {d['episodes']}")
-    return [make_row(
-        "maze", "BC + DAgger", f"ours, seeds {', '.join(map(str, seeds))}", MAZE_PAPER, None,
-        f"none (the paper reports no rate); reached: exits unseen mazes of every size ({d['episodes']} per "
-        "size and seed)",
-        all(exits.values()), frames[0] if len(frames) == 1 else None, sum(walls) / len(walls),
-        {"value": pooled, "ci95": None, "per_size": per_size,
-         "text": f"{pooled:.3f} of {sum(mazes.values())} unseen mazes ({text})"},
-        source, command, machine_fields(d),
-        seconds_to_per_seed=walls, frames_per_seed=[r["frames"] for r in runs],
-        note="the whole training's frames and wall time: the exit rate is measured only after it")]
+    command = (
+        f"python benchmarks/maze_student.py --seeds {' '.join(map(str, sorted(set(seeds))))}"
+        + (f" --paper-seeds {' '.join(map(str, papers))}" if papers else "")
+        + f" --episodes {d['episodes']}"
+    )
+    return [
+        make_row(
+            "maze",
+            "BC + DAgger",
+            f"ours, seeds {', '.join(map(str, seeds))}",
+            MAZE_PAPER,
+            None,
+            f"none (the paper reports no rate); reached: exits unseen mazes of every size ({d['episodes']} per "
+            "size and seed)",
+            all(exits.values()),
+            frames[0] if len(frames) == 1 else None,
+            sum(walls) / len(walls),
+            {
+                "value": pooled,
+                "ci95": None,
+                "per_size": per_size,
+                "text": f"{pooled:.3f} of {sum(mazes.values())} unseen mazes ({text})",
+            },
+            source,
+            command,
+            machine_fields(d),
+            seconds_to_per_seed=walls,
+            frames_per_seed=[r["frames"] for r in runs],
+            note="the whole training's frames and wall time: the exit rate is measured only after it",
+        )
+    ]
 
 
 # kuka_grasp: every variant's time to 50% rolling training success
+
 
 def kuka_rows(results: Path) -> list[dict]:
     d = load(results, "kuka_agents")
@@ -384,38 +602,68 @@ def kuka_rows(results: Path) -> list[dict]:
     order = list(KUKA_NAMES)
     rows = []
     for r in sorted(runs, key=lambda r: order.index(r["variant"]) if r["variant"] in order else len(order)):
-        rows.append(make_row(
-            "kuka_grasp", KUKA_NAMES.get(r["variant"], r["variant"]), f"`experiment={r['variant']}`, seed {r['seed']}",
-            kuka_paper(r["variant"]), KUKA_STOP, "0.5 rolling success (last 100 training episodes), the paper's stop",
-            r["time_to_50_s"] is not None, r["frames_to_50"], r["time_to_50_s"],
-            {"value": r["success"], "ci95": r["success_ci95"],
-             "text": f"{scored(r['success'], r['success_ci95'], 3)} ({d['episodes']} test-object episodes after "
-                     f"{r['train_wall_s'] / 60:.1f} min)"},
-            source, kuka_command(d), machine_fields(d),
-            spent={"frames": None, "seconds": r["train_wall_s"]}, train_command=r.get("command")))
+        rows.append(
+            make_row(
+                "kuka_grasp",
+                KUKA_NAMES.get(r["variant"], r["variant"]),
+                f"`experiment={r['variant']}`, seed {r['seed']}",
+                kuka_paper(r["variant"]),
+                KUKA_STOP,
+                "0.5 rolling success (last 100 training episodes), the paper's stop",
+                r["time_to_50_s"] is not None,
+                r["frames_to_50"],
+                r["time_to_50_s"],
+                {
+                    "value": r["success"],
+                    "ci95": r["success_ci95"],
+                    "text": f"{scored(r['success'], r['success_ci95'], 3)} ({d['episodes']} test-object episodes after "
+                    f"{r['train_wall_s'] / 60:.1f} min)",
+                },
+                source,
+                kuka_command(d),
+                machine_fields(d),
+                spent={"frames": None, "seconds": r["train_wall_s"]},
+                train_command=r.get("command"),
+            )
+        )
     for variant in KUKA_PAPER:  # a variant the paper has and the source does not
         if not any(r["variant"] == variant for r in runs):
-            rows.append(make_row(
-                "kuka_grasp", KUKA_NAMES.get(variant, variant), f"`experiment={variant}`", kuka_paper(variant),
-                KUKA_STOP, "0.5 rolling success (last 100 training episodes), the paper's stop", None, None, None,
-                None, source, None if d is None else kuka_command(d), None if d is None else machine_fields(d),
-                not_measured=f"no run in {Path(source).name}"))
+            rows.append(
+                make_row(
+                    "kuka_grasp",
+                    KUKA_NAMES.get(variant, variant),
+                    f"`experiment={variant}`",
+                    kuka_paper(variant),
+                    KUKA_STOP,
+                    "0.5 rolling success (last 100 training episodes), the paper's stop",
+                    None,
+                    None,
+                    None,
+                    None,
+                    source,
+                    None if d is None else kuka_command(d),
+                    None if d is None else machine_fields(d),
+                    not_measured=f"no run in {Path(source).name}",
+                )
+            )
     return rows
 
 
 def kuka_paper(variant: str) -> dict:
     success, time = KUKA_PAPER.get(variant, (None, None))
-    headline = ("-" if success is None else
-                f"{success:.3f} success at its 50% stop after {time} (20-thread workstation)")
+    headline = "-" if success is None else f"{success:.3f} success at its 50% stop after {time} (20-thread workstation)"
     return {"headline": headline, "value": success, "time": time}
 
 
 def kuka_command(d: dict) -> str:
-    return (f"python benchmarks/kuka_agents.py --variants {' '.join(r['variant'] for r in d['runs'])} "
-            f"--seed {' '.join(sorted({str(r['seed']) for r in d['runs']}))} --episodes {d['episodes']}")
+    return (
+        f"python benchmarks/kuka_agents.py --variants {' '.join(r['variant'] for r in d['runs'])} "
+        f"--seed {' '.join(sorted({str(r['seed']) for r in d['runs']}))} --episodes {d['episodes']}"
+    )
 
 
 # ---- the table -------------------------------------------------------------------------
+
 
 def stored_runs(previous: dict | None) -> list[dict]:
     """The run-folder reads a previous learning_cost.json stored (its ``--drone2d-run`` rows)."""
@@ -428,8 +676,7 @@ def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None, kept_
     drone2d_runs = drone2d_runs or []
     runs = [*(kept_runs or []), *(read_drone2d_run(run, DRONE2D_PAPER["value"]) for run in drone2d_runs)]
     drone2d = drone2d_rows(results) + [drone2d_run_row(run) for run in runs]
-    rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results),
-            *kuka_rows(results)]
+    rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results), *kuka_rows(results)]
     command = "python benchmarks/learning_cost.py"
     if kept_runs:
         command += " --keep-stored-runs"
@@ -470,17 +717,28 @@ def reached_cell(row: dict) -> str:
     if row.get("error"):
         return text + " (the run failed: see the source)"
     spent = row.get("spent") or {}
-    done = [f"{spent['frames']:,} frames" if spent.get("frames") is not None else None,
-            duration(spent["seconds"]) if spent.get("seconds") is not None else None]
+    done = [
+        f"{spent['frames']:,} frames" if spent.get("frames") is not None else None,
+        duration(spent["seconds"]) if spent.get("seconds") is not None else None,
+    ]
     if not row["reached"] and any(done):
         text += ", in " + ", ".join(x for x in done if x)
     return text
 
 
 def cells(row: dict) -> list[str]:
-    return [row["task"], row["algorithm"], row["agent"], row["paper"]["headline"], row["threshold_text"],
-            reached_cell(row), frames_cell(row), seconds_cell(row), "-" if row["best"] is None else row["best"]["text"],
-            source_label(row)]
+    return [
+        row["task"],
+        row["algorithm"],
+        row["agent"],
+        row["paper"]["headline"],
+        row["threshold_text"],
+        reached_cell(row),
+        frames_cell(row),
+        seconds_cell(row),
+        "-" if row["best"] is None else row["best"]["text"],
+        source_label(row),
+    ]
 
 
 def source_label(row: dict) -> str:
@@ -497,11 +755,13 @@ def table(doc: dict) -> list[str]:
     return ["| " + " | ".join(r) + " |" for r in (HEADER, rule, *(cells(row) for row in doc["rows"]))]
 
 
-HOW = ("assembled by benchmarks/learning_cost.py from the learning studies' JSON in benchmarks/results/ "
-       "(nothing rerun; each row's source, its rerun command and its machine fields are in learning_cost.json); "
-       "frames and wall-clock to a threshold are those of the first periodic evaluation (drone2d, social_nav, "
-       "target_follow) or rolling training success (kuka_grasp) at or above it, wall-clock counting what each "
-       "source counts; maze: the whole training's cost, its exit rate measured after it")
+HOW = (
+    "assembled by benchmarks/learning_cost.py from the learning studies' JSON in benchmarks/results/ "
+    "(nothing rerun; each row's source, its rerun command and its machine fields are in learning_cost.json); "
+    "frames and wall-clock to a threshold are those of the first periodic evaluation (drone2d, social_nav, "
+    "target_follow) or rolling training success (kuka_grasp) at or above it, wall-clock counting what each "
+    "source counts; maze: the whole training's cost, its exit rate measured after it"
+)
 
 
 def how(doc: dict) -> str:
@@ -513,16 +773,25 @@ def how(doc: dict) -> str:
 def markdown(doc: dict) -> str:
     title = "# Learning cost: frames and wall-clock to each paper's headline result on this machine"
     sentence = how(doc)
-    return "\n".join([title, "", *table(doc), "", sentence[0].upper() + sentence[1:] + ".",
-                      "", f"Command: `{doc['command']}`", ""])
+    return "\n".join(
+        [title, "", *table(doc), "", sentence[0].upper() + sentence[1:] + ".", "", f"Command: `{doc['command']}`", ""]
+    )
 
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--drone2d-run", type=Path, nargs="+", default=None,
-                    help="drone2d training run folders (metrics.csv, config.yaml, run.json), a row each")
-    ap.add_argument("--keep-stored-runs", action="store_true",
-                    help="keep the --drone2d-run rows the existing learning_cost.json in --out stored")
+    ap.add_argument(
+        "--drone2d-run",
+        type=Path,
+        nargs="+",
+        default=None,
+        help="drone2d training run folders (metrics.csv, config.yaml, run.json), a row each",
+    )
+    ap.add_argument(
+        "--keep-stored-runs",
+        action="store_true",
+        help="keep the --drone2d-run rows the existing learning_cost.json in --out stored",
+    )
     ap.add_argument("--results", type=Path, default=RESULTS, help="where the learning studies' JSON is")
     ap.add_argument("--out", type=Path, default=RESULTS, help="folder for learning_cost.{json,md}")
     return ap.parse_args(argv)

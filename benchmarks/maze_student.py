@@ -1,6 +1,6 @@
 """maze: does the student exit unseen mazes alone? (docs/papers/maze_imitation.md, issue "Must show")
 
-    python benchmarks/maze_student.py [--seeds 0] [--paper-seeds 0] [--episodes 100] [--methods dagger bc paper]
+    python -m benchmarks.maze_student [--seeds 0] [--paper-seeds 0] [--episodes 100] [--methods dagger bc paper]
         [--runs outputs/benchmarks/maze] [--out benchmarks/results]
 
 Trains (or reuses, if complete) one run per method and seed:
@@ -12,6 +12,7 @@ the training size (5 x 5 cells, 400 s limit) and 1.5x larger (8 x 8 cells, 1000 
 right-hand expert on the same mazes: success, wall contact, stalls, timeouts, time to exit and its
 ratio to the expert's walk (0.2 m/s). Writes maze_student.json and maze_student.md to ``--out``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,19 +22,21 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
+from benchmarks.harness import machine_info
+
 REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
 
-import numpy as np  # noqa: E402
-
-from benchmarks.env_throughput import machine_info  # noqa: E402
-
-METHODS = {"dagger": ["experiment=maze_bc_dagger"],
-           "bc": ["experiment=maze_bc_dagger", "algo.beta_decay=1.0"],
-           "paper": ["experiment=maze_paper"]}
-SIZES = {"train size (5 x 5)": {"cells": [5, 5], "episode_seconds": 400.0},
-         "1.5x larger (8 x 8)": {"cells": [8, 8], "episode_seconds": 1000.0}}
+METHODS = {
+    "dagger": ["experiment=maze_bc_dagger"],
+    "bc": ["experiment=maze_bc_dagger", "algo.beta_decay=1.0"],
+    "paper": ["experiment=maze_paper"],
+}
+SIZES = {
+    "train size (5 x 5)": {"cells": [5, 5], "episode_seconds": 400.0},
+    "1.5x larger (8 x 8)": {"cells": [8, 8], "episode_seconds": 1000.0},
+}
 
 
 def train(run_dir: Path, seed: int, overrides: list[str]) -> tuple[Path, list[str]]:
@@ -53,14 +56,19 @@ def play(policy, env_cfg, episodes: int, action_mode: str) -> dict:
     per = evaluate(policy, make_eval_env(env_cfg, episodes, 1000, action_mode)).per_episode
     ok = per["success"] > 0
     student, expert = per["time_to_exit_s"][ok], per["expert_time_s"][ok]
-    return {"episodes": episodes, "success": float(ok.mean()), "wall_contact": float(per["collision"].mean()),
-            "no_wall_contact": float(1 - per["collision"].mean()), "stall": float(per["stall"].mean()),
-            "timeout": float(per["timeout"].mean()),
-            "time_to_exit_s": float(student.mean()) if ok.any() else None,
-            "expert_time_s": float(expert.mean()) if ok.any() else None,
-            "time_ratio_of_means": float(student.mean() / expert.mean()) if ok.any() else None,
-            "time_ratio_per_episode": float(np.mean(student / expert)) if ok.any() else None,
-            "eval_wall_s": time.perf_counter() - t0}
+    return {
+        "episodes": episodes,
+        "success": float(ok.mean()),
+        "wall_contact": float(per["collision"].mean()),
+        "no_wall_contact": float(1 - per["collision"].mean()),
+        "stall": float(per["stall"].mean()),
+        "timeout": float(per["timeout"].mean()),
+        "time_to_exit_s": float(student.mean()) if ok.any() else None,
+        "expert_time_s": float(expert.mean()) if ok.any() else None,
+        "time_ratio_of_means": float(student.mean() / expert.mean()) if ok.any() else None,
+        "time_ratio_per_episode": float(np.mean(student / expert)) if ok.any() else None,
+        "eval_wall_s": time.perf_counter() - t0,
+    }
 
 
 def solo(env_cfg, size: dict):
@@ -72,8 +80,9 @@ def solo(env_cfg, size: dict):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
-    ap.add_argument("--paper-seeds", type=int, nargs="+", default=None,
-                    help="seeds of the paper's RL (default: --seeds)")
+    ap.add_argument(
+        "--paper-seeds", type=int, nargs="+", default=None, help="seeds of the paper's RL (default: --seeds)"
+    )
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
     ap.add_argument("--runs", type=Path, default=REPO / "outputs" / "benchmarks" / "maze")
@@ -83,8 +92,8 @@ def main(argv=None) -> dict:
     import torch
     from omegaconf import OmegaConf
 
+    from torchrl_nav.evaluation.loading import load_trained_agent
     from torchrl_nav.evaluation.scripted import label_policy
-    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     torch.set_num_threads(1)
     results: dict = {"machine": machine_info(), "episodes": args.episodes, "expert": {}, "runs": []}
@@ -93,11 +102,17 @@ def main(argv=None) -> dict:
         results["expert"][label] = play(label_policy(), solo(base, size), args.episodes, "continuous")
         print("expert", label, results["expert"][label], flush=True)
     for method in args.methods:
-        for seed in (args.paper_seeds if method == "paper" and args.paper_seeds is not None else args.seeds):
+        for seed in args.paper_seeds if method == "paper" and args.paper_seeds is not None else args.seeds:
             run_dir, command = train(args.runs / f"{method}_s{seed}", seed, METHODS[method])
             cfg, action_mode, agent, ckpt = load_trained_agent(run_dir)
-            entry = {"method": method, "seed": seed, "command": "python " + " ".join(command),
-                     "frames": int(cfg.total_frames), "train_wall_s": _elapsed(run_dir), "solo": {}}
+            entry = {
+                "method": method,
+                "seed": seed,
+                "command": "python " + " ".join(command),
+                "frames": int(cfg.total_frames),
+                "train_wall_s": _elapsed(run_dir),
+                "solo": {},
+            }
             for label, size in SIZES.items():
                 entry["solo"][label] = play(agent.eval_policy, solo(cfg.env, size), args.episodes, action_mode)
                 print(method, seed, label, entry["solo"][label], flush=True)
@@ -122,23 +137,30 @@ def _fmt(x, spec=".2f"):
 
 
 def table(results: dict) -> str:
-    lines = [f"Alone (env.mode=solo) on {results['episodes']} unseen test mazes per size; "
-             f"{results['machine']['cpus_usable']} CPUs ({results['machine']['cpu_model']})", "",
-             "| agent | seed | frames | train (s) | mazes | success | no wall contact | stall | timeout | "
-             "time to exit (s) | expert (s) | time / expert |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"Alone (env.mode=solo) on {results['episodes']} unseen test mazes per size; "
+        f"{results['machine']['cpus_usable']} CPUs ({results['machine']['cpu_model']})",
+        "",
+        "| agent | seed | frames | train (s) | mazes | success | no wall contact | stall | timeout | "
+        "time to exit (s) | expert (s) | time / expert |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for label, r in results["expert"].items():
-        lines.append(f"| right-hand expert (labels) | - | - | - | {label} | {_fmt(r['success'])} | "
-                     f"{_fmt(r['no_wall_contact'])} | {_fmt(r['stall'])} | {_fmt(r['timeout'])} | "
-                     f"{_fmt(r['time_to_exit_s'], '.1f')} | {_fmt(r['expert_time_s'], '.1f')} | "
-                     f"{_fmt(r['time_ratio_of_means'])} |")
+        lines.append(
+            f"| right-hand expert (labels) | - | - | - | {label} | {_fmt(r['success'])} | "
+            f"{_fmt(r['no_wall_contact'])} | {_fmt(r['stall'])} | {_fmt(r['timeout'])} | "
+            f"{_fmt(r['time_to_exit_s'], '.1f')} | {_fmt(r['expert_time_s'], '.1f')} | "
+            f"{_fmt(r['time_ratio_of_means'])} |"
+        )
     for run in results["runs"]:
         for label, r in run["solo"].items():
-            lines.append(f"| {run['method']} | {run['seed']} | {run['frames']:,} | {run['train_wall_s']:.0f} | "
-                         f"{label} | "
-                         f"{_fmt(r['success'])} | {_fmt(r['no_wall_contact'])} | {_fmt(r['stall'])} | "
-                         f"{_fmt(r['timeout'])} | {_fmt(r['time_to_exit_s'], '.1f')} | "
-                         f"{_fmt(r['expert_time_s'], '.1f')} | {_fmt(r['time_ratio_of_means'])} |")
+            lines.append(
+                f"| {run['method']} | {run['seed']} | {run['frames']:,} | {run['train_wall_s']:.0f} | "
+                f"{label} | "
+                f"{_fmt(r['success'])} | {_fmt(r['no_wall_contact'])} | {_fmt(r['stall'])} | "
+                f"{_fmt(r['timeout'])} | {_fmt(r['time_to_exit_s'], '.1f')} | "
+                f"{_fmt(r['expert_time_s'], '.1f')} | {_fmt(r['time_ratio_of_means'])} |"
+            )
     return "\n".join(lines) + "\n"
 
 

@@ -1,7 +1,7 @@
 """Collection throughput with 1 and 2 workers: worker processes (multisync) and Ray actors, with the
 single in-process collector (sync) as the reference.
 
-    python benchmarks/scaling_workers.py [--seconds 2] [--repeats 3] [--envs 256] [--steps 16] [--out ...]
+    python -m benchmarks.scaling_workers [--seconds 2] [--repeats 3] [--envs 256] [--steps 16] [--out ...]
 
 Every row is built by torchrl_nav.collectors.make_collector from the config a training run would use
 (collector=sync|multisync|ray, collector.num_workers=W, env.nthread=W so that each worker's batched env
@@ -15,6 +15,7 @@ each warmed up, then timed round-robin: every repeat visits every row, so a load
 machine hits them alike; idle rows' workers wait without using a core.  One local Ray (loopback only)
 holds the CPUs for both Ray rows.  Best repeat kept.  Results: <out>/scaling_workers.json and .md.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,17 +23,14 @@ import importlib.metadata
 import json
 import math
 import os
-import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+from benchmarks.harness import composed_config, machine_info
 
-from benchmarks.env_throughput import machine_info  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 
 class Row:
@@ -67,25 +65,18 @@ class Row:
 
     def result(self) -> dict:
         fps = [self.calls * self.fpb / s for s in self.seconds]
-        return {"fps": max(fps), "fps_repeats": fps, "batches_per_repeat": self.calls,
-                "frames_per_batch": self.fpb, "build_s": self.build_s}
+        return {
+            "fps": max(fps),
+            "fps_repeats": fps,
+            "batches_per_repeat": self.calls,
+            "frames_per_batch": self.fpb,
+            "build_s": self.build_s,
+        }
 
     def close(self) -> None:
         from torchrl_nav.collectors import close_collector
 
         close_collector(self.cfg, self.collector)
-
-
-def compose_cfg(overrides: list[str]):
-    """The config `python launch/train.py <overrides>` would run, resolved."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
-    from torchrl_nav.app import CONF_DIR
-
-    with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
-        cfg = compose(config_name="config", overrides=overrides)
-    return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
 
 
 def build_row(name: str, workers: int, args, tmp: Path) -> Row:
@@ -96,9 +87,19 @@ def build_row(name: str, workers: int, args, tmp: Path) -> Row:
     from torchrl_nav.envs.builder import make_env
 
     fpb = workers * args.envs * args.steps
-    cfg = compose_cfg([f"collector={name}", f"collector.num_workers={workers}", f"env.num_envs={args.envs}",
-                    f"env.nthread={workers}", "algo=ppo", f"algo.frames_per_batch={fpb}",
-                    f"run_dir={tmp / f'{name}{workers}'}", "progress=false", "logger=none"])
+    cfg = composed_config(
+        [
+            f"collector={name}",
+            f"collector.num_workers={workers}",
+            f"env.num_envs={args.envs}",
+            f"env.nthread={workers}",
+            "algo=ppo",
+            f"algo.frames_per_batch={fpb}",
+            f"run_dir={tmp / f'{name}{workers}'}",
+            "progress=false",
+            "logger=none",
+        ]
+    )
     plan = plan_run(cfg)
     main_env = make_env(cfg.env, args.envs, cfg.seed, action_mode=plan.action_mode, nthread=1)
     agent = make_agent(cfg.algo, main_env)
@@ -151,9 +152,13 @@ def cost_model(fps1: float, fps2: float, cores: int) -> dict:
     s = 2 * (1 / fps1 - 1 / fps2)
     g = max(0.0, 1 / fps1 - s)
     predicted = {w: 1 / (s / w + g) if s > 0 else None for w in (1, 2, 4, 8, 16)}
-    return {"worker_us_per_frame": 1e6 * s, "trainer_us_per_frame": 1e6 * g,
-            "ceiling_fps": (1 / g) if g > 0 else None, "predicted_fps": predicted,
-            "note": f"fit on W=1,2 measured with {cores} CPUs; W workers need W+1 free cores"}
+    return {
+        "worker_us_per_frame": 1e6 * s,
+        "trainer_us_per_frame": 1e6 * g,
+        "ceiling_fps": (1 / g) if g > 0 else None,
+        "predicted_fps": predicted,
+        "note": f"fit on W=1,2 measured with {cores} CPUs; W workers need W+1 free cores",
+    }
 
 
 def main(argv=None) -> dict:
@@ -196,17 +201,35 @@ def main(argv=None) -> dict:
 
 def finish(args, info, rows, total) -> dict:
     fps = {k: v["fps"] for k, v in rows.items()}
-    ratios = {"multisync x2 / x1": fps["multisyncx2"] / fps["multisyncx1"], "ray x2 / x1": fps["rayx2"] / fps["rayx1"],
-              "multisync x1 / sync": fps["multisyncx1"] / fps["sync"], "ray x1 / sync": fps["rayx1"] / fps["sync"]}
+    ratios = {
+        "multisync x2 / x1": fps["multisyncx2"] / fps["multisyncx1"],
+        "ray x2 / x1": fps["rayx2"] / fps["rayx1"],
+        "multisync x1 / sync": fps["multisyncx1"] / fps["sync"],
+        "ray x1 / sync": fps["rayx1"] / fps["sync"],
+    }
     cores = info["cpus_usable"]
-    models = {"multisync": cost_model(fps["multisyncx1"], fps["multisyncx2"], cores),
-              "ray": cost_model(fps["rayx1"], fps["rayx2"], cores)}
+    models = {
+        "multisync": cost_model(fps["multisyncx1"], fps["multisyncx2"], cores),
+        "ray": cost_model(fps["rayx1"], fps["rayx2"], cores),
+    }
     goal = 1.7
-    result = {"benchmark": "collection fps vs workers (drone2d)", "unit": "frames (env steps) per second",
-              "settings": {"seconds": args.seconds, "repeats": args.repeats, "envs_per_worker": args.envs,
-                           "steps_per_batch": args.steps, "policy": "PPO actor 64x64 (default algo=ppo)"},
-              "machine": info, "rows": rows, "ratios": ratios, "cost_model": models,
-              "goal": f"2 workers >= {goal}x 1 worker", "total_seconds": total}
+    result = {
+        "benchmark": "collection fps vs workers (drone2d)",
+        "unit": "frames (env steps) per second",
+        "settings": {
+            "seconds": args.seconds,
+            "repeats": args.repeats,
+            "envs_per_worker": args.envs,
+            "steps_per_batch": args.steps,
+            "policy": "PPO actor 64x64 (default algo=ppo)",
+        },
+        "machine": info,
+        "rows": rows,
+        "ratios": ratios,
+        "cost_model": models,
+        "goal": f"2 workers >= {goal}x 1 worker",
+        "total_seconds": total,
+    }
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "scaling_workers.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
@@ -219,43 +242,63 @@ def finish(args, info, rows, total) -> dict:
 
 def markdown(result: dict, goal: float) -> str:
     info, rows, s = result["machine"], result["rows"], result["settings"]
-    lines = [f"# Collection throughput vs workers, drone2d ({info['date']})", "",
-             f"{info['cpus_usable']} CPUs ({info['cpu_model']}), load average {info['loadavg_start'][0]:.2f} at start, "
-             f"{info['loadavg_end'][0]:.2f} at end; other processes kept {info['cores_busy_elsewhere']:.2f} cores "
-             "busy while the rows were timed (the machine is shared); "
-             + ", ".join(f"{k} {v}" for k, v in info["versions"].items()) + ".", "",
-             f"Each worker: {s['envs_per_worker']} simulations, 1 MuJoCo thread, {s['steps_per_batch']} steps per "
-             f"batch, {s['policy']}; best of {s['repeats']} repeats of ~{s['seconds']} s, round-robin over all "
-             "rows; weights pushed after every batch; no learning (the collection ceiling).", "",
-             "| row | frames/batch | frames/s (best) | repeats | s to first batch |", "|---|---:|---:|---|---:|"]
+    lines = [
+        f"# Collection throughput vs workers, drone2d ({info['date']})",
+        "",
+        f"{info['cpus_usable']} CPUs ({info['cpu_model']}), load average {info['loadavg_start'][0]:.2f} at start, "
+        f"{info['loadavg_end'][0]:.2f} at end; other processes kept {info['cores_busy_elsewhere']:.2f} cores "
+        "busy while the rows were timed (the machine is shared); "
+        + ", ".join(f"{k} {v}" for k, v in info["versions"].items())
+        + ".",
+        "",
+        f"Each worker: {s['envs_per_worker']} simulations, 1 MuJoCo thread, {s['steps_per_batch']} steps per "
+        f"batch, {s['policy']}; best of {s['repeats']} repeats of ~{s['seconds']} s, round-robin over all "
+        "rows; weights pushed after every batch; no learning (the collection ceiling).",
+        "",
+        "| row | frames/batch | frames/s (best) | repeats | s to first batch |",
+        "|---|---:|---:|---|---:|",
+    ]
     for k, r in rows.items():
         reps = ", ".join(f"{x:,.0f}" for x in r["fps_repeats"])
         lines.append(f"| {k} | {r['frames_per_batch']:,} | {r['fps']:,.0f} | {reps} | {r['build_s']:.1f} |")
     lines += ["", "| ratio | value |", "|---|---:|"]
     lines += [f"| {k} | {v:.2f} |" for k, v in result["ratios"].items()]
     verdict = {k: result["ratios"][k] >= goal for k in ("multisync x2 / x1", "ray x2 / x1")}
-    lines += ["", f"Goal {result['goal']}: " + "; ".join(f"{k} {'met' if ok else 'not met'}"
-                                                          for k, ok in verdict.items()) + ".", "",
-              "## Cost model", "",
-              "1/fps(W) = s / W + g: s is a worker's cost per frame (env step, policy, its copy of the batch; runs "
-              "in parallel), g the trainer's per-frame cost (receiving and stacking batches, pushing weights; "
-              "serial), fitted on W = 1, 2.  With one free core per worker plus one for the trainer:", "",
-              "| collector | s (us/frame) | g (us/frame) | W=4 | W=8 | W=16 | ceiling 1/g |",
-              "|---|---:|---:|---:|---:|---:|---:|"]
+    lines += [
+        "",
+        f"Goal {result['goal']}: " + "; ".join(f"{k} {'met' if ok else 'not met'}" for k, ok in verdict.items()) + ".",
+        "",
+        "## Cost model",
+        "",
+        "1/fps(W) = s / W + g: s is a worker's cost per frame (env step, policy, its copy of the batch; runs "
+        "in parallel), g the trainer's per-frame cost (receiving and stacking batches, pushing weights; "
+        "serial), fitted on W = 1, 2.  With one free core per worker plus one for the trainer:",
+        "",
+        "| collector | s (us/frame) | g (us/frame) | W=4 | W=8 | W=16 | ceiling 1/g |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
     for name, m in result["cost_model"].items():
         p = m["predicted_fps"]
         cells = [f"{p[w]:,.0f}" if p[w] else "n/a" for w in (4, 8, 16)]
         ceiling = f"{m['ceiling_fps']:,.0f}" if m["ceiling_fps"] else "n/a"
-        lines.append(f"| {name} | {m['worker_us_per_frame']:.2f} | {m['trainer_us_per_frame']:.2f} | "
-                     + " | ".join(cells) + f" | {ceiling} |")
-    lines += ["", f"The fit uses this run's rates, measured while other processes kept "
-              f"{info['cores_busy_elsewhere']:.2f} of the {info['cpus_usable']} cores busy, so both s and g carry "
-              "that contention.", "",
-              "On this 2-core machine two workers already take both cores, so the trainer's share (and "
-              "whatever else runs here) comes out of theirs; in training the learner's updates need cores "
-              "too.  More cores add throughput while s / W is large against g; as s / W approaches g the trainer "
-              "becomes the bottleneck (fps tends to 1/g), and larger batches per worker amortise its per-batch "
-              "part.", ""]
+        lines.append(
+            f"| {name} | {m['worker_us_per_frame']:.2f} | {m['trainer_us_per_frame']:.2f} | "
+            + " | ".join(cells)
+            + f" | {ceiling} |"
+        )
+    lines += [
+        "",
+        f"The fit uses this run's rates, measured while other processes kept "
+        f"{info['cores_busy_elsewhere']:.2f} of the {info['cpus_usable']} cores busy, so both s and g carry "
+        "that contention.",
+        "",
+        "On this 2-core machine two workers already take both cores, so the trainer's share (and "
+        "whatever else runs here) comes out of theirs; in training the learner's updates need cores "
+        "too.  More cores add throughput while s / W is large against g; as s / W approaches g the trainer "
+        "becomes the bottleneck (fps tends to 1/g), and larger batches per worker amortise its per-batch "
+        "part.",
+        "",
+    ]
     return "\n".join(lines)
 
 

@@ -1,6 +1,6 @@
 """Plain PPO against PPO + the four-stage curriculum on social_nav, same frame budget, several seeds.
 
-    python benchmarks/social_nav_curriculum.py [--seeds 0 1 2] [--frames 3000000] [--episodes 500]
+    python -m benchmarks.social_nav_curriculum [--seeds 0 1 2] [--frames 3000000] [--episodes 500]
         [--people 3 5 8] [--out benchmarks/results] [--runs outputs/curriculum_study]
         [--env safety_stop.enabled=true ...] [--tag stop]
 
@@ -18,6 +18,7 @@ and one figure with both arms' learning curves (mean over seeds of the periodic 
 Writes ``social_nav_curriculum.json``, ``.md`` and ``.png`` to ``--out``.  Existing run folders are
 reused (a crashed study continues where it stopped).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,11 +29,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+import numpy as np
 
-import numpy as np  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 ARMS = {"ppo": "social_nav_ppo", "ppo_cl": "social_nav_ppo_cl"}
 # per-episode metrics also reported (means): what the collisions were, and how often the safety stop acted
@@ -43,8 +42,15 @@ def train(arm: str, seed: int, frames: int, runs: Path, env: list[str] = ()) -> 
     run_dir = runs / f"{arm}_s{seed}"
     if (run_dir / "rollouts").is_dir() and any((run_dir / "rollouts").glob("eval_*.rrd")):
         return run_dir  # finished before
-    cmd = [sys.executable, str(REPO / "launch" / "train.py"), f"experiment={ARMS[arm]}", f"seed={seed}",
-           f"total_frames={frames}", "progress=false", *(f"env.{kv}" for kv in env)]
+    cmd = [
+        sys.executable,
+        str(REPO / "launch" / "train.py"),
+        f"experiment={ARMS[arm]}",
+        f"seed={seed}",
+        f"total_frames={frames}",
+        "progress=false",
+        *(f"env.{kv}" for kv in env),
+    ]
     cmd += [f"resume={run_dir}"] if (run_dir / "checkpoints").is_dir() else [f"run_dir={run_dir}"]
     print(" ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL)
@@ -56,7 +62,7 @@ def evaluate_run(run_dir: Path, episodes: int, people: int) -> dict[str, np.ndar
     import torch
 
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-    from torchrl_nav.evaluation.scoring import load_trained_agent
+    from torchrl_nav.evaluation.loading import load_trained_agent
 
     torch.set_num_threads(1)
     cfg, action_mode, agent, _ = load_trained_agent(run_dir)
@@ -107,7 +113,7 @@ def plot(curves: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    for (arm, runs), color in zip(curves.items(), ("tab:blue", "tab:red")):
+    for (arm, runs), color in zip(curves.items(), ("tab:blue", "tab:red"), strict=False):
         for frames, succ in runs:
             ax.plot(frames, succ, color=color, alpha=0.25, lw=1)
         n = min(len(f) for f, _ in runs)
@@ -132,10 +138,19 @@ def main(argv=None) -> dict:
     ap.add_argument("--people", type=int, nargs="+", default=[3, 5, 8])
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     ap.add_argument("--runs", default=str(REPO / "outputs" / "curriculum_study"))
-    ap.add_argument("--env", nargs="*", default=[], metavar="KEY=VALUE",
-                    help="env overrides for both arms, training and test episodes (as env.KEY=VALUE)")
-    ap.add_argument("--tag", default="", help="suffix of the output files (social_nav_curriculum_<tag>.*), "
-                                              "to keep studies of other budgets beside the default one")
+    ap.add_argument(
+        "--env",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env overrides for both arms, training and test episodes (as env.KEY=VALUE)",
+    )
+    ap.add_argument(
+        "--tag",
+        default="",
+        help="suffix of the output files (social_nav_curriculum_<tag>.*), "
+        "to keep studies of other budgets beside the default one",
+    )
     args = ap.parse_args(argv)
     runs = Path(args.runs)
     result: dict = {"config": vars(args), "runs": {}, "arms": {}}
@@ -147,23 +162,29 @@ def main(argv=None) -> dict:
             curves[arm].append(eval_curve(run_dir))
             entry = {"run_dir": str(run_dir)}
             # more people: only for the curriculum's policies (the issue's "degrades gracefully")
-            for people in (args.people if arm == "ppo_cl" else args.people[:1]):
+            for people in args.people if arm == "ppo_cl" else args.people[:1]:
                 ep = evaluate_run(run_dir, args.episodes, people)
                 pooled[arm][people].append(ep)
                 p, half = proportion_ci(ep["success"])
-                entry[f"people_{people}"] = {"success": p, "success_ci95": half,
-                                             "collision": float(ep["collision"].mean()),
-                                             "intimate_ratio": float(np.mean(ep["intimate_ratio"])),
-                                             "intrusion_ratio": float(np.mean(ep["intrusion_ratio"])),
-                                             **{k: float(np.mean(ep[k])) for k in EXTRA if k in ep}}
+                entry[f"people_{people}"] = {
+                    "success": p,
+                    "success_ci95": half,
+                    "collision": float(ep["collision"].mean()),
+                    "intimate_ratio": float(np.mean(ep["intimate_ratio"])),
+                    "intrusion_ratio": float(np.mean(ep["intrusion_ratio"])),
+                    **{k: float(np.mean(ep[k])) for k in EXTRA if k in ep},
+                }
             result["runs"][f"{arm}_s{seed}"] = entry
             print(arm, seed, json.dumps(entry), flush=True)
     env_note = f", env {' '.join(args.env)}" if args.env else ""
-    lines = [f"# social_nav: PPO vs PPO + four-stage curriculum ({len(args.seeds)} seeds x {args.episodes} "
-             f"test episodes, {args.frames:,} frames each{env_note})", "",
-             "| arm | people | success (pooled, 95% CI) | per-seed success | collision | of which people | timeout "
-             "| intimate-zone steps | safety-stop steps |",
-             "|---|---:|---:|---|---:|---:|---:|---:|---:|"]
+    lines = [
+        f"# social_nav: PPO vs PPO + four-stage curriculum ({len(args.seeds)} seeds x {args.episodes} "
+        f"test episodes, {args.frames:,} frames each{env_note})",
+        "",
+        "| arm | people | success (pooled, 95% CI) | per-seed success | collision | of which people | timeout "
+        "| intimate-zone steps | safety-stop steps |",
+        "|---|---:|---:|---|---:|---:|---:|---:|---:|",
+    ]
     for arm in ARMS:
         result["arms"][arm] = {}
         for people in args.people:
@@ -176,23 +197,39 @@ def main(argv=None) -> dict:
             coll = float(np.concatenate([e["collision"] for e in eps]).mean())
             intimate = float(np.mean(np.concatenate([e["intimate_ratio"] for e in eps])))
             extra = {k: float(np.mean(np.concatenate([e[k] for e in eps]))) for k in EXTRA if k in eps[0]}
-            result["arms"][arm][people] = {"success": p, "success_ci95": half, "per_seed": per_seed,
-                                           "collision": coll, "intimate_ratio": intimate, **extra}
+            result["arms"][arm][people] = {
+                "success": p,
+                "success_ci95": half,
+                "per_seed": per_seed,
+                "collision": coll,
+                "intimate_ratio": intimate,
+                **extra,
+            }
             cells = [f"{extra[k]:.3f}" if k in extra else "-" for k in EXTRA]
-            lines.append(f"| {arm} | {people} | {p:.3f} +- {half:.3f} | {', '.join(f'{s:.3f}' for s in per_seed)} "
-                         f"| {coll:.3f} | {cells[0]} | {cells[1]} | {intimate:.3f} | {cells[2]} |")
+            lines.append(
+                f"| {arm} | {people} | {p:.3f} +- {half:.3f} | {', '.join(f'{s:.3f}' for s in per_seed)} "
+                f"| {coll:.3f} | {cells[0]} | {cells[1]} | {intimate:.3f} | {cells[2]} |"
+            )
     main_people = args.people[0]
     a = np.concatenate([e["success"] for e in pooled["ppo_cl"][main_people]])
     b = np.concatenate([e["success"] for e in pooled["ppo"][main_people]])
-    tests = {"two_proportion_p": two_proportion_p(a, b),
-             "welch_p_over_seeds": welch_p(result["arms"]["ppo_cl"][main_people]["per_seed"],
-                                           result["arms"]["ppo"][main_people]["per_seed"]),
-             "difference": float(a.mean() - b.mean())}
+    tests = {
+        "two_proportion_p": two_proportion_p(a, b),
+        "welch_p_over_seeds": welch_p(
+            result["arms"]["ppo_cl"][main_people]["per_seed"], result["arms"]["ppo"][main_people]["per_seed"]
+        ),
+        "difference": float(a.mean() - b.mean()),
+    }
     result["tests"] = tests
     welch = "n/a" if tests["welch_p_over_seeds"] is None else f"{tests['welch_p_over_seeds']:.3g}"
-    lines += ["", f"With {main_people} people: PPO + curriculum - PPO = {tests['difference']:+.3f}; "
-              f"two-proportion z-test on pooled episodes p = {tests['two_proportion_p']:.3g}; "
-              f"Welch's t-test over seeds p = {welch}.", "", "![curves](social_nav_curriculum.png)"]
+    lines += [
+        "",
+        f"With {main_people} people: PPO + curriculum - PPO = {tests['difference']:+.3f}; "
+        f"two-proportion z-test on pooled episodes p = {tests['two_proportion_p']:.3g}; "
+        f"Welch's t-test over seeds p = {welch}.",
+        "",
+        "![curves](social_nav_curriculum.png)",
+    ]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = "social_nav_curriculum" + (f"_{args.tag}" if args.tag else "")

@@ -1,6 +1,6 @@
 """Env throughput of social_nav against its raw MuJoCo limit, in one run.
 
-    python benchmarks/social_nav_throughput.py [--quick] [--num-envs 64] [--people 3] [--out benchmarks/results]
+    python -m benchmarks.social_nav_throughput [--quick] [--num-envs 64] [--people 3] [--out benchmarks/results]
 
 Env steps per second under uniformly random actions (360-beam LiDAR, 3 people,
 64 envs by default) for
@@ -11,80 +11,58 @@ Env steps per second under uniformly random actions (360-beam LiDAR, 3 people,
 2. our ``SocialNavTask`` (NumPy level: ``step`` + ``reset(done ids)``);
 3. our ``BatchedMujocoEnv`` (TorchRL ``step_and_maybe_reset``, one process).
 
-Timing as in benchmarks/env_throughput.py: every row built and warmed up, then a
+Timing as in benchmarks/harness.py: every row built and warmed up, then a
 fixed number of calls per row, repeats taken round-robin over rows, best repeat kept.
 Writes ``social_nav_throughput.json`` and ``.md`` to ``--out``.
 """
+
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
+from benchmarks.harness import (
+    Bench,
+    bench_result,
+    fmt,
+    machine_info,
+    social_nav_raw,
+    social_nav_task,
+    task_loop_bench,
+    time_once,
+    torchrl_bench,
+    warm_up,
+)
+
 REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
-import numpy as np  # noqa: E402
-
-from benchmarks.env_throughput import (Bench, bench_result, fmt, machine_info, task_loop_bench,  # noqa: E402
-                                       time_once, torchrl_bench, warm_up)
-
-
-def _task(num_envs: int, people: int, beams: int, nthread: int = 0):
-    from torchrl_nav.envs.builder import make_task
-
-    params = {"num_people": people, "max_people": max(people, 1), "observed_people": min(people, 3),
-              "lidar": {"beams": beams, "policy_beams": 40 if beams % 40 == 0 else beams}}
-    return make_task({"name": "social_nav", **params}, num_envs=num_envs, seed=0, nthread=nthread)
-
-
-def bench_raw(num_envs: int, people: int, beams: int, nthread: int) -> Bench:
-    """The physical limit: step the same model and cast the same beams, nothing else."""
-    import mujoco.batch
-
-    task = _task(1, people, beams)
-    batch = mujoco.batch.Batch(task.model, nsim=num_envs, nthread=nthread)
-    ctrl, qpos = batch.bind("ctrl"), batch.bind("qpos")
-    rng = np.random.default_rng(0)
-    angles = task.lidar.angles
-    vec = np.zeros((num_envs, len(angles), 3))
-    vec[:, :, 0], vec[:, :, 1] = np.cos(angles), np.sin(angles)
-    pnt = np.zeros((num_envs, len(angles), 3))
-    pnt[:, :, 2] = task.lidar.height
-    groups = task.lidar.geomgroup
-    low, high = np.array([0.0, 0.0, -1.82]), np.array([0.26, 0.0, 1.82])
-
-    def run(k):
-        for _ in range(k):
-            ctrl[:] = rng.uniform(low, high, (num_envs, 3))
-            batch.step(nstep=task.frame_skip)
-            pnt[:, :, :2] = qpos[:, None, :2]
-            batch.ray(pnt, vec, geomgroup=groups)
-
-    return Bench(f"raw/nthread={nthread}", f"Batch({num_envs}, nthread={nthread}) step(nstep={task.frame_skip}) "
-                 f"+ ray({beams} beams)", num_envs, run, num_envs)
 
 
 def bench_task(num_envs: int, people: int, beams: int) -> Bench:
-    return task_loop_bench(_task(num_envs, people, beams), "SocialNavTask step + reset(done ids)")
+    return task_loop_bench(social_nav_task(num_envs, people, beams), "SocialNavTask step + reset(done ids)")
 
 
 def bench_torchrl(num_envs: int, people: int, beams: int) -> Bench:
-    return torchrl_bench(_task(num_envs, people, beams))
+    return torchrl_bench(social_nav_task(num_envs, people, beams))
 
 
 def render(result: dict) -> str:
     """The .md report of one run's result (also the README's table, via benchmarks/readme_results.py)."""
     cfg, rows, raw_key = result["config"], result["rows"], result["raw_best"]
-    lines = [f"# social_nav env throughput ({result['machine']['date']})", "",
-             f"{cfg['num_envs']} envs, {cfg['beams']}-beam LiDAR, {cfg['people']} people, uniformly random actions; "
-             f"best of {cfg['repeats']} repeats taken round-robin over rows.", "",
-             "| row | what | env steps/s | repeats |", "|---|---|---:|---:|"]
+    lines = [
+        f"# social_nav env throughput ({result['machine']['date']})",
+        "",
+        f"{cfg['num_envs']} envs, {cfg['beams']}-beam LiDAR, {cfg['people']} people, uniformly random actions; "
+        f"best of {cfg['repeats']} repeats taken round-robin over rows.",
+        "",
+        "| row | what | env steps/s | repeats |",
+        "|---|---|---:|---:|",
+    ]
     for key, r in rows.items():
-        lines.append(f"| {key} | {r['label']} | {fmt(r['steps_per_s'])} | "
-                     f"{' / '.join(fmt(x) for x in r['steps_per_s_repeats'])} |")
+        lines.append(
+            f"| {key} | {r['label']} | {fmt(r['steps_per_s'])} | "
+            f"{' / '.join(fmt(x) for x in r['steps_per_s_repeats'])} |"
+        )
     lines += ["", "| ratio | value | target |", "|---|---:|---:|"]
     for name, value in result["ratios"].items():
         target = result["target"].get(name)
@@ -103,11 +81,18 @@ def main(argv=None) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    cfg = ({"target_s": 0.15, "repeats": 2, "warm_s": 0.05} if args.quick
-           else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3})
+    cfg = (
+        {"target_s": 0.15, "repeats": 2, "warm_s": 0.05}
+        if args.quick
+        else {"target_s": 0.6, "repeats": 7, "warm_s": 0.3}
+    )
     n, people, beams = args.num_envs, args.people, args.beams
-    benches = [bench_raw(n, people, beams, 0), bench_raw(n, people, beams, 1), bench_task(n, people, beams),
-               bench_torchrl(n, people, beams)]
+    benches = [
+        social_nav_raw(n, people, beams, 0),
+        social_nav_raw(n, people, beams, 1),
+        bench_task(n, people, beams),
+        bench_torchrl(n, people, beams),
+    ]
     for b in benches:
         warm_up(b, cfg["target_s"], cfg["warm_s"])
     for _ in range(cfg["repeats"]):
@@ -116,10 +101,18 @@ def main(argv=None) -> dict:
     rows = {b.key: bench_result(b) for b in benches}
     raw_key = max((k for k in rows if k.startswith("raw/")), key=lambda k: rows[k]["steps_per_s"])
     raw = rows[raw_key]["steps_per_s"]
-    ratios = {"ours-TorchRL / raw-best": rows["ours/torchrl"]["steps_per_s"] / raw,
-              "ours-numpy / raw-best": rows["ours/numpy"]["steps_per_s"] / raw}
-    result = {"machine": machine_info(), "config": {**cfg, "num_envs": n, "people": people, "beams": beams},
-              "rows": rows, "raw_best": raw_key, "ratios": ratios, "target": {"ours-TorchRL / raw-best": 0.5}}
+    ratios = {
+        "ours-TorchRL / raw-best": rows["ours/torchrl"]["steps_per_s"] / raw,
+        "ours-numpy / raw-best": rows["ours/numpy"]["steps_per_s"] / raw,
+    }
+    result = {
+        "machine": machine_info(),
+        "config": {**cfg, "num_envs": n, "people": people, "beams": beams},
+        "rows": rows,
+        "raw_best": raw_key,
+        "ratios": ratios,
+        "target": {"ours-TorchRL / raw-best": 0.5},
+    }
     text = render(result)
     print(text)
     out = Path(args.out)

@@ -27,21 +27,20 @@ action distribution is the same kind (a clipped Gaussian with a state-independen
 Wall time counts everything after the agent's start, evaluations included (ours
 evaluates inline in train.py, so SB3's evaluations are counted too).
 
-    python benchmarks/social_nav_vs_sb3.py --minutes 10
+    python -m benchmarks.social_nav_vs_sb3 --minutes 10
 
 ``--frames``, ``--num-envs`` and ``--eval-episodes`` make tiny runs (the smoke test); the
 defaults are the experiment's.
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.vs_sb3_common import (RESULTS, Comparison, SB3Agent, compare, composed_config, header,  # noqa: E402
-                                      run_ours, run_sb3)
+from benchmarks.harness import composed_config
+from benchmarks.vs_sb3_common import RESULTS, Comparison, SB3Agent, compare, header, run_ours, run_sb3
 
 EXPERIMENT = "experiment=social_nav_ppo"
 ENV_CONF = "conf/env/social_nav.yaml"
@@ -72,8 +71,11 @@ def size_overrides(num_envs: int | None) -> list[str]:
     rollout = base.algo.frames_per_batch // base.env.num_envs
     minibatches = base.algo.frames_per_batch // base.algo.minibatch_size
     fpb = num_envs * rollout
-    return [f"env.num_envs={num_envs}", f"algo.frames_per_batch={fpb}",
-            f"algo.minibatch_size={max(fpb // minibatches, 1)}"]
+    return [
+        f"env.num_envs={num_envs}",
+        f"algo.frames_per_batch={fpb}",
+        f"algo.minibatch_size={max(fpb // minibatches, 1)}",
+    ]
 
 
 def comparison(episodes: int, eval_seed: int) -> Comparison:
@@ -83,15 +85,26 @@ def comparison(episodes: int, eval_seed: int) -> Comparison:
 
     env_cfg = OmegaConf.load(Path(__file__).resolve().parents[1] / ENV_CONF)
     return Comparison(
-        stem="social_nav_vs_sb3", env_conf=ENV_CONF, gym_id="torchrl_nav/SocialNav-v0",
-        train_args=(EXPERIMENT,), metric="success", point_key="success", target=TARGET,
-        target_tag="target", episodes=episodes, eval_seed=eval_seed,
+        stem="social_nav_vs_sb3",
+        env_conf=ENV_CONF,
+        gym_id="torchrl_nav/SocialNav-v0",
+        train_args=(EXPERIMENT,),
+        metric="success",
+        point_key="success",
+        target=TARGET,
+        target_tag="target",
+        episodes=episodes,
+        eval_seed=eval_seed,
         title="social_nav: ours vs SB3 PPO",
         what=f"Success rate on the same {episodes} test episodes (seed {eval_seed}; 7 obstacles, 3 people), 95% CI",
-        target_text=f"{TARGET:.2f} success", plot_title="social_nav: TorchRL PPO (ours) vs SB3 PPO",
-        ylabel=f"success rate ({episodes} episodes)", target_label=f"paper PPO ({TARGET:.2f})", digits=2,
+        target_text=f"{TARGET:.2f} success",
+        plot_title="social_nav: TorchRL PPO (ours) vs SB3 PPO",
+        ylabel=f"success rate ({episodes} episodes)",
+        target_label=f"paper PPO ({TARGET:.2f})",
+        digits=2,
         gym_kwargs=task_overrides(env_cfg),  # the config's task, not only the dataclass defaults
-        notes=NOT_MIRRORED)
+        notes=NOT_MIRRORED,
+    )
 
 
 def sb3_oursettings(algo_cfg, num_envs: int) -> SB3Agent:
@@ -101,35 +114,56 @@ def sb3_oursettings(algo_cfg, num_envs: int) -> SB3Agent:
     from torchrl_nav.models.mlp import ACTIVATIONS
 
     hidden = list(algo_cfg.hidden)
-    kwargs = dict(n_steps=algo_cfg.frames_per_batch // num_envs, batch_size=algo_cfg.minibatch_size,
-                  n_epochs=algo_cfg.epochs, learning_rate=algo_cfg.lr, gamma=algo_cfg.gamma,
-                  gae_lambda=algo_cfg.gae_lambda, clip_range=algo_cfg.clip_epsilon,
-                  ent_coef=algo_cfg.entropy_coeff, vf_coef=algo_cfg.critic_coeff,
-                  max_grad_norm=algo_cfg.grad_clip, normalize_advantage=True,
-                  policy_kwargs=dict(net_arch=dict(pi=hidden, vf=hidden), activation_fn=ACTIVATIONS[algo_cfg.activation],
-                                     ortho_init=False,  # ours keeps PyTorch's default init
-                                     optimizer_kwargs=dict(eps=1e-8)))  # torch's Adam default, as ours (SB3: 1e-5)
+    kwargs = dict(
+        n_steps=algo_cfg.frames_per_batch // num_envs,
+        batch_size=algo_cfg.minibatch_size,
+        n_epochs=algo_cfg.epochs,
+        learning_rate=algo_cfg.lr,
+        gamma=algo_cfg.gamma,
+        gae_lambda=algo_cfg.gae_lambda,
+        clip_range=algo_cfg.clip_epsilon,
+        ent_coef=algo_cfg.entropy_coeff,
+        vf_coef=algo_cfg.critic_coeff,
+        max_grad_norm=algo_cfg.grad_clip,
+        normalize_advantage=True,
+        policy_kwargs=dict(
+            net_arch=dict(pi=hidden, vf=hidden),
+            activation_fn=ACTIVATIONS[algo_cfg.activation],
+            ortho_init=False,  # ours keeps PyTorch's default init
+            optimizer_kwargs=dict(eps=1e-8),
+        ),
+    )  # torch's Adam default, as ours (SB3: 1e-5)
     return SB3Agent(PPO, n_envs=num_envs, kwargs=kwargs, reward_scale=float(algo_cfg.reward_scale))
 
 
 def sb3_agents(cfg) -> dict[str, SB3Agent]:
     from stable_baselines3 import PPO
 
-    return {"sb3_default": SB3Agent(PPO, n_envs=8, defaults=True),
-            "sb3_oursettings": sb3_oursettings(cfg.algo, int(cfg.env.num_envs))}
+    return {
+        "sb3_default": SB3Agent(PPO, n_envs=8, defaults=True),
+        "sb3_oursettings": sb3_oursettings(cfg.algo, int(cfg.env.num_envs)),
+    }
 
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--minutes", type=float, default=10.0, help="wall-clock budget per agent")
     p.add_argument("--eval-every", type=float, default=20.0, help="SB3: seconds between evaluations")
-    p.add_argument("--ours-eval-interval", type=int, default=5,
-                   help="ours: iterations (8192 frames at the experiment's size) between evals")
+    p.add_argument(
+        "--ours-eval-interval",
+        type=int,
+        default=5,
+        help="ours: iterations (8192 frames at the experiment's size) between evals",
+    )
     p.add_argument("--agents", default="ours,sb3_default,sb3_oursettings")
     p.add_argument("--frames", type=int, default=None, help="also stop each agent at this many env steps")
-    p.add_argument("--num-envs", type=int, default=None,
-                   help="ours and sb3_oursettings: envs (rollout length and minibatches per epoch kept); "
-                        "default the experiment's 64")
+    p.add_argument(
+        "--num-envs",
+        type=int,
+        default=None,
+        help="ours and sb3_oursettings: envs (rollout length and minibatches per epoch kept); "
+        "default the experiment's 64",
+    )
     p.add_argument("--eval-episodes", type=int, default=None, help="default the experiment's eval.episodes (100)")
     p.add_argument("--out", type=Path, default=RESULTS, help="folder for social_nav_vs_sb3.{json,md,png}")
     return p.parse_args(argv)
@@ -143,12 +177,17 @@ def main(argv=None) -> str:
     cfg = our_config(extra)
     cmp = comparison(int(cfg.eval.episodes), int(cfg.eval.seed))
     shown = sys.argv[1:] if argv is None else list(argv)
-    out = header(cmp, args.minutes, f"{cmp.episodes} test episodes, seed {cmp.eval_seed}, deterministic policy, "
-                 "success rate", "python benchmarks/social_nav_vs_sb3.py " + " ".join(map(str, shown)))
+    out = header(
+        cmp,
+        args.minutes,
+        f"{cmp.episodes} test episodes, seed {cmp.eval_seed}, deterministic policy, success rate",
+        "python -m benchmarks.social_nav_vs_sb3 " + " ".join(map(str, shown)),
+    )
     runners = {"ours": lambda: run_ours(cmp, args.minutes, args.ours_eval_interval, args.frames, extra)}
     for name, agent in sb3_agents(cfg).items():
-        runners[name] = lambda name=name, agent=agent: run_sb3(cmp, name, agent, args.minutes, args.eval_every,
-                                                               args.frames)
+        runners[name] = lambda name=name, agent=agent: run_sb3(
+            cmp, name, agent, args.minutes, args.eval_every, args.frames
+        )
     table = compare(cmp, out, args.agents.split(","), runners, args.out)
     print(table)
     return table

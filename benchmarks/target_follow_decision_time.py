@@ -1,26 +1,26 @@
 """Decision time of target_follow actors on this CPU: batch 1, median of 1000 forward passes.
 
-    python benchmarks/target_follow_decision_time.py [--calls 1000] [--threads 1] [--out benchmarks/results]
+    python -m benchmarks.target_follow_decision_time [--calls 1000] [--threads 1] [--out benchmarks/results]
 
 The paper reports 0.04 s per decision for its actor; this times the same architecture
 (``algo.model=paper``) and our default actor, built from the env's specs, in eval mode under
 ``torch.no_grad()``, after 50 warm-up calls; and the time of one DDPG gradient update of the
 paper-sized networks at its batch of 200.  Writes ``target_follow_decision_time.json`` / ``.md``.
 """
+
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+import numpy as np
+import torch
 
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
+from benchmarks.harness import machine_info
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def actor_of(model: str, hidden: list[int]):
@@ -79,18 +79,26 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "results"))
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    from benchmarks.env_throughput import machine_info
-
     rows = {}
     for name, model, hidden in (("paper", "paper", [128, 128]), ("default", "default", [128, 128])):
         actor, env = actor_of(model, hidden)
         rows[name] = time_actor(actor, env, args.calls)
     update_s = time_paper_update()
-    result = {"machine": machine_info(), "config": vars(args), "rows": rows, "paper_ms": 40.0,
-              "paper_ddpg_update_s_batch200": update_s}
-    lines = ["# target_follow decision time (batch 1, TorchRL actor module, torch.no_grad)", "",
-             f"{args.calls} calls after 50 warm-up calls, {args.threads} torch thread(s); the paper: 40 ms.", "",
-             "| actor | parameters | median (ms) | p90 (ms) |", "|---|---:|---:|---:|"]
+    result = {
+        "machine": machine_info(),
+        "config": vars(args),
+        "rows": rows,
+        "paper_ms": 40.0,
+        "paper_ddpg_update_s_batch200": update_s,
+    }
+    lines = [
+        "# target_follow decision time (batch 1, TorchRL actor module, torch.no_grad)",
+        "",
+        f"{args.calls} calls after 50 warm-up calls, {args.threads} torch thread(s); the paper: 40 ms.",
+        "",
+        "| actor | parameters | median (ms) | p90 (ms) |",
+        "|---|---:|---:|---:|",
+    ]
     for name, r in rows.items():
         lines.append(f"| {name} | {r['params']:,} | {r['median_ms']:.3f} | {r['p90_ms']:.3f} |")
     lines += ["", f"One DDPG update of the paper-sized actor and critic at batch 200: {update_s:.2f} s."]

@@ -1,19 +1,19 @@
 """Per-task peer throughput: ours beside raw MuJoCo, Stable-Baselines3 and TorchRL's MujocoEnv, in one run.
 
-    python benchmarks/task_peers.py [--quick] [--tasks drone2d social_nav maze target_follow kuka_grasp]
+    python -m benchmarks.task_peers [--quick] [--tasks drone2d social_nav maze target_follow kuka_grasp]
                                     [--num-envs N] [--repeats R] [--target-s S] [--out benchmarks/results]
 
 For every task at num_envs 256 (kuka_grasp 64: it renders an image per env step), at the task's
 default settings, env steps per second under uniformly random actions of
 
 raw        the limit: the task's model and sensors in ``mujoco.batch.Batch`` and nothing else
-           (benchmarks/scaling.py's point builder for the task);
+           (the task's point in benchmarks/harness.py, as benchmarks/scaling.py draws it);
 ours       ``BatchedMujocoEnv(task).step_and_maybe_reset`` (the same point's other row);
 sb3        Stable-Baselines3 ``DummyVecEnv(8)`` and ``SubprocVecEnv(2)`` over ``REGISTERED[task].gym_id``, our
            task as a single-env Gymnasium env (one MuJoCo sim each, the same task code); the best
            of the two is the SB3 figure;
 mujocoenv  TorchRL's ``MujocoEnv`` (backend "mujoco"), alone and in ``ParallelEnv(2)``: for drone2d
-           env_throughput.py's peer (drone2d's rules), for the others
+           env_throughput.py's peer (drone2d's rules, benchmarks/harness.py), for the others
            benchmarks/peers/mujocoenv_generic.py, physics only (no LiDAR/people/rendering/rules),
            so it does less work than ours.  If MujocoEnv cannot run a task, its error is recorded
            and the rows are left out.
@@ -22,13 +22,14 @@ The issue's targets, per task: ours/raw >= 0.5; ours/SB3 >= 3 where the limit al
 >= 3; otherwise n/a, and raw/SB3 is reported beside it); ours / MujocoEnv-ParallelEnv >= 20, by the
 same rule (n/a where raw / MujocoEnv < 20: its physics-only peer does less work than the raw limit).
 
-Timing as in benchmarks/env_throughput.py, one task at a time: every row of the task built
+Timing as in benchmarks/harness.py, one task at a time: every row of the task built
 (worker processes started), warmed up, then ``--repeats`` repeats of about ``--target-s`` s taken
 round-robin over the task's rows, so a load spike hits them alike; best repeat kept; the task's
 rows and workers are closed before the next task.  Defaults 5 x 0.6 s, ``--quick`` 3 x 0.3 s.
 Writes ``task_peers.json`` (every repeat of every row, machine, settings, commit) and
 ``task_peers.md`` (one table) to ``--out``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,21 +43,38 @@ import tempfile
 import time
 import traceback
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: kuka_grasp renders headless
 
+from benchmarks.harness import (  # noqa: E402
+    SOCIAL_NAV_DEFAULTS,
+    TASKS,
+    Bench,
+    bench_result,
+    bench_sb3,
+    bench_torchrl_mujoco,
+    drone2d_point,
+    fmt,
+    kuka_point,
+    kuka_task,
+    machine_info,
+    machine_summary,
+    markdown_table,
+    maze_point,
+    maze_task,
+    social_nav_point,
+    social_nav_task,
+    target_follow_point,
+    target_follow_task,
+    time_once,
+    torchrl_loop,
+    warm_up,
+)
+
 REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
-from benchmarks.env_throughput import (Bench, bench_result, bench_sb3, bench_torchrl_mujoco, fmt,  # noqa: E402
-                                       machine_info, machine_summary, time_once, warm_up)
-from benchmarks.scaling import (SOCIAL_NAV_DEFAULTS, TASKS, _maze_task, _target_follow_task,  # noqa: E402
-                                drone2d_point, kuka_point, maze_point, social_nav_point, target_follow_point)
-
 SB3_VECS = (("DummyVecEnv", 8), ("SubprocVecEnv", 2))
 MUJOCOENV_WORKERS = 2
 TARGETS = {"raw": 0.5, "sb3": 3.0, "mujocoenv": 20.0}  # ours / peer, from the issue
@@ -65,12 +83,13 @@ RAW, OURS, MUJOCOENV_PARALLEL = "raw", "ours/torchrl", "torchrl-mujocoenv/parall
 
 # ---- what is measured per task ------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class TaskSetup:
     num_envs: int
-    point: Callable[[int], tuple[Bench, Bench]]       # scaling.py's (raw, ours) rows at num_envs
-    mujocoenv: Callable[[int, dict], list[Bench]]     # (workers, status) -> the MujocoEnv rows
-    params: dict                                      # the settings the rows share, for the report
+    point: Callable[[int], tuple[Bench, Bench]]  # the task's (raw, ours) point at num_envs
+    mujocoenv: Callable[[int, dict], list[Bench]]  # (workers, status) -> the MujocoEnv rows
+    params: dict  # the settings the rows share, for the report
 
 
 def generic_mujocoenv_rows(build_probe: Callable[[], object], workers: int, status: dict) -> list[Bench]:
@@ -78,11 +97,11 @@ def generic_mujocoenv_rows(build_probe: Callable[[], object], workers: int, stat
     and a ParallelEnv of ``workers``."""
     from torchrl.envs import ParallelEnv
 
-    from benchmarks.env_throughput import _torchrl_loop
     from benchmarks.peers.mujocoenv_generic import PEER_NOTE, compiled_xml, make_physics_env
 
-    status.update(impl="benchmarks/peers/mujocoenv_generic.py PhysicsOnlyMujocoEnv (backend='mujoco')",
-                  note=PEER_NOTE, error=None)
+    status.update(
+        impl="benchmarks/peers/mujocoenv_generic.py PhysicsOnlyMujocoEnv (backend='mujoco')", note=PEER_NOTE, error=None
+    )
     workdir = tempfile.TemporaryDirectory(prefix="task_peers_")  # until the workers have loaded the XML
     try:
         probe, xml = compiled_xml(build_probe, Path(workdir.name))
@@ -90,7 +109,7 @@ def generic_mujocoenv_rows(build_probe: Callable[[], object], workers: int, stat
         single = factory()
         penv = ParallelEnv(workers, factory)
         penv.set_seed(0)
-        parallel_loop = _torchrl_loop(penv)  # its reset starts the workers
+        parallel_loop = torchrl_loop(penv)  # its reset starts the workers
     except Exception as err:
         status["error"] = f"MujocoEnv could not run: {type(err).__name__}: {err}"
         workdir.cleanup()
@@ -102,10 +121,24 @@ def generic_mujocoenv_rows(build_probe: Callable[[], object], workers: int, stat
         penv.close()
         workdir.cleanup()
 
-    return [Bench("torchrl-mujocoenv/single", f"{name}, 1 env, in process ({PEER_NOTE})", 1, _torchrl_loop(single), 1,
-                  close=single.close),
-            Bench(MUJOCOENV_PARALLEL, f"ParallelEnv({workers}, {name}) ({PEER_NOTE})", workers, parallel_loop,
-                  workers, close=close_parallel)]
+    return [
+        Bench(
+            "torchrl-mujocoenv/single",
+            f"{name}, 1 env, in process ({PEER_NOTE})",
+            1,
+            torchrl_loop(single),
+            1,
+            close=single.close,
+        ),
+        Bench(
+            MUJOCOENV_PARALLEL,
+            f"ParallelEnv({workers}, {name}) ({PEER_NOTE})",
+            workers,
+            parallel_loop,
+            workers,
+            close=close_parallel,
+        ),
+    ]
 
 
 def drone2d_mujocoenv_rows(workers: int, status: dict) -> list[Bench]:
@@ -116,8 +149,6 @@ def drone2d_mujocoenv_rows(workers: int, status: dict) -> list[Bench]:
 
 
 def task_setups() -> dict[str, TaskSetup]:
-    from benchmarks.kuka_throughput import _task as kuka_task
-    from benchmarks.social_nav_throughput import _task as social_nav_task
     from torchrl_nav.envs.builder import task_params
 
     people, beams = SOCIAL_NAV_DEFAULTS["people"], SOCIAL_NAV_DEFAULTS["beams"]
@@ -128,27 +159,45 @@ def task_setups() -> dict[str, TaskSetup]:
 
     return {
         "drone2d": TaskSetup(256, drone2d_point, drone2d_mujocoenv_rows, {}),
-        "social_nav": TaskSetup(256, lambda n: social_nav_point(n, people, beams),
-                                generic(lambda: social_nav_task(1, people, beams)), {"people": people, "beams": beams}),
-        "maze": TaskSetup(256, lambda n: maze_point(n, None), generic(lambda: _maze_task(1, None)),
-                          {"beams": "task default (25, forward fan)"}),
-        "target_follow": TaskSetup(256, lambda n: target_follow_point(n, "kinematic"),
-                                   generic(lambda: _target_follow_task(1, "kinematic")), {"robot": "kinematic"}),
-        "kuka_grasp": TaskSetup(64, lambda n: kuka_point(n, size), generic(lambda: kuka_task(1, size, 0)),
-                                {"image_size": size}),
+        "social_nav": TaskSetup(
+            256,
+            lambda n: social_nav_point(n, people, beams),
+            generic(lambda: social_nav_task(1, people, beams)),
+            {"people": people, "beams": beams},
+        ),
+        "maze": TaskSetup(
+            256,
+            lambda n: maze_point(n, None),
+            generic(lambda: maze_task(1, None)),
+            {"beams": "task default (25, forward fan)"},
+        ),
+        "target_follow": TaskSetup(
+            256,
+            lambda n: target_follow_point(n, "kinematic"),
+            generic(lambda: target_follow_task(1, "kinematic")),
+            {"robot": "kinematic"},
+        ),
+        "kuka_grasp": TaskSetup(
+            64, lambda n: kuka_point(n, size), generic(lambda: kuka_task(1, size, 0)), {"image_size": size}
+        ),
     }
 
 
 # ---- measuring one task -------------------------------------------------------------------
 
+
 def _failure(key: str, err: Exception) -> dict:
     print(f"    {key} FAILED: {type(err).__name__}: {err}", flush=True)
-    return {"steps_per_s": None, "label": key, "error": f"{type(err).__name__}: {err}",
-            "traceback": traceback.format_exc()}
+    return {
+        "steps_per_s": None,
+        "label": key,
+        "error": f"{type(err).__name__}: {err}",
+        "traceback": traceback.format_exc(),
+    }
 
 
 def point_rows(setup: TaskSetup, num_envs: int) -> list[Bench]:
-    """scaling.py's (raw, ours) rows under one name for every task (its builders name them per task)."""
+    """The task's (raw, ours) point under one name for every task (its builders name them per task)."""
     raw, ours = setup.point(num_envs)
     raw.key, ours.key = RAW, OURS
     return [raw, ours]
@@ -161,8 +210,10 @@ def build_rows(task: str, setup: TaskSetup, num_envs: int, status: dict) -> tupl
     from torchrl_nav.tasks import TASKS as REGISTERED
 
     builders = [("raw+ours", functools.partial(point_rows, setup, num_envs))]
-    builders += [(f"sb3/{vec}x{k}", functools.partial(bench_sb3, REGISTERED[task].gym_id, "ours-gym", vec, k))
-                 for vec, k in SB3_VECS]
+    builders += [
+        (f"sb3/{vec}x{k}", functools.partial(bench_sb3, REGISTERED[task].gym_id, "ours-gym", vec, k))
+        for vec, k in SB3_VECS
+    ]
     builders.append(("torchrl-mujocoenv", functools.partial(setup.mujocoenv, MUJOCOENV_WORKERS, status)))
     benches, failed = [], {}
     for key, build in builders:
@@ -208,8 +259,7 @@ def measure_task(task: str, setup: TaskSetup, num_envs: int, cfg: dict) -> dict:
     rows.update(failed)
     for bench in benches:
         _close(bench)
-    return {"num_envs": num_envs, "params": setup.params, "rows": rows, "mujocoenv": status,
-            "summary": summarise(rows)}
+    return {"num_envs": num_envs, "params": setup.params, "rows": rows, "mujocoenv": status, "summary": summarise(rows)}
 
 
 def _sps(rows: dict, key: str | None) -> float | None:
@@ -236,22 +286,46 @@ def summarise(rows: dict) -> dict:
     # the same rule for MujocoEnv: its generic peer does physics only (no rays, people or images),
     # so where even the raw limit of our work is under 20x of it, no env of ours could reach 20x
     mujocoenv_applies = raw_mujocoenv is not None and raw_mujocoenv >= TARGETS["mujocoenv"]
-    return {"raw": raw, "ours": ours, "ours_over_raw": ours_raw,
-            "sb3_best": sb3, "sb3": sb3_sps, "ours_over_sb3": ours_sb3, "raw_over_sb3": raw_sb3,
-            "mujocoenv_parallel": mujocoenv, "ours_over_mujocoenv": ours_mujocoenv,
-            "raw_over_mujocoenv": raw_mujocoenv,
-            "targets": TARGETS, "sb3_target_applies": sb3_applies, "mujocoenv_target_applies": mujocoenv_applies,
-            "meets": {"raw": _meets(ours_raw, TARGETS["raw"]),
-                      "sb3": _meets(ours_sb3, TARGETS["sb3"]) if sb3_applies else None,
-                      "mujocoenv": _meets(ours_mujocoenv, TARGETS["mujocoenv"]) if mujocoenv_applies else None}}
+    return {
+        "raw": raw,
+        "ours": ours,
+        "ours_over_raw": ours_raw,
+        "sb3_best": sb3,
+        "sb3": sb3_sps,
+        "ours_over_sb3": ours_sb3,
+        "raw_over_sb3": raw_sb3,
+        "mujocoenv_parallel": mujocoenv,
+        "ours_over_mujocoenv": ours_mujocoenv,
+        "raw_over_mujocoenv": raw_mujocoenv,
+        "targets": TARGETS,
+        "sb3_target_applies": sb3_applies,
+        "mujocoenv_target_applies": mujocoenv_applies,
+        "meets": {
+            "raw": _meets(ours_raw, TARGETS["raw"]),
+            "sb3": _meets(ours_sb3, TARGETS["sb3"]) if sb3_applies else None,
+            "mujocoenv": _meets(ours_mujocoenv, TARGETS["mujocoenv"]) if mujocoenv_applies else None,
+        },
+    }
 
 
 # ---- report -------------------------------------------------------------------------------
 
-HEADER = ["task", "envs", "raw steps/s", "ours steps/s", "ours/raw", "SB3 best steps/s (vec)", "ours/SB3",
-          "raw/SB3 (limit)", f"MujocoEnv ParallelEnv({MUJOCOENV_WORKERS}) steps/s", "ours/MujocoEnv",
-          "raw/MujocoEnv (limit)",
-          f">= {TARGETS['raw']:g} raw", f">= {TARGETS['sb3']:g}x SB3", f">= {TARGETS['mujocoenv']:g}x MujocoEnv"]
+HEADER = [
+    "task",
+    "envs",
+    "raw steps/s",
+    "ours steps/s",
+    "ours/raw",
+    "SB3 best steps/s (vec)",
+    "ours/SB3",
+    "raw/SB3 (limit)",
+    f"MujocoEnv ParallelEnv({MUJOCOENV_WORKERS}) steps/s",
+    "ours/MujocoEnv",
+    "raw/MujocoEnv (limit)",
+    f">= {TARGETS['raw']:g} raw",
+    f">= {TARGETS['sb3']:g}x SB3",
+    f">= {TARGETS['mujocoenv']:g}x MujocoEnv",
+]
 
 
 def _num(x: float | None) -> str:
@@ -271,10 +345,24 @@ def table_body(tasks: dict) -> list[list[str]]:
     for task, result in tasks.items():
         s = result["summary"]
         sb3 = _num(s["sb3"]) + (f" ({s['sb3_best'].rsplit('/', 1)[-1]})" if s["sb3_best"] else "")
-        body.append([task, str(result["num_envs"]), _num(s["raw"]), _num(s["ours"]), _times(s["ours_over_raw"]),
-                     sb3, _times(s["ours_over_sb3"]), _times(s["raw_over_sb3"]), _num(s["mujocoenv_parallel"]),
-                     _times(s["ours_over_mujocoenv"]), _times(s["raw_over_mujocoenv"]), _flag(s["meets"]["raw"]), _flag(s["meets"]["sb3"]),
-                     _flag(s["meets"]["mujocoenv"])])
+        body.append(
+            [
+                task,
+                str(result["num_envs"]),
+                _num(s["raw"]),
+                _num(s["ours"]),
+                _times(s["ours_over_raw"]),
+                sb3,
+                _times(s["ours_over_sb3"]),
+                _times(s["raw_over_sb3"]),
+                _num(s["mujocoenv_parallel"]),
+                _times(s["ours_over_mujocoenv"]),
+                _times(s["raw_over_mujocoenv"]),
+                _flag(s["meets"]["raw"]),
+                _flag(s["meets"]["sb3"]),
+                _flag(s["meets"]["mujocoenv"]),
+            ]
+        )
     return body
 
 
@@ -282,14 +370,9 @@ def aligned(header: list[str], body: list[list[str]]) -> list[str]:
     widths = [max(len(row[i]) for row in [header, *body]) for i in range(len(header))]
 
     def line(row):  # the task name left-aligned, the numbers right-aligned
-        return "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths)))
+        return "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths, strict=True)))
 
     return [line(header), "  ".join("-" * w for w in widths), *map(line, body)]
-
-
-def markdown_table(header: list[str], body: list[list[str]]) -> list[str]:
-    return (["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
-            + ["| " + " | ".join(row) + " |" for row in body])
 
 
 def notes(tasks: dict) -> list[str]:
@@ -298,8 +381,10 @@ def notes(tasks: dict) -> list[str]:
     for task, result in tasks.items():
         status = result["mujocoenv"]
         if status.get("note"):
-            out.append(f"{task}: MujocoEnv peer = {status.get('impl', '?')}; {status['note']}"
-                       + (f"; {status['error']}" if status.get("error") else ""))
+            out.append(
+                f"{task}: MujocoEnv peer = {status.get('impl', '?')}; {status['note']}"
+                + (f"; {status['error']}" if status.get("error") else "")
+            )
         for key, row in result["rows"].items():
             if row.get("steps_per_s") is None:
                 out.append(f"{task}: row {key} FAILED: {row['error']}")
@@ -307,19 +392,27 @@ def notes(tasks: dict) -> list[str]:
 
 
 def method_sentence(cfg: dict) -> str:
-    return (f"Env steps per second under uniformly random actions, one task at a time: all its rows built, "
-            f"warmed up, then best of {cfg['repeats']} repeats of ~{cfg['target_s']} s taken round-robin over "
-            f"them; raw = the task's model and sensors in mujoco.batch.Batch (benchmarks/scaling.py), ours = "
-            f"BatchedMujocoEnv step_and_maybe_reset, SB3 = best of {', '.join(f'{v}({k})' for v, k in SB3_VECS)} "
-            f"over the task's Gymnasium env, MujocoEnv = TorchRL's MujocoEnv in ParallelEnv({MUJOCOENV_WORKERS}).")
+    return (
+        f"Env steps per second under uniformly random actions, one task at a time: all its rows built, "
+        f"warmed up, then best of {cfg['repeats']} repeats of ~{cfg['target_s']} s taken round-robin over "
+        f"them; raw = the task's model and sensors in mujoco.batch.Batch (benchmarks/scaling.py), ours = "
+        f"BatchedMujocoEnv step_and_maybe_reset, SB3 = best of {', '.join(f'{v}({k})' for v, k in SB3_VECS)} "
+        f"over the task's Gymnasium env, MujocoEnv = TorchRL's MujocoEnv in ParallelEnv({MUJOCOENV_WORKERS})."
+    )
 
 
 def write_markdown(result: dict, path: Path) -> None:
     m = result["machine"]
-    lines = [f"# Per-task peer throughput ({m['date']})", "",
-             machine_summary(m, result["loadavg_end"], "rows of one task") + ".", "",
-             method_sentence(result["settings"]) + (" **--quick run.**" if result["quick"] else ""), "",
-             f"Rerun: `{result['command']}` (commit {result['commit']}).", ""]
+    lines = [
+        f"# Per-task peer throughput ({m['date']})",
+        "",
+        machine_summary(m, result["loadavg_end"], "rows of one task") + ".",
+        "",
+        method_sentence(result["settings"]) + (" **--quick run.**" if result["quick"] else ""),
+        "",
+        f"Rerun: `{result['command']}` (commit {result['commit']}).",
+        "",
+    ]
     lines += markdown_table(HEADER, table_body(result["tasks"]))
     lines += [""] + [f"- {n}" for n in notes(result["tasks"])]
     path.write_text("\n".join(lines) + "\n")
@@ -333,6 +426,7 @@ def write_outputs(result: dict, out: Path) -> None:
 
 
 # ---- command line -------------------------------------------------------------------------
+
 
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -348,9 +442,16 @@ def parse_args(argv):
 def settings(args) -> dict:
     repeats = args.repeats or (3 if args.quick else 5)
     target_s = args.target_s or (0.3 if args.quick else 0.6)
-    return {"repeats": repeats, "target_s": target_s, "warm_s": target_s / 2, "nthread": 0, "torch_threads": 1,
-            "sb3_vecs": [f"{v}({k})" for v, k in SB3_VECS], "mujocoenv_workers": MUJOCOENV_WORKERS,
-            "num_envs_override": args.num_envs}
+    return {
+        "repeats": repeats,
+        "target_s": target_s,
+        "warm_s": target_s / 2,
+        "nthread": 0,
+        "torch_threads": 1,
+        "sb3_vecs": [f"{v}({k})" for v, k in SB3_VECS],
+        "mujocoenv_workers": MUJOCOENV_WORKERS,
+        "num_envs_override": args.num_envs,
+    }
 
 
 def main(argv=None) -> dict:
@@ -369,12 +470,19 @@ def main(argv=None) -> dict:
     info = machine_info()
     t_start = time.perf_counter()
     setups = task_setups()
-    tasks = {task: measure_task(task, setups[task], args.num_envs or setups[task].num_envs, cfg)
-             for task in args.tasks}
-    result = {"benchmark": "per-task peer throughput", "unit": "env steps per second", "quick": bool(args.quick),
-              "command": shlex.join(["python", "benchmarks/task_peers.py", *argv]), "commit": git_commit(),
-              "settings": cfg, "machine": info, "tasks": tasks, "seconds": time.perf_counter() - t_start,
-              "loadavg_end": list(os.getloadavg())}
+    tasks = {task: measure_task(task, setups[task], args.num_envs or setups[task].num_envs, cfg) for task in args.tasks}
+    result = {
+        "benchmark": "per-task peer throughput",
+        "unit": "env steps per second",
+        "quick": bool(args.quick),
+        "command": shlex.join(["python", "-m", "benchmarks.task_peers", *argv]),
+        "commit": git_commit(),
+        "settings": cfg,
+        "machine": info,
+        "tasks": tasks,
+        "seconds": time.perf_counter() - t_start,
+        "loadavg_end": list(os.getloadavg()),
+    }
     print()
     print(machine_summary(info, result["loadavg_end"], "rows of one task"))
     print(method_sentence(cfg))

@@ -1,4 +1,5 @@
-"""What every "ours vs Stable-Baselines3 under the same wall clock" benchmark shares.
+"""What every "ours vs Stable-Baselines3 under the same wall clock" benchmark shares (benchmarks/drone2d_vs_sb3.py,
+benchmarks/social_nav_vs_sb3.py); the helpers of all the benchmarks are in benchmarks/harness.py.
 
 A task's comparison is described once by a :class:`Comparison` (its env, the
 ``launch/train.py`` arguments of ours, the evaluation metric and the paper's target,
@@ -17,6 +18,7 @@ number of envs, keyword arguments, reward scale).  Then:
 Curve points are ``{"wall_s", "frames", <point_key>, "ci95"}``; wall time counts
 everything after an agent's start, evaluations and start-up included.
 """
+
 from __future__ import annotations
 
 import csv
@@ -27,16 +29,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 RESULTS = ROOT / "benchmarks" / "results"
 OURS_FRAMES = 100_000_000  # "forever": ours is stopped by the wall clock, not by total_frames
 SB3_FRAMES = 10**9
@@ -46,27 +47,27 @@ SB3_FRAMES = 10**9
 class Comparison:
     """One task's ours-vs-SB3 comparison: what runs, what is scored, how it is reported."""
 
-    stem: str                      # output file names: <stem>.json / .md / .png
-    env_conf: str                  # the env config the evaluator is built from (relative to the repo)
-    gym_id: str                    # the same task as a Gymnasium env, for SB3
-    train_args: tuple[str, ...]    # launch/train.py arguments that select ours (algo=..., experiment=...)
-    metric: str                    # the evaluation key without "eval/" (train.py logs eval/<metric>)
-    point_key: str                 # the score's name in the curve points of the JSON
-    target: float                  # the paper's headline result
-    target_tag: str                # summary keys: wall_s_to_<tag>, frames_to_<tag>, reached_<tag>
-    episodes: int                  # evaluation episodes (one per env)
+    stem: str  # output file names: <stem>.json / .md / .png
+    env_conf: str  # the env config the evaluator is built from (relative to the repo)
+    gym_id: str  # the same task as a Gymnasium env, for SB3
+    train_args: tuple[str, ...]  # launch/train.py arguments that select ours (algo=..., experiment=...)
+    metric: str  # the evaluation key without "eval/" (train.py logs eval/<metric>)
+    point_key: str  # the score's name in the curve points of the JSON
+    target: float  # the paper's headline result
+    target_tag: str  # summary keys: wall_s_to_<tag>, frames_to_<tag>, reached_<tag>
+    episodes: int  # evaluation episodes (one per env)
     eval_seed: int
-    title: str                     # markdown heading, before ", N min wall clock each"
-    what: str                      # markdown: what the score is and where it comes from
-    target_text: str               # table header: "wall s to <target_text>"
+    title: str  # markdown heading, before ", N min wall clock each"
+    what: str  # markdown: what the score is and where it comes from
+    target_text: str  # table header: "wall s to <target_text>"
     plot_title: str
     ylabel: str
-    target_label: str              # legend of the target line
-    digits: int = 1                # decimals of the score in the table and the log
+    target_label: str  # legend of the target line
+    digits: int = 1  # decimals of the score in the table and the log
     action_mode: str = "continuous"
-    gym_kwargs: dict = field(default_factory=dict)   # task parameters for gymnasium.make
+    gym_kwargs: dict = field(default_factory=dict)  # task parameters for gymnasium.make
     env_overrides: dict = field(default_factory=dict)  # keys of env_conf the evaluation changes (e.g. discrete_set)
-    notes: tuple[str, ...] = ()    # markdown bullets after the table (what SB3 cannot mirror, ...)
+    notes: tuple[str, ...] = ()  # markdown bullets after the table (what SB3 cannot mirror, ...)
 
     @property
     def eval_key(self) -> str:
@@ -80,8 +81,8 @@ class SB3Agent:
     algo: type
     n_envs: int
     kwargs: dict = field(default_factory=dict)
-    reward_scale: float | None = None   # None: the raw reward
-    defaults: bool = False              # SB3 at its defaults: the settings record says only that
+    reward_scale: float | None = None  # None: the raw reward
+    defaults: bool = False  # SB3 at its defaults: the settings record says only that
 
     def settings(self) -> dict:
         """The JSON record of this agent's settings (read after the model is built: SB3 fills
@@ -92,23 +93,13 @@ class SB3Agent:
         return {k: (v if isinstance(v, (int, float, str, bool, type(None), list)) else str(v)) for k, v in raw.items()}
 
 
-def composed_config(overrides: list[str]):
-    """The config ``launch/train.py <overrides>`` runs, resolved (SB3 agents at our settings read it)."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
-    from torchrl_nav.app import CONF_DIR
-
-    with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
-
-
 # ---- scoring -----------------------------------------------------------------
+
 
 def make_evaluator(cmp: Comparison) -> Callable[[Any], tuple[float, float]]:
     """policy -> (mean, 95% CI half width) of the metric on the comparison's evaluation episodes."""
     from omegaconf import OmegaConf
+
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 
     env_cfg = OmegaConf.merge(OmegaConf.load(ROOT / cmp.env_conf), cmp.env_overrides)
@@ -134,30 +125,46 @@ class SB3Policy:
         obs = td["observation"].numpy()
         action, _ = self.model.predict(obs, deterministic=True)
         if self.n_discrete is not None:
-            td["action"] = torch.nn.functional.one_hot(torch.as_tensor(np.asarray(action, np.int64)).reshape(-1),
-                                                       self.n_discrete)
+            td["action"] = torch.nn.functional.one_hot(
+                torch.as_tensor(np.asarray(action, np.int64)).reshape(-1), self.n_discrete
+            )
         else:
             td["action"] = torch.as_tensor(np.asarray(action, np.float32)).reshape(obs.shape[0], -1)
         return td
 
 
 def point(cmp: Comparison, wall_s: float, frames: int, value: float, ci) -> dict:
-    return {"wall_s": round(wall_s, 1), "frames": int(frames), cmp.point_key: float(value),
-            "ci95": float(ci) if ci not in (None, "") else None}
+    return {
+        "wall_s": round(wall_s, 1),
+        "frames": int(frames),
+        cmp.point_key: float(value),
+        "ci95": float(ci) if ci not in (None, "") else None,
+    }
 
 
 def log_point(cmp: Comparison, name: str, p: dict) -> None:
-    print(f"  {name}  {p['wall_s']:6.0f}s {p['frames']:>9} frames  {p[cmp.point_key]:.{cmp.digits}f} "
-          f"{cmp.point_key}", flush=True)
+    print(
+        f"  {name}  {p['wall_s']:6.0f}s {p['frames']:>9} frames  {p[cmp.point_key]:.{cmp.digits}f} {cmp.point_key}",
+        flush=True,
+    )
 
 
 # ---- ours: launch/train.py in a subprocess ------------------------------------
 
-def ours_command(cmp: Comparison, run_dir: Path, eval_interval: int, frames: int | None,
-                 extra: list[str]) -> list[str]:
-    return [sys.executable, "launch/train.py", *cmp.train_args, f"total_frames={frames or OURS_FRAMES}",
-            f"run_dir={run_dir}", "progress=false", "logger=none", f"eval.interval={eval_interval}",
-            "torch_threads=1", *extra]
+
+def ours_command(cmp: Comparison, run_dir: Path, eval_interval: int, frames: int | None, extra: list[str]) -> list[str]:
+    return [
+        sys.executable,
+        "launch/train.py",
+        *cmp.train_args,
+        f"total_frames={frames or OURS_FRAMES}",
+        f"run_dir={run_dir}",
+        "progress=false",
+        "logger=none",
+        f"eval.interval={eval_interval}",
+        "torch_threads=1",
+        *extra,
+    ]
 
 
 def read_eval_rows(metrics: Path, key: str) -> list[dict]:
@@ -182,8 +189,14 @@ def reached(cmp: Comparison, curve: list[dict]) -> bool:
     return bool(curve) and curve[-1][cmp.point_key] >= cmp.target
 
 
-def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | None = None,
-             extra: list[str] | None = None, stop_at_target: bool = False) -> dict:
+def run_ours(
+    cmp: Comparison,
+    minutes: float,
+    eval_interval: int,
+    frames: int | None = None,
+    extra: list[str] | None = None,
+    stop_at_target: bool = False,
+) -> dict:
     """Train ours for ``minutes`` (or until ``frames``, or with ``stop_at_target`` until an evaluation
     reaches the target); its curve is the run's periodic evaluations, stamped with the wall time at
     which this process saw them."""
@@ -192,8 +205,7 @@ def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | 
     print("ours:", " ".join(cmd), flush=True)
     budget = minutes * 60.0
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     curve: list[dict] = []
     seen = 0
     while True:
@@ -201,8 +213,7 @@ def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | 
         finished = proc.poll() is not None  # polled before reading: a finished run's last rows are read
         rows = read_eval_rows(run_dir / "metrics.csv", cmp.eval_key)
         for r in rows[seen:]:
-            curve.append(point(cmp, elapsed, float(r["frames"]), float(r[cmp.eval_key]),
-                               r.get(cmp.eval_key + "_ci95")))
+            curve.append(point(cmp, elapsed, float(r["frames"]), float(r[cmp.eval_key]), r.get(cmp.eval_key + "_ci95")))
             log_point(cmp, "ours", curve[-1])
             if stop_at_target and reached(cmp, curve):
                 break
@@ -219,6 +230,7 @@ def run_ours(cmp: Comparison, minutes: float, eval_interval: int, frames: int | 
 
 
 # ---- SB3 in this process ------------------------------------------------------
+
 
 def make_vec_env(cmp: Comparison, n_envs: int, reward_scale: float | None):
     import importlib
@@ -237,8 +249,17 @@ def make_vec_env(cmp: Comparison, n_envs: int, reward_scale: float | None):
     return DummyVecEnv([make] * n_envs)
 
 
-def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, eval_every_s: float,
-                 frames: int | None, curve: list[dict], stop_at_target: bool = False):
+def sb3_callback(
+    cmp: Comparison,
+    name: str,
+    score,
+    t0: float,
+    budget: float,
+    eval_every_s: float,
+    frames: int | None,
+    curve: list[dict],
+    stop_at_target: bool = False,
+):
     """An SB3 callback that scores the model every ``eval_every_s`` and stops it at the budget
     (with ``stop_at_target``, also at the first score at or above the target)."""
     from stable_baselines3.common.callbacks import BaseCallback
@@ -255,8 +276,11 @@ def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, ev
             self.last = time.perf_counter()
 
         def over(self) -> bool:
-            return (time.perf_counter() - t0 >= budget or (frames is not None and self.num_timesteps >= frames)
-                    or (stop_at_target and reached(cmp, curve)))
+            return (
+                time.perf_counter() - t0 >= budget
+                or (frames is not None and self.num_timesteps >= frames)
+                or (stop_at_target and reached(cmp, curve))
+            )
 
         def _on_step(self) -> bool:
             if self.over():
@@ -268,8 +292,15 @@ def sb3_callback(cmp: Comparison, name: str, score, t0: float, budget: float, ev
     return Evaluate()
 
 
-def run_sb3(cmp: Comparison, name: str, agent: SB3Agent, minutes: float, eval_every_s: float,
-            frames: int | None = None, stop_at_target: bool = False) -> dict:
+def run_sb3(
+    cmp: Comparison,
+    name: str,
+    agent: SB3Agent,
+    minutes: float,
+    eval_every_s: float,
+    frames: int | None = None,
+    stop_at_target: bool = False,
+) -> dict:
     """Train ``agent`` for ``minutes`` (or until ``frames``, or the target), scored periodically and
     once at the end (unless it stopped on reaching the target)."""
     torch.set_num_threads(1)  # as ours (torch_threads=1): more threads fight MuJoCo on few cores
@@ -289,6 +320,7 @@ def run_sb3(cmp: Comparison, name: str, agent: SB3Agent, minutes: float, eval_ev
 
 # ---- results ------------------------------------------------------------------
 
+
 def summarize(cmp: Comparison, curve: list[dict]) -> dict:
     tag, key = cmp.target_tag, cmp.point_key
     first = next((p for p in curve if p[key] >= cmp.target), None)
@@ -298,7 +330,8 @@ def summarize(cmp: Comparison, curve: list[dict]) -> dict:
         f"wall_s_to_{tag}": first["wall_s"] if first else None,
         f"frames_to_{tag}": first["frames"] if first else None,
         f"reached_{tag}": "yes" if first else "not reached within budget",
-        "best": best, "final": final,
+        "best": best,
+        "final": final,
         "wall_s_total": final["wall_s"] if final else None,
         "frames_total": final["frames"] if final else None,
     }
@@ -311,17 +344,27 @@ def fmt(cmp: Comparison, p) -> str:
 
 def header(cmp: Comparison, minutes: float, eval_text: str, command: str) -> dict:
     """The JSON's top level; ``agents`` is filled in by :func:`compare`."""
-    return {"minutes": minutes, "target": cmp.target, "eval": eval_text,
-            "machine": f"{os.cpu_count()} CPU cores", "torch": torch.__version__,
-            "command": command, "agents": {}}
+    return {
+        "minutes": minutes,
+        "target": cmp.target,
+        "eval": eval_text,
+        "machine": f"{os.cpu_count()} CPU cores",
+        "torch": torch.__version__,
+        "command": command,
+        "agents": {},
+    }
 
 
 def markdown(cmp: Comparison, out: dict) -> str:
     tag = cmp.target_tag
-    lines = [f"# {cmp.title}, {out['minutes']} min wall clock each", "",
-             f"{cmp.what}; {out['machine']}. Wall time includes evaluations and start-up.", "",
-             f"| agent | frames in budget | wall s to {cmp.target_text} | frames to {cmp.target_text} | best | final |",
-             "|---|---:|---:|---:|---:|---:|"]
+    lines = [
+        f"# {cmp.title}, {out['minutes']} min wall clock each",
+        "",
+        f"{cmp.what}; {out['machine']}. Wall time includes evaluations and start-up.",
+        "",
+        f"| agent | frames in budget | wall s to {cmp.target_text} | frames to {cmp.target_text} | best | final |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
     for name, a in out["agents"].items():
         s = a["summary"]
         w = f"{s[f'wall_s_to_{tag}']:.0f}" if s[f"wall_s_to_{tag}"] is not None else "not reached within budget"
@@ -336,6 +379,7 @@ def markdown(cmp: Comparison, out: dict) -> str:
 
 def plot(cmp: Comparison, out: dict, path: Path) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -386,8 +430,14 @@ def run_agent(name: str) -> dict:
         return {"curve": [], "error": repr(exc)}
 
 
-def compare(cmp: Comparison, out: dict, names: list[str], runners: dict[str, Callable[[], dict]],
-            out_dir: Path = RESULTS, parallel: int = 1) -> str:
+def compare(
+    cmp: Comparison,
+    out: dict,
+    names: list[str],
+    runners: dict[str, Callable[[], dict]],
+    out_dir: Path = RESULTS,
+    parallel: int = 1,
+) -> str:
     """Run the named agents into ``out["agents"]``, one after the other or ``parallel`` at a time (each
     in a forked process; every agent is single-threaded, so on a 2-core machine 2 at a time give each
     a core), writing the results after each (partial results survive an interrupted run); returns the

@@ -1,4 +1,5 @@
 """Shared fixtures: Hydra-composed configs for in-process runs, small and fast."""
+
 from __future__ import annotations
 
 import os
@@ -23,8 +24,14 @@ def make_cfg(overrides: list[str]):
 
 # a tiny run: 32 drones, short batches, no progress bar, no extra loggers, no Rerun recording (recording a
 # 100-s game costs more than a tiny run trains; test_algos records one run, the scene tests the rest)
-TINY = ["env.num_envs=32", "progress=false", "logger=none", "eval.episodes=8", "eval.record_envs=0",
-        "checkpoint.interval=2"]
+TINY = [
+    "env.num_envs=32",
+    "progress=false",
+    "logger=none",
+    "eval.episodes=8",
+    "eval.record_envs=0",
+    "checkpoint.interval=2",
+]
 
 
 @pytest.fixture
@@ -45,10 +52,13 @@ def write_layout(tmp_path, text: str) -> str:
 @pytest.fixture
 def corridor(tmp_path):
     """A social_nav room: 4 x 4 m, one cylinder 1.5 m ahead of the start, the goal behind the start."""
-    return write_layout(tmp_path, """
+    return write_layout(
+        tmp_path,
+        """
 room: [4.0, 4.0]
 obstacles:
   - {shape: cylinder, radius: 0.25, pos: [1.5, 0.0]}
 start: [0.0, 0.0, 0.0]
 goal: [-1.5, 0.0]
-""")
+""",
+    )

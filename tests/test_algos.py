@@ -1,4 +1,5 @@
 """One tiny training run per algorithm, each of which must beat a random policy."""
+
 from __future__ import annotations
 
 import pytest
@@ -6,33 +7,80 @@ from torchrl.envs.utils import RandomPolicy
 
 from torchrl_nav.config import plan_run
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-from torchrl_nav.evaluation.scoring import load_trained_agent
+from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.train import run_training
 
 # small but real: the same code path as a full run, sized to train for a few seconds
 TINY_ALGOS = {
-    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
-            "total_frames=60000"],
+    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3", "total_frames=60000"],
     # off-policy: few large batches (an update costs ~5-10 ms of overhead here), fast targets (tau),
     # a replay buffer just big enough for the run
-    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
-            "algo.batch_size=512", "algo.buffer_size=24000", "algo.tau=0.05", "algo.alpha_init=0.05",
-            "algo.actor_lr=1e-3", "algo.critic_lr=1e-3", "algo.alpha_lr=1e-3", "algo.hidden=[64,64]",
-            "total_frames=24000"],
-    "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
-            "algo.batch_size=512", "algo.buffer_size=30000", "algo.tau=0.05", "algo.hidden=[64,64]",
-            "algo.eps_annealing_frames=10000", "algo.lr=1e-3", "total_frames=30000"],
+    "sac": [
+        "algo=sac",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=2048",
+        "algo.utd_ratio=0.0625",
+        "algo.batch_size=512",
+        "algo.buffer_size=24000",
+        "algo.tau=0.05",
+        "algo.alpha_init=0.05",
+        "algo.actor_lr=1e-3",
+        "algo.critic_lr=1e-3",
+        "algo.alpha_lr=1e-3",
+        "algo.hidden=[64,64]",
+        "total_frames=24000",
+    ],
+    "dqn": [
+        "algo=dqn",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=2048",
+        "algo.utd_ratio=0.0625",
+        "algo.batch_size=512",
+        "algo.buffer_size=30000",
+        "algo.tau=0.05",
+        "algo.hidden=[64,64]",
+        "algo.eps_annealing_frames=10000",
+        "algo.lr=1e-3",
+        "total_frames=30000",
+    ],
     # the options beside the defaults: a dueling Q-net with 3-step returns; a clipped Gaussian policy
-    "dqn_dueling_3step": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=2048",
-                          "algo.utd_ratio=0.0625", "algo.batch_size=512", "algo.buffer_size=30000", "algo.tau=0.05",
-                          "algo.hidden=[64,64]", "algo.eps_annealing_frames=10000", "algo.lr=1e-3",
-                          "algo.dueling=true", "algo.n_step=3", "total_frames=30000"],
-    "ppo_normal": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "algo.lr=1e-3",
-                   "algo.distribution=normal", "total_frames=60000"],
-    "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=2048", "algo.utd_ratio=0.0625",
-             "algo.batch_size=512", "algo.buffer_size=40000", "algo.tau=0.05", "algo.actor_lr=1e-3",
-             "algo.critic_lr=1e-3", "algo.hidden=[64,64]", "algo.noise_annealing_frames=15000",
-             "total_frames=40000"],
+    "dqn_dueling_3step": [
+        "algo=dqn",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=2048",
+        "algo.utd_ratio=0.0625",
+        "algo.batch_size=512",
+        "algo.buffer_size=30000",
+        "algo.tau=0.05",
+        "algo.hidden=[64,64]",
+        "algo.eps_annealing_frames=10000",
+        "algo.lr=1e-3",
+        "algo.dueling=true",
+        "algo.n_step=3",
+        "total_frames=30000",
+    ],
+    "ppo_normal": [
+        "algo=ppo",
+        "algo.frames_per_batch=1024",
+        "algo.minibatch_size=256",
+        "algo.lr=1e-3",
+        "algo.distribution=normal",
+        "total_frames=60000",
+    ],
+    "ddpg": [
+        "algo=ddpg",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=2048",
+        "algo.utd_ratio=0.0625",
+        "algo.batch_size=512",
+        "algo.buffer_size=40000",
+        "algo.tau=0.05",
+        "algo.actor_lr=1e-3",
+        "algo.critic_lr=1e-3",
+        "algo.hidden=[64,64]",
+        "algo.noise_annealing_frames=15000",
+        "total_frames=40000",
+    ],
 }
 
 

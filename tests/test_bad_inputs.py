@@ -1,6 +1,7 @@
 """The catalogue of bad inputs: each stops with one clear sentence (the key, the value, what is allowed),
 before any work, and nothing already saved changes.  Config cases run in process (fast); the CLI
 behaviour (exit code 2, no traceback, HYDRA_FULL_ERROR=1 shows one) is checked on a few of them."""
+
 from __future__ import annotations
 
 import os
@@ -111,11 +112,15 @@ def test_bad_task_parameters_name_the_key(tmp_path, task, params, fragment):
     assert fragment in message and "\n" not in message
 
 
-@pytest.mark.parametrize("action, fragment", [
-    (np.full((3, 2), np.nan), "hold NaN or inf"),
-    (np.zeros((3, 3)), "must have shape (3, 2)"),
-    (np.zeros(3), "must have shape (3, 2)"),
-], ids=["nan", "wrong-width", "flat"])
+@pytest.mark.parametrize(
+    "action, fragment",
+    [
+        (np.full((3, 2), np.nan), "hold NaN or inf"),
+        (np.zeros((3, 3)), "must have shape (3, 2)"),
+        (np.zeros(3), "must have shape (3, 2)"),
+    ],
+    ids=["nan", "wrong-width", "flat"],
+)
 def test_bad_actions_passed_to_an_env(action, fragment):
     task = make_task({"name": "social_nav", "num_people": 1}, num_envs=3, seed=0, nthread=1)
     task.reset()
@@ -136,8 +141,14 @@ def test_catalogue_size():
 
 
 def _cli(*args, env=None):
-    return subprocess.run([sys.executable, "launch/train.py", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=120, env={**os.environ, **(env or {})})
+    return subprocess.run(
+        [sys.executable, "launch/train.py", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, **(env or {})},
+    )
 
 
 def test_cli_prints_one_line_exit_2_and_the_traceback_only_when_asked(tmp_path):

@@ -4,6 +4,7 @@ launch/evaluate.py, launch/export.py) in this process: every case exits with cod
 training loop, the evaluation and the export's scoring are replaced by functions that fail the
 test), and creates or changes nothing on disk (the working folder, the shared run and pretrained/
 are compared file by file before and after)."""
+
 from __future__ import annotations
 
 import runpy
@@ -32,8 +33,21 @@ def shared(tmp_path_factory):
 
     base = tmp_path_factory.mktemp("shared")
     run = base / "run"
-    run_training(plan_run(make_cfg([*TINY, f"run_dir={run}", "algo.frames_per_batch=1024", "total_frames=2048",
-                                    "algo.minibatch_size=512", "algo.epochs=1", "eval.interval=1000"])))
+    run_training(
+        plan_run(
+            make_cfg(
+                [
+                    *TINY,
+                    f"run_dir={run}",
+                    "algo.frames_per_batch=1024",
+                    "total_frames=2048",
+                    "algo.minibatch_size=512",
+                    "algo.epochs=1",
+                    "eval.interval=1000",
+                ]
+            )
+        )
+    )
     newest = sorted((run / "checkpoints").glob("checkpoint-*"))[-1]
     tensor = next(newest.rglob("*.memmap"))
     damage = {
@@ -89,71 +103,184 @@ def _files(tmp_path: Path) -> dict[str, Path]:
 # (entry, arguments, fragment of the one error line); {name} is a _files path or a shared run
 TRAIN = [
     # the run's own keys
-    ["seed=-1"], ["seed=1.5"], ["seed=null"], ["seed=abc"], ["seed=5000000000"], ["torch_threads=0"],
-    ["progress=maybe"], ["total_frames=-5"], ["total_frames=1e3"], ["+foo=1"], ["run_dir={a_file}"],
+    ["seed=-1"],
+    ["seed=1.5"],
+    ["seed=null"],
+    ["seed=abc"],
+    ["seed=5000000000"],
+    ["torch_threads=0"],
+    ["progress=maybe"],
+    ["total_frames=-5"],
+    ["total_frames=1e3"],
+    ["+foo=1"],
+    ["run_dir={a_file}"],
     ["init_from=/nonexistent/run"],
     # checkpoint, eval, early_stop, logger
-    ["checkpoint.interval=0"], ["checkpoint.keep_last=0"], ["checkpoint.fallback=maybe"], ["checkpoint.keep_best=2"],
-    ["+checkpoint.every=3"], ["eval.interval=0"], ["eval.episodes=0"], ["eval.seed=-1"], ["eval.record_envs=-1"],
-    ["eval.env={num_envs: 3}"], ["eval.env={bogus: 1}"], ["early_stop.enabled=maybe"], ["early_stop.metric=reward"],
-    ["early_stop.episodes=0"], ["early_stop.threshold=high"], ["logger.backends=csv"], ["logger.backends=[tensorboard]"],
+    ["checkpoint.interval=0"],
+    ["checkpoint.keep_last=0"],
+    ["checkpoint.fallback=maybe"],
+    ["checkpoint.keep_best=2"],
+    ["+checkpoint.every=3"],
+    ["eval.interval=0"],
+    ["eval.episodes=0"],
+    ["eval.seed=-1"],
+    ["eval.record_envs=-1"],
+    ["eval.env={num_envs: 3}"],
+    ["eval.env={bogus: 1}"],
+    ["early_stop.enabled=maybe"],
+    ["early_stop.metric=reward"],
+    ["early_stop.episodes=0"],
+    ["early_stop.threshold=high"],
+    ["logger.backends=csv"],
+    ["logger.backends=[tensorboard]"],
     ["+logger.dir=x"],
     # collector
-    ["collector.num_workers=0"], ["collector.name=ray"], ["collector=ray", "collector.ray.num_cpus=0"],
-    ["collector=ray", "collector.ray.memory_mb=0"], ["collector=ray", "collector.ray.object_store_mb=50"],
-    ["collector=ray", "collector.sync=maybe"], ["collector=multisync", "collector.num_workers=-2"],
+    ["collector.num_workers=0"],
+    ["collector.name=ray"],
+    ["collector=ray", "collector.ray.num_cpus=0"],
+    ["collector=ray", "collector.ray.memory_mb=0"],
+    ["collector=ray", "collector.ray.object_store_mb=50"],
+    ["collector=ray", "collector.sync=maybe"],
+    ["collector=multisync", "collector.num_workers=-2"],
     ["algo.frames_per_batch=1000"],
     # algorithms
-    ["algo.gamma=1.5"], ["algo.epochs=0"], ["algo.clip_epsilon=-0.2"], ["algo.grad_clip=-1"], ["algo.minibatch_size=0"],
-    ["algo.activation=sigmoidd"], ["algo.hidden=[64,0]"], ["algo.hidden=64"], ["algo.lr=0"], ["algo.gae_lambda=2"],
-    ["algo.entropy_coeff=-1"], ["algo.distribution=beta"], ["algo.conv=[[16,8]]"], ["algo.shared_trunk=maybe"],
-    ["+algo.lrr=0.1"], ["+algo.unknown=1"], ["algo=sac", "algo.batch_size=0"], ["algo=sac", "algo.tau=0"],
-    ["algo=sac", "algo.utd_ratio=0"], ["algo=sac", "algo.n_step=0"], ["algo=sac", "algo.alpha_init=-1"],
-    ["algo=sac", "algo.buffer_size=0"], ["algo=sac", "algo.warmup_frames=-1"], ["algo=sac", "+algo.epochs=4"],
-    ["algo=dqn", "algo.eps_start=2"], ["algo=dqn", "algo.loss_function=huber"], ["algo=dqn", "algo.dueling=maybe"],
-    ["algo=ddpg", "algo.ou_sigma=-1"], ["algo=ddpg", "algo.model=big"], [*MZ, "algo.beta_decay=2"],
-    ["env=moon"], ["algo=a3c"],
+    ["algo.gamma=1.5"],
+    ["algo.epochs=0"],
+    ["algo.clip_epsilon=-0.2"],
+    ["algo.grad_clip=-1"],
+    ["algo.minibatch_size=0"],
+    ["algo.activation=sigmoidd"],
+    ["algo.hidden=[64,0]"],
+    ["algo.hidden=64"],
+    ["algo.lr=0"],
+    ["algo.gae_lambda=2"],
+    ["algo.entropy_coeff=-1"],
+    ["algo.distribution=beta"],
+    ["algo.conv=[[16,8]]"],
+    ["algo.shared_trunk=maybe"],
+    ["+algo.lrr=0.1"],
+    ["+algo.unknown=1"],
+    ["algo=sac", "algo.batch_size=0"],
+    ["algo=sac", "algo.tau=0"],
+    ["algo=sac", "algo.utd_ratio=0"],
+    ["algo=sac", "algo.n_step=0"],
+    ["algo=sac", "algo.alpha_init=-1"],
+    ["algo=sac", "algo.buffer_size=0"],
+    ["algo=sac", "algo.warmup_frames=-1"],
+    ["algo=sac", "+algo.epochs=4"],
+    ["algo=dqn", "algo.eps_start=2"],
+    ["algo=dqn", "algo.loss_function=huber"],
+    ["algo=dqn", "algo.dueling=maybe"],
+    ["algo=ddpg", "algo.ou_sigma=-1"],
+    ["algo=ddpg", "algo.model=big"],
+    [*MZ, "algo.beta_decay=2"],
+    ["env=moon"],
+    ["algo=a3c"],
     # env core and drone2d
-    ["env.num_envs=0"], ["env.nthread=-1"], ["env.action_mode=sideways"], ["env.mjcf=nowhere.xml"],
-    ["env.mjcf={binary}"], ["env.differential=-1"], ["env.episode_seconds=-5"], ["env.frame_skip=0"],
-    ["env.mode=arcade"], ["env.discrete_set=grid9"], ["env.reward={alive: 1, bogus: 2}"], ["+env.episod_seconds=5"],
+    ["env.num_envs=0"],
+    ["env.nthread=-1"],
+    ["env.action_mode=sideways"],
+    ["env.mjcf=nowhere.xml"],
+    ["env.mjcf={binary}"],
+    ["env.differential=-1"],
+    ["env.episode_seconds=-5"],
+    ["env.frame_skip=0"],
+    ["env.mode=arcade"],
+    ["env.discrete_set=grid9"],
+    ["env.reward={alive: 1, bogus: 2}"],
+    ["+env.episod_seconds=5"],
     ["env.gravity=0"],
     # social_nav
-    [*SN, "env.num_people=9"], [*SN, "env.num_people=2.5"], [*SN, "env.room=[1]"], [*SN, "env.lidar.beams=0"],
-    [*SN, "env.lidar.policy_beams=7"], [*SN, "env.people_speed=[0.9,0.2]"], [*SN, "env.layout_file={binary}"],
-    [*SN, "env.layout_file={outside}"], [*SN, "env.layout_file={route}"], [*SN, "env.layout_file={blocked}"],
-    [*SN, "env.ctrl_dt=0"], [*SN, "+env.crowd.radius=-1"], [*SN, "env.safety_stop.penalty=1"], ["+seed=3"], ["algo.dueling=true"],
+    [*SN, "env.num_people=9"],
+    [*SN, "env.num_people=2.5"],
+    [*SN, "env.room=[1]"],
+    [*SN, "env.lidar.beams=0"],
+    [*SN, "env.lidar.policy_beams=7"],
+    [*SN, "env.people_speed=[0.9,0.2]"],
+    [*SN, "env.layout_file={binary}"],
+    [*SN, "env.layout_file={outside}"],
+    [*SN, "env.layout_file={route}"],
+    [*SN, "env.layout_file={blocked}"],
+    [*SN, "env.ctrl_dt=0"],
+    [*SN, "+env.crowd.radius=-1"],
+    [*SN, "env.safety_stop.penalty=1"],
+    ["+seed=3"],
+    ["algo.dueling=true"],
     [*SN, "+env.lidar.bems=3"],
     # target_follow, maze, kuka_grasp
-    [*TF, "env.robot=tank"], [*TF, "env.pattern=csv", "env.path_file={binary}"],
-    [*TF, "env.pattern=csv", "env.path_file={far}"], [*TF, "env.target_speed=0"], [*TF, "env.success_radius=-1"],
-    [*MZ, "env.cells=[1,5]"], [*MZ, "env.loops=2"], [*MZ, "env.maze_set=dev"],
-    ["env=kuka_grasp", "algo=dqn", "env.image_size=4"], ["env=kuka_grasp", "algo=dqn", "env.object_split=val"],
+    [*TF, "env.robot=tank"],
+    [*TF, "env.pattern=csv", "env.path_file={binary}"],
+    [*TF, "env.pattern=csv", "env.path_file={far}"],
+    [*TF, "env.target_speed=0"],
+    [*TF, "env.success_radius=-1"],
+    [*MZ, "env.cells=[1,5]"],
+    [*MZ, "env.loops=2"],
+    [*MZ, "env.maze_set=dev"],
+    ["env=kuka_grasp", "algo=dqn", "env.image_size=4"],
+    ["env=kuka_grasp", "algo=dqn", "env.object_split=val"],
     # continuing, fine-tuning
-    ["resume={run}", "env=social_nav"], ["resume={run}", "algo=sac"], ["resume={run}", "algo.lr=0.1"],
-    ["resume={run}", "seed=3"], ["resume={run}", "env.num_envs=64"], ["resume={run}", "total_frames=0"],
-    ["resume={run}", "eval.episodes=0"], ["resume={live}"], ["resume={truncated}"], ["resume={flipped}"],
-    ["resume={missing}"], ["resume={bad_manifest}"], ["resume={no_checkpoints}"], ["run_dir={run}"],
-    ["algo=sac", "init_from={run}"], ["init_from={truncated}"], ["env=social_nav", "init_from={run}"],
+    ["resume={run}", "env=social_nav"],
+    ["resume={run}", "algo=sac"],
+    ["resume={run}", "algo.lr=0.1"],
+    ["resume={run}", "seed=3"],
+    ["resume={run}", "env.num_envs=64"],
+    ["resume={run}", "total_frames=0"],
+    ["resume={run}", "eval.episodes=0"],
+    ["resume={live}"],
+    ["resume={truncated}"],
+    ["resume={flipped}"],
+    ["resume={missing}"],
+    ["resume={bad_manifest}"],
+    ["resume={no_checkpoints}"],
+    ["run_dir={run}"],
+    ["algo=sac", "init_from={run}"],
+    ["init_from={truncated}"],
+    ["env=social_nav", "init_from={run}"],
     # sweeps: every job is checked before the first starts
-    ["-m", "seed=0,-1"], ["-m", "algo.gamma=0.9,1.5"],
+    ["-m", "seed=0,-1"],
+    ["-m", "algo.gamma=0.9,1.5"],
 ]
 EVALUATE = [
-    ["run={run}", "seed=-1"], ["run={run}", "episodes=0"], ["run={run}", "out={a_dir}"], ["run={run}", "out=x.txt"],
-    ["run={run}", "record_envs=-1"], ["run={run}", "env=social_nav"], ["run={run}", "env.num_envs=5"],
-    ["run={run}", "env.bogus=1"], ["run={run}", "env.differential=-1"], ["run={truncated}"], ["run={flipped}"],
-    ["run={missing}"], ["run=/nonexistent"], ["policy=telepathy"], ["tournament=drone2d", "tournament.episodes=0"],
-    ["tournament=drone2d", "tournament.policies=[pid,nowhere/run]"], ["+bogus=1"], ["checkpoint={truncated}/checkpoints/checkpoint-000000000002"],
-    ["run={run}", "env_overrides={bogus: 1}"], ["policy=pid", "env.differential=-1"],
+    ["run={run}", "seed=-1"],
+    ["run={run}", "episodes=0"],
+    ["run={run}", "out={a_dir}"],
+    ["run={run}", "out=x.txt"],
+    ["run={run}", "record_envs=-1"],
+    ["run={run}", "env=social_nav"],
+    ["run={run}", "env.num_envs=5"],
+    ["run={run}", "env.bogus=1"],
+    ["run={run}", "env.differential=-1"],
+    ["run={truncated}"],
+    ["run={flipped}"],
+    ["run={missing}"],
+    ["run=/nonexistent"],
+    ["policy=telepathy"],
+    ["tournament=drone2d", "tournament.episodes=0"],
+    ["tournament=drone2d", "tournament.policies=[pid,nowhere/run]"],
+    ["+bogus=1"],
+    ["checkpoint={truncated}/checkpoints/checkpoint-000000000002"],
+    ["run={run}", "env_overrides={bogus: 1}"],
+    ["policy=pid", "env.differential=-1"],
 ]
 EXPORT = [
-    ["{run}", "x", "--episodes", "0"], ["{run}", "x", "--seed", "-1"], ["{truncated}", "x"], ["{run}", "../escape"],
-    ["/nonexistent", "x"], ["{run}", "x", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
+    ["{run}", "x", "--episodes", "0"],
+    ["{run}", "x", "--seed", "-1"],
+    ["{truncated}", "x"],
+    ["{run}", "../escape"],
+    ["/nonexistent", "x"],
+    ["{run}", "x", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
 ]
 # the key a message must start with, where it is not the key of the case's last key=value
-KEY = {"env_overrides={bogus: 1}": "env.bogus", "+seed=3": "+seed", "{truncated} x": "run", "{run} ../escape": "name",
-       "/nonexistent x": "run", "{run} x --episodes 0": "--episodes", "{run} x --seed -1": "--seed",
-       "{run} x --checkpoint {flipped}/checkpoints/checkpoint-000000000002": "checkpoint"}
+KEY = {
+    "env_overrides={bogus: 1}": "env.bogus",
+    "+seed=3": "+seed",
+    "{truncated} x": "run",
+    "{run} ../escape": "name",
+    "/nonexistent x": "run",
+    "{run} x --episodes 0": "--episodes",
+    "{run} x --seed -1": "--seed",
+    "{run} x --checkpoint {flipped}/checkpoints/checkpoint-000000000002": "checkpoint",
+}
 
 
 def _expected_key(args: list[str]) -> str:
@@ -187,8 +314,8 @@ CASES = [("train", a) for a in TRAIN] + [("evaluate", a) for a in EVALUATE] + [(
 def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, shared, tmp_path, monkeypatch, capsys):
     import torchrl_nav.evaluation.export
     import torchrl_nav.evaluation.scoring
-    import torchrl_nav.train
     import torchrl_nav.evaluation.tournament
+    import torchrl_nav.train
 
     files = {**_files(tmp_path), **shared}
     key = None if args[0] == "-m" else _expected_key(args)
@@ -197,12 +324,19 @@ def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, share
     work = tmp_path / "cwd"
     work.mkdir()
     monkeypatch.chdir(work)
-    for module, name in ((torchrl_nav.train, "run_training"), (torchrl_nav.evaluation.scoring, "evaluate"),
-                         (torchrl_nav.evaluation.export, "evaluate"), (torchrl_nav.evaluation.tournament, "evaluate")):
+    for module, name in (
+        (torchrl_nav.train, "run_training"),
+        (torchrl_nav.evaluation.scoring, "evaluate"),
+        (torchrl_nav.evaluation.export, "evaluate"),
+        (torchrl_nav.evaluation.tournament, "evaluate"),
+    ):
         monkeypatch.setattr(module, name, _no_work)
     monkeypatch.setattr(sys, "argv", [str(ROOT / SCRIPTS[entry]), *args])
-    lock = RunLock(shared["live"], "run_dir").acquire() if "{live}" in " ".join(args) or str(shared["live"]) in \
-        " ".join(args) else None
+    lock = (
+        RunLock(shared["live"], "run_dir").acquire()
+        if "{live}" in " ".join(args) or str(shared["live"]) in " ".join(args)
+        else None
+    )
     before = _tree(tmp_path, shared["run"].parent, ROOT / "pretrained")
     try:
         with pytest.raises(SystemExit) as stop:

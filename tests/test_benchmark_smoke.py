@@ -1,17 +1,14 @@
 """The benchmark's plain Gymnasium peer is a valid env and models drone2d as ours does (fast; no timing)."""
+
 from __future__ import annotations
 
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 from gymnasium.utils.env_checker import check_env
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.peers.drone2d_plain_gym import PlainDrone2DEnv, thrusts  # noqa: E402
-from torchrl_nav.envs.builder import make_task  # noqa: E402
+from benchmarks.peers.drone2d_plain_gym import PlainDrone2DEnv, thrusts
+from torchrl_nav.envs.builder import make_task
 
 
 def test_plain_gym_peer_passes_check_env():
@@ -56,8 +53,23 @@ def test_scaling_curve_writes_raw_ours_and_ratio_for_every_point(tmp_path):
 
     from benchmarks.scaling import main
 
-    main(["--tasks", "drone2d", "--curves", "num_envs", "--num-envs", "1", "4", "--repeats", "1",
-          "--target-s", "0.02", "--out", str(tmp_path)])
+    main(
+        [
+            "--tasks",
+            "drone2d",
+            "--curves",
+            "num_envs",
+            "--num-envs",
+            "1",
+            "4",
+            "--repeats",
+            "1",
+            "--target-s",
+            "0.02",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     result = json.loads((tmp_path / "scaling.json").read_text())
     points = result["tasks"]["drone2d"]["num_envs"]["points"]
     assert [p["x"] for p in points] == [1, 4]
@@ -71,13 +83,20 @@ def test_task_peers_writes_raw_ours_sb3_and_mujocoenv_rows_and_their_ratios(tmp_
 
     from benchmarks.task_peers import main
 
-    main(["--tasks", "target_follow", "--num-envs", "16", "--repeats", "1", "--target-s", "0.02",
-          "--out", str(tmp_path)])
+    main(
+        ["--tasks", "target_follow", "--num-envs", "16", "--repeats", "1", "--target-s", "0.02", "--out", str(tmp_path)]
+    )
     result = json.loads((tmp_path / "task_peers.json").read_text())
     task = result["tasks"]["target_follow"]
     rows, s = task["rows"], task["summary"]
-    assert {"raw", "ours/torchrl", "sb3/ours-gym/DummyVecEnvx8", "sb3/ours-gym/SubprocVecEnvx2",
-            "torchrl-mujocoenv/single", "torchrl-mujocoenv/parallel"} <= set(rows)
+    assert {
+        "raw",
+        "ours/torchrl",
+        "sb3/ours-gym/DummyVecEnvx8",
+        "sb3/ours-gym/SubprocVecEnvx2",
+        "torchrl-mujocoenv/single",
+        "torchrl-mujocoenv/parallel",
+    } <= set(rows)
     assert all(r["steps_per_s"] > 0 and len(r["steps_per_s_repeats"]) == 1 for r in rows.values())
     assert task["mujocoenv"]["error"] is None and "physics only" in task["mujocoenv"]["note"]
     sb3 = rows[s["sb3_best"]]["steps_per_s"]

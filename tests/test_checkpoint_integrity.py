@@ -1,6 +1,7 @@
 """Checkpoints prove themselves: every file's size and SHA-256 are checked before a load; each kind of
 damage to each kind of file is refused in one sentence naming it (or skipped with fallback), reading
 changes no file, and a killed save's staging folder is cleaned at the next start."""
+
 from __future__ import annotations
 
 import hashlib
@@ -9,8 +10,15 @@ from pathlib import Path
 
 import pytest
 
-from torchrl_nav.checkpoints import (CHECKSUMS, VerifiedCheckpoint, clean_staging, resolve_verified, resume_checkpoint,
-                                     rotated, verify)
+from torchrl_nav.checkpoints import (
+    CHECKSUMS,
+    VerifiedCheckpoint,
+    clean_staging,
+    resolve_verified,
+    resume_checkpoint,
+    rotated,
+    verify,
+)
 from torchrl_nav.errors import ConfigError
 
 from conftest import TINY, make_cfg
@@ -24,25 +32,46 @@ def run(tmp_path_factory):
     from torchrl_nav.train import run_training
 
     path = tmp_path_factory.mktemp("integrity") / "run"
-    run_training(plan_run(make_cfg([*TINY, f"run_dir={path}", "algo=sac", "algo.frames_per_batch=256",
-                                    "algo.warmup_frames=256", "algo.utd_ratio=0.02", "algo.hidden=[16,16]",
-                                    "total_frames=1024", "checkpoint.interval=1", "checkpoint.keep_last=2",
-                                    "eval.interval=1000"])))
+    run_training(
+        plan_run(
+            make_cfg(
+                [
+                    *TINY,
+                    f"run_dir={path}",
+                    "algo=sac",
+                    "algo.frames_per_batch=256",
+                    "algo.warmup_frames=256",
+                    "algo.utd_ratio=0.02",
+                    "algo.hidden=[16,16]",
+                    "total_frames=1024",
+                    "checkpoint.interval=1",
+                    "checkpoint.keep_last=2",
+                    "eval.interval=1000",
+                ]
+            )
+        )
+    )
     return path
 
 
 def _digest(root: Path) -> dict:
-    return {str(p): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
-            for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        str(p): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
 
 
 def _kinds(checkpoint: Path) -> dict[str, Path]:
     """One file of each kind in a checkpoint."""
     files = [p for p in checkpoint.rglob("*") if p.is_file()]
-    return {"manifest": checkpoint / "manifest.json", "checksums": checkpoint / CHECKSUMS,
-            "schema": next(p for p in files if p.name == "state.json"),
-            "meta": next(p for p in files if p.name == "meta.json"),
-            "tensor": max((p for p in files if p.suffix == ".memmap"), key=lambda p: p.stat().st_size)}
+    return {
+        "manifest": checkpoint / "manifest.json",
+        "checksums": checkpoint / CHECKSUMS,
+        "schema": next(p for p in files if p.name == "state.json"),
+        "meta": next(p for p in files if p.name == "meta.json"),
+        "tensor": max((p for p in files if p.suffix == ".memmap"), key=lambda p: p.stat().st_size),
+    }
 
 
 DAMAGE = {
@@ -60,8 +89,10 @@ def test_every_damage_to_every_kind_of_file_is_refused_then_skipped_with_fallbac
     newest, older = rotated(copy / "checkpoints")[:2]
     DAMAGE[damage](_kinds(newest)[kind])
     before = _digest(copy)
-    for key, read in (("run", lambda: resolve_verified(copy / "checkpoints", "run")),
-                      ("resume", lambda: resume_checkpoint(copy, fallback=False))):
+    for key, read in (
+        ("run", lambda: resolve_verified(copy / "checkpoints", "run")),
+        ("resume", lambda: resume_checkpoint(copy, fallback=False)),
+    ):
         with pytest.raises(ConfigError) as err:
             read()
         message = str(err.value)

@@ -1,4 +1,5 @@
 """Bad input stops before any work with one sentence naming the key, the value and what is allowed."""
+
 from __future__ import annotations
 
 import subprocess
@@ -7,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from torchrl_nav.config import plan_run, resolve_action_mode
 import torchrl_nav.tasks as registry
-from torchrl_nav.tasks import TaskEntry, task_class
+from torchrl_nav.config import plan_run, resolve_action_mode
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.tasks import TaskEntry, task_class
 
 from conftest import make_cfg
 

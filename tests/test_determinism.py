@@ -1,4 +1,5 @@
 """The same seed and config give the same numbers, run after run."""
+
 from __future__ import annotations
 
 import csv
@@ -12,21 +13,61 @@ from conftest import TINY, make_cfg
 
 SHORT = {
     "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "total_frames=4096"],
-    "sac": ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.05",
-            "algo.buffer_size=2048", "total_frames=1024"],
-    "dqn": ["algo=dqn", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.05",
-            "algo.buffer_size=2048", "total_frames=1024"],
-    "ddpg": ["algo=ddpg", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.05",
-             "algo.buffer_size=2048", "total_frames=1024"],
+    "sac": [
+        "algo=sac",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=256",
+        "algo.utd_ratio=0.05",
+        "algo.buffer_size=2048",
+        "total_frames=1024",
+    ],
+    "dqn": [
+        "algo=dqn",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=256",
+        "algo.utd_ratio=0.05",
+        "algo.buffer_size=2048",
+        "total_frames=1024",
+    ],
+    "ddpg": [
+        "algo=ddpg",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=256",
+        "algo.utd_ratio=0.05",
+        "algo.buffer_size=2048",
+        "total_frames=1024",
+    ],
     # the compiled crowd, geometry and LiDAR kernels, and a curriculum, are deterministic too
-    "ppo-social_nav-curriculum": ["env=social_nav", "algo=ppo", "curriculum=four_stage", "algo.frames_per_batch=512",
-                                  "algo.minibatch_size=256", "algo.hidden=[16,16]", "total_frames=2048",
-                                  "curriculum.gates=[{max_frames: 512}, {max_frames: 512}, {max_frames: 512}]"],
-    "imitation-maze": ["env=maze", "env.cells=[3,3]", "env.mode=solo", "algo=imitation", "algo.frames_per_batch=512",
-                       "algo.hidden=[16,16]", "algo.buffer_size=4096", "total_frames=2048"],
-    "ddpg-target_follow-wheeled": ["env=target_follow", "env.robot=wheeled", "algo=ddpg", "algo.frames_per_batch=256",
-                                   "algo.warmup_frames=256", "algo.utd_ratio=0.05", "algo.buffer_size=2048",
-                                   "total_frames=1024"],
+    "ppo-social_nav-curriculum": [
+        "env=social_nav",
+        "algo=ppo",
+        "curriculum=four_stage",
+        "algo.frames_per_batch=512",
+        "algo.minibatch_size=256",
+        "algo.hidden=[16,16]",
+        "total_frames=2048",
+        "curriculum.gates=[{max_frames: 512}, {max_frames: 512}, {max_frames: 512}]",
+    ],
+    "imitation-maze": [
+        "env=maze",
+        "env.cells=[3,3]",
+        "env.mode=solo",
+        "algo=imitation",
+        "algo.frames_per_batch=512",
+        "algo.hidden=[16,16]",
+        "algo.buffer_size=4096",
+        "total_frames=2048",
+    ],
+    "ddpg-target_follow-wheeled": [
+        "env=target_follow",
+        "env.robot=wheeled",
+        "algo=ddpg",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=256",
+        "algo.utd_ratio=0.05",
+        "algo.buffer_size=2048",
+        "total_frames=1024",
+    ],
 }
 
 

@@ -1,6 +1,7 @@
 """Worker processes and Ray: bad collector configs, batches and tiny runs, the curriculum stage on Ray
 workers, a local Ray that listens on loopback only, a two-node Ray cluster on 127.0.0.1 joined with
 address=auto, and workers that die mid-run (one sentence, the run stops, the checkpoint stays)."""
+
 from __future__ import annotations
 
 import csv
@@ -18,20 +19,31 @@ import torch
 from tensordict.nn import TensorDictSequential
 from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
 
+from tests.conftest import make_cfg
 from torchrl_nav.algos import make_agent
 from torchrl_nav.collectors import WorkerDied, make_collector, stop_on_worker_death, worker_env_factories
 from torchrl_nav.config import curriculum_of, plan_run
 from torchrl_nav.curriculum import STAGE_KEY, StageBroadcast
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.train import RunProgress, run_training
-from tests.conftest import make_cfg
 
-needs_ray = pytest.mark.skipif(importlib.util.find_spec("ray") is None,
-                               reason="the Ray collector needs Ray: pip install -e '.[distributed]'")
+needs_ray = pytest.mark.skipif(
+    importlib.util.find_spec("ray") is None, reason="the Ray collector needs Ray: pip install -e '.[distributed]'"
+)
 
 # a tiny PPO run: 4 iterations of 256 frames, a short final evaluation, nothing recorded
-PPO = ["algo=ppo", "algo.frames_per_batch=256", "algo.minibatch_size=256", "algo.epochs=1", "algo.hidden=[16,16]",
-       "total_frames=1024", "eval.interval=1000", "eval.episodes=4", "eval.record_envs=0", "env.game_seconds=10"]
+PPO = [
+    "algo=ppo",
+    "algo.frames_per_batch=256",
+    "algo.minibatch_size=256",
+    "algo.epochs=1",
+    "algo.hidden=[16,16]",
+    "total_frames=1024",
+    "eval.interval=1000",
+    "eval.episodes=4",
+    "eval.record_envs=0",
+    "env.game_seconds=10",
+]
 
 
 def rows_of(run_dir: Path) -> list[dict]:
@@ -40,25 +52,33 @@ def rows_of(run_dir: Path) -> list[dict]:
 
 # ---- config errors ------------------------------------------------------------------------
 
+
 def ray_case(*case):
     return pytest.param(*case, marks=needs_ray)
 
 
-@pytest.mark.parametrize("overrides, fragment", [
-    (["collector.name=mpi"], "collector.name='mpi' is not allowed: choose one of sync, multisync, multiasync, ray"),
-    (["collector=multiasync", "collector.num_workers=0"], "collector.num_workers=0"),
-    ray_case(["collector=ray", "collector.num_workers=-1"], "collector.num_workers=-1"),
-    ray_case(["collector=ray", "env.num_envs=32", "algo.frames_per_batch=96"],  # 96 frames cannot split over 2 x 32
-             "algo.frames_per_batch=96 is not allowed: it must be a multiple of env.num_envs x collector.num_workers "
-             "= 64"),
-    (["collector=multiasync", "env.num_envs=32", "algo.frames_per_batch=48"],
-     "it must be a multiple of env.num_envs = 32"),
-    ray_case(["collector=ray", "collector.ray.num_cpus=0"], "collector.ray.num_cpus=0"),
-    ray_case(["collector=ray", "collector.ray.address=''"], "collector.ray.address=''"),
-    ray_case(["collector=ray", "collector.sync=maybe"], "collector.sync='maybe'"),
-    ray_case(["collector=ray", "collector.ray.object_store_mb=10"], "collector.ray.object_store_mb=10"),
-    (["collector.name=ray"], "collector.name='ray' is not allowed: pick the Ray collector with collector=ray"),
-])
+@pytest.mark.parametrize(
+    "overrides, fragment",
+    [
+        (["collector.name=mpi"], "collector.name='mpi' is not allowed: choose one of sync, multisync, multiasync, ray"),
+        (["collector=multiasync", "collector.num_workers=0"], "collector.num_workers=0"),
+        ray_case(["collector=ray", "collector.num_workers=-1"], "collector.num_workers=-1"),
+        ray_case(
+            ["collector=ray", "env.num_envs=32", "algo.frames_per_batch=96"],  # 96 frames cannot split over 2 x 32
+            "algo.frames_per_batch=96 is not allowed: it must be a multiple of env.num_envs x collector.num_workers "
+            "= 64",
+        ),
+        (
+            ["collector=multiasync", "env.num_envs=32", "algo.frames_per_batch=48"],
+            "it must be a multiple of env.num_envs = 32",
+        ),
+        ray_case(["collector=ray", "collector.ray.num_cpus=0"], "collector.ray.num_cpus=0"),
+        ray_case(["collector=ray", "collector.ray.address=''"], "collector.ray.address=''"),
+        ray_case(["collector=ray", "collector.sync=maybe"], "collector.sync='maybe'"),
+        ray_case(["collector=ray", "collector.ray.object_store_mb=10"], "collector.ray.object_store_mb=10"),
+        (["collector.name=ray"], "collector.name='ray' is not allowed: pick the Ray collector with collector=ray"),
+    ],
+)
 def test_bad_collector_config_stops_before_any_work(tmp_path, overrides, fragment):
     cfg = make_cfg([f"run_dir={tmp_path / 'run'}", *overrides])
     with pytest.raises(ConfigError) as err:
@@ -69,12 +89,20 @@ def test_bad_collector_config_stops_before_any_work(tmp_path, overrides, fragmen
 
 @needs_ray
 def test_async_ray_batches_need_only_whole_env_steps(tmp_path):
-    cfg = make_cfg([f"run_dir={tmp_path / 'run'}", "collector=ray", "collector.sync=false", "env.num_envs=32",
-                    "algo.frames_per_batch=96"])
+    cfg = make_cfg(
+        [
+            f"run_dir={tmp_path / 'run'}",
+            "collector=ray",
+            "collector.sync=false",
+            "env.num_envs=32",
+            "algo.frames_per_batch=96",
+        ]
+    )
     plan_run(cfg)  # each batch is one worker's 96 frames: 3 steps of its 32 envs
 
 
 # ---- process workers ------------------------------------------------------------------------
+
 
 def test_multiasync_batches_have_no_worker_dimension_and_a_tiny_run_trains(tiny_cfg, monkeypatch):
     import torchrl_nav.train as train
@@ -135,6 +163,7 @@ def test_a_killed_multisync_worker_stops_the_run_in_one_sentence_and_keeps_its_c
 
 # ---- Ray ---------------------------------------------------------------------------------------
 
+
 def people_seen(batch) -> np.ndarray:
     """The number of people in each step's observation (the masks of the 3 observed-person slots)."""
     obs = batch["observation"].reshape(-1, batch["observation"].shape[-1])
@@ -161,8 +190,18 @@ def test_local_ray_listens_on_loopback_only_and_the_stage_reaches_every_worker(t
     both actors; a worker that dies is named in one sentence."""
     import ray
 
-    cfg = make_cfg([f"run_dir={tmp_path / 'run'}", "env=social_nav", "curriculum=four_stage", "collector=ray",
-                    "env.num_envs=4", "env.episode_seconds=8.0", "algo.frames_per_batch=400", "progress=false"])
+    cfg = make_cfg(
+        [
+            f"run_dir={tmp_path / 'run'}",
+            "env=social_nav",
+            "curriculum=four_stage",
+            "collector=ray",
+            "env.num_envs=4",
+            "env.episode_seconds=8.0",
+            "algo.frames_per_batch=400",
+            "progress=false",
+        ]
+    )
     plan = plan_run(cfg)
     curriculum = curriculum_of(cfg)
     broadcast = StageBroadcast(0)
@@ -185,8 +224,11 @@ def test_local_ray_listens_on_loopback_only_and_the_stage_reaches_every_worker(t
 
         pid = ray.get(collector.remote_collectors[1].__ray_call__.remote(lambda self: os.getpid()))
         os.kill(pid, signal.SIGKILL)
-        with pytest.raises(WorkerDied, match=r"^Ray worker 1 \(actor \w+\) of the ray collector died during "
-                                             r"iteration 4; the run stopped"):
+        with pytest.raises(
+            WorkerDied,
+            match=r"^Ray worker 1 \(actor \w+\) of the ray collector died during "
+            r"iteration 4; the run stopped",
+        ):
             progress = RunProgress()
             progress.iteration = 3
             with stop_on_worker_death(cfg, collector, progress, plan.run_dir):
@@ -208,8 +250,9 @@ def two_node_cluster(monkeypatch):
     monkeypatch.setenv("RAY_USAGE_STATS_ENABLED", "0")
     monkeypatch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", False)  # this process's copy, read at import
     store = 100 * 1024**2
-    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "object_store_memory": store,
-                                                            "include_dashboard": False})
+    cluster = Cluster(
+        initialize_head=True, head_node_args={"num_cpus": 1, "object_store_memory": store, "include_dashboard": False}
+    )
     try:
         cluster.add_node(num_cpus=1, object_store_memory=store)
         cluster.wait_for_nodes()
@@ -245,9 +288,18 @@ def test_multisync_with_the_same_seed_and_layout_reproduces_itself(tiny_cfg, tmp
 
     runs = []
     for i in range(2):
-        cfg = tiny_cfg(*PPO, "collector=multisync", "total_frames=1536", "eval.interval=3", "eval.episodes=4",
-                       "+eval.env.game_seconds=5", f"run_dir={tmp_path / str(i)}")
+        cfg = tiny_cfg(
+            *PPO,
+            "collector=multisync",
+            "total_frames=1536",
+            "eval.interval=3",
+            "eval.episodes=4",
+            "+eval.env.game_seconds=5",
+            f"run_dir={tmp_path / str(i)}",
+        )
         run_training(plan_run(cfg))
         with open(tmp_path / str(i) / "metrics.csv") as f:
-            runs.append([{k: v for k, v in r.items() if not k.startswith(("perf/", "time/"))} for r in csv.DictReader(f)])
+            runs.append(
+                [{k: v for k, v in r.items() if not k.startswith(("perf/", "time/"))} for r in csv.DictReader(f)]
+            )
     assert runs[0] == runs[1] and len(runs[0]) >= 4

@@ -3,6 +3,7 @@
 States are constructed by writing the task's arrays directly (qpos, qvel,
 balloon) and then stepping, so every check compares against a closed form.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,11 +20,11 @@ from torchrl_nav.tasks.drone2d.pid import PAPER_GAINS, Drone2DPID, pid_policy
 
 DT = 1.0 / 60.0
 G = 9.81
-HOVER = 4.905          # N per rotor
-ARM = 0.8516           # m
-INERTIA = 0.06648      # kg m^2
+HOVER = 4.905  # N per rotor
+ARM = 0.8516  # m
+INERTIA = 0.06648  # kg m^2
 PX_PER_M = 29.358
-FRAMES = 5             # frames per env step
+FRAMES = 5  # frames per env step
 N_PER_PAPER = G / 0.08  # newtons per px/frame^2 of the paper's thrust (m = 1 kg): 122.6
 
 
@@ -139,7 +140,7 @@ def test_crash_in_game_puts_the_drone_out_then_it_flies_again():
         outs.append(r.info["out"][0])
     # the crash step itself and the 36 steps (3 s) after it are out of the game
     assert outs[:37] == [True] * 37 and not any(outs[37:])
-    assert np.abs(task.qpos[0]).min() > 0.0          # it flies again
+    assert np.abs(task.qpos[0]).min() > 0.0  # it flies again
     assert r.info["reward/alive"][0] == pytest.approx(FRAMES / 60.0)
     np.testing.assert_array_equal(task.balloon[0], (1.0, 2.0))  # same balloon after the respawn
     assert r.info["score"][0] == 0
@@ -182,8 +183,8 @@ def test_same_seed_same_balloons_across_tasks_and_batch_sizes():
 def test_next_episode_does_not_depend_on_earlier_play():
     a, b = task_of(num_envs=2, seed=3), task_of(num_envs=2, seed=3)
     a.reset(), b.reset()
-    popped_balloons(a, pops=5)                   # one agent pops five balloons
-    for _ in range(7):                            # the other one drifts and does not pop any
+    popped_balloons(a, pops=5)  # one agent pops five balloons
+    for _ in range(7):  # the other one drifts and does not pop any
         b.step(act(2, 0.2, -0.3))
     assert not np.array_equal(a.balloon, b.balloon)
     a.reset(), b.reset()
@@ -200,12 +201,12 @@ def test_next_episode_does_not_depend_on_earlier_play():
 def test_per_frame_reward_in_paper_units():
     task = task_of(num_envs=2)
     task.reset()
-    place(task, 0, balloon=(3.0, 4.0))                    # hovering 5 m from the balloon
-    place(task, 1, x=-2.0, vx=1.2, balloon=(4.0, 0.0))   # cruising towards it at 1.2 m/s
+    place(task, 0, balloon=(3.0, 4.0))  # hovering 5 m from the balloon
+    place(task, 1, x=-2.0, vx=1.2, balloon=(4.0, 0.0))  # cruising towards it at 1.2 m/s
     r = task.step(act(2))
     np.testing.assert_allclose(r.info["reward/alive"], [1 / 12, 1 / 12], rtol=1e-12)
     dist0 = np.full(FRAMES, 5.0)
-    dist1 = 6.0 - 1.2 * DT * np.arange(1, FRAMES + 1)     # distance after each frame
+    dist1 = 6.0 - 1.2 * DT * np.arange(1, FRAMES + 1)  # distance after each frame
     expected = [-(dist0 * PX_PER_M / 6000).sum(), -(dist1 * PX_PER_M / 6000).sum()]
     np.testing.assert_allclose(r.info["reward/distance"], expected, rtol=1e-9)
     np.testing.assert_allclose(r.reward, 1 / 12 + np.array(expected), rtol=1e-9)
@@ -225,7 +226,9 @@ def test_discrete_actions_are_the_papers_dqn_thrusts():
 
 
 def test_grid5_discrete_set_is_the_continuous_formula_on_a_grid():
-    task = make_task({"name": "drone2d", "discrete_set": "grid5"}, num_envs=25, seed=0, nthread=1, action_mode="discrete")
+    task = make_task(
+        {"name": "drone2d", "discrete_set": "grid5"}, num_envs=25, seed=0, nthread=1, action_mode="discrete"
+    )
     grid = task.to_action(np.arange(25))
     assert len(np.unique(grid, axis=0)) == 25 and set(grid.ravel()) == {-1.0, -0.5, 0.0, 0.5, 1.0}
     # the same thrusts as the continuous env (d = differential, not discrete_differential)
@@ -247,8 +250,8 @@ def test_pid_signs_and_bounds():
     pid = Drone2DPID()
     level = torch.tensor([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
     right, above = level.clone(), level.clone()
-    right[[0, 2]] = 0.5      # the balloon is to the right: lean to -angle, i.e. a1 > 0 (Tl > Tr)
-    above[[1, 3]] = 0.5      # the balloon is above: climb
+    right[[0, 2]] = 0.5  # the balloon is to the right: lean to -angle, i.e. a1 > 0 (Tl > Tr)
+    above[[1, 3]] = 0.5  # the balloon is above: climb
     out = pid(torch.stack([level, right, above]))
     assert out.shape == (3, 2)
     np.testing.assert_allclose(out[0].numpy(), [0.0, 0.0], atol=1e-7)

@@ -1,4 +1,5 @@
 """benchmarks/drone2d_agents.py in collect-only mode, on fake run folders (no training)."""
+
 from __future__ import annotations
 
 import csv
@@ -8,8 +9,14 @@ import pytest
 
 from benchmarks.drone2d_agents import main
 
-COLUMNS = ["iteration", "frames", "time/elapsed_s", "train/return", "eval/balloons_per_100s",
-           "eval/balloons_per_100s_ci95"]
+COLUMNS = [
+    "iteration",
+    "frames",
+    "time/elapsed_s",
+    "train/return",
+    "eval/balloons_per_100s",
+    "eval/balloons_per_100s_ci95",
+]
 
 
 def fake_run(path, evals, *, algo="sac", differential=0.003, total=None, done=True):
@@ -21,29 +28,58 @@ def fake_run(path, evals, *, algo="sac", differential=0.003, total=None, done=Tr
     for balloons, ci in evals:
         for k in (1, 2):
             iteration += 1
-            row = {"iteration": iteration, "frames": 2048 * iteration, "time/elapsed_s": 1.5 * iteration,
-                   "train/return": -100.0}
+            row = {
+                "iteration": iteration,
+                "frames": 2048 * iteration,
+                "time/elapsed_s": 1.5 * iteration,
+                "train/return": -100.0,
+            }
             if k == 2:
                 row.update({"eval/balloons_per_100s": balloons, "eval/balloons_per_100s_ci95": ci})
             rows.append(row)
     if not done:
-        rows.append({"iteration": iteration + 1, "frames": 2048 * (iteration + 1),
-                     "time/elapsed_s": 1.5 * (iteration + 1), "train/return": -90.0})
+        rows.append(
+            {
+                "iteration": iteration + 1,
+                "frames": 2048 * (iteration + 1),
+                "time/elapsed_s": 1.5 * (iteration + 1),
+                "train/return": -90.0,
+            }
+        )
     with open(path / "metrics.csv", "w", newline="") as f:
         w = csv.DictWriter(f, COLUMNS)
         w.writeheader()
         w.writerows(rows)
     if done:
         (path / "rollouts" / f"eval_{rows[-1]['iteration']:06d}.rrd").write_bytes(b"")
-    (path / "run.json").write_text(json.dumps([{"command": f"python launch/train.py algo={algo}", "commit": "abc",
-                                                "seed": 0, "resumed": False, "started": "2026-12-14T00:00:00"}]))
+    (path / "run.json").write_text(
+        json.dumps(
+            [
+                {
+                    "command": f"python launch/train.py algo={algo}",
+                    "commit": "abc",
+                    "seed": 0,
+                    "resumed": False,
+                    "started": "2026-12-14T00:00:00",
+                }
+            ]
+        )
+    )
     best = max(range(len(evals)), key=lambda i: evals[i][0])
-    (path / "checkpoints" / "best.json").write_text(json.dumps(
-        {"metric": "eval/balloons_per_100s", "score": evals[best][0], "iteration": 2 * (best + 1),
-         "frames": 4096 * (best + 1)}))
+    (path / "checkpoints" / "best.json").write_text(
+        json.dumps(
+            {
+                "metric": "eval/balloons_per_100s",
+                "score": evals[best][0],
+                "iteration": 2 * (best + 1),
+                "frames": 4096 * (best + 1),
+            }
+        )
+    )
     (path / "config.yaml").write_text(
         f"seed: 0\ntotal_frames: {total or rows[-1]['frames']}\nalgo:\n  name: {algo}\n"
-        f"env:\n  name: drone2d\n  differential: {differential}\n  discrete_set: paper\n")
+        f"env:\n  name: drone2d\n  differential: {differential}\n  discrete_set: paper\n"
+    )
     return path
 
 

@@ -1,4 +1,5 @@
 """The batched env core: masked resets, per-env seeding, divergence recovery, both env APIs."""
+
 from __future__ import annotations
 
 import gymnasium
@@ -60,8 +61,17 @@ def test_masked_reset_touches_only_the_masked_sims():
     assert list(env.task.steps) == [steps_before[0], 0, steps_before[2], 0]
 
 
-@pytest.mark.parametrize("name, params", [("drone2d", {}), ("social_nav", {}), ("maze", {}), ("target_follow", {}),
-                                          ("target_follow", {"robot": "wheeled"}), ("kuka_grasp", {})])
+@pytest.mark.parametrize(
+    "name, params",
+    [
+        ("drone2d", {}),
+        ("social_nav", {}),
+        ("maze", {}),
+        ("target_follow", {}),
+        ("target_follow", {"robot": "wheeled"}),
+        ("kuka_grasp", {}),
+    ],
+)
 def test_partial_reset_from_saved_rows_equals_mujocos_reset(name, params):
     # static_reset_state copies the row MuJoCo's reset wrote at the first full reset; a twin task
     # that calls Batch.reset for every partial reset must end each episode start in the same state
@@ -78,6 +88,7 @@ def test_partial_reset_from_saved_rows_equals_mujocos_reset(name, params):
         np.testing.assert_array_equal(obs[0], obs[1])
         np.testing.assert_array_equal(fast.batch.state, slow.batch.state)
     assert fast._reset_rows is not None and slow._reset_rows is None
+
 
 def test_batched_partial_reset_matches_torchrl_generic_one():
     """BatchedMujocoEnv's own step_and_maybe_reset gives exactly what EnvBase's gives,

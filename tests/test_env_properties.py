@@ -1,5 +1,6 @@
 """Property-based: whatever finite actions arrive (in range, far out of range, adversarial sequences),
 every task's step keeps its outputs finite and its flags consistent, and never raises."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,5 @@
 """Shipping a policy: pretrained/<name>/ with weights and a manifest, from the newest or the best checkpoint."""
+
 from __future__ import annotations
 
 import json
@@ -6,10 +7,10 @@ import shutil
 
 import pytest
 
-from torchrl_nav.evaluation import export
 from torchrl_nav.config import plan_run
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.evaluation.scoring import load_trained_agent
+from torchrl_nav.evaluation import export
+from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.tournament import entrant_source, run_tournament
 from torchrl_nav.train import run_training
 
@@ -18,8 +19,15 @@ from conftest import TINY, make_cfg
 # one worker runs the whole module, so its module fixture (the slow part) is built once under pytest -n
 pytestmark = pytest.mark.xdist_group("export")
 
-SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
-       "algo.batch_size=64", "total_frames=1024", "eval.interval=1"]
+SAC = [
+    "algo=sac",
+    "algo.frames_per_batch=256",
+    "algo.warmup_frames=256",
+    "algo.utd_ratio=0.02",
+    "algo.batch_size=64",
+    "total_frames=1024",
+    "eval.interval=1",
+]
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,7 @@ while a checkpoint is staged, during an evaluation, an optimiser step and an env
 resume=. With the sync collector the finished run's metrics.csv equals the uninterrupted run's in every
 column but the wall-clock ones, and no staging folder is left. Lives run in forked children (no
 interpreter start-up per kill)."""
+
 from __future__ import annotations
 
 import csv
@@ -15,16 +16,36 @@ import pytest
 
 from conftest import TINY, make_cfg
 
-
 RUNS = {
-    "ppo": ["algo=ppo", "algo.frames_per_batch=512", "algo.minibatch_size=512", "algo.epochs=1", "algo.hidden=[16,16]",
-            "total_frames=6144", "env.num_envs=16"],
-    "sac": ["algo=sac", "algo.frames_per_batch=128", "algo.warmup_frames=128", "algo.utd_ratio=0.02",
-            "algo.hidden=[16,16]", "algo.buffer_size=2048", "total_frames=1536", "env.num_envs=16"],
+    "ppo": [
+        "algo=ppo",
+        "algo.frames_per_batch=512",
+        "algo.minibatch_size=512",
+        "algo.epochs=1",
+        "algo.hidden=[16,16]",
+        "total_frames=6144",
+        "env.num_envs=16",
+    ],
+    "sac": [
+        "algo=sac",
+        "algo.frames_per_batch=128",
+        "algo.warmup_frames=128",
+        "algo.utd_ratio=0.02",
+        "algo.hidden=[16,16]",
+        "algo.buffer_size=2048",
+        "total_frames=1536",
+        "env.num_envs=16",
+    ],
 }
 # evaluations of 5-s games (drone2d's evaluation is otherwise the 100-s game)
-COMMON = [*TINY, "checkpoint.interval=1", "eval.interval=4", "eval.episodes=4", "+eval.env.game_seconds=5",
-          "env.nthread=1"]
+COMMON = [
+    *TINY,
+    "checkpoint.interval=1",
+    "eval.interval=4",
+    "eval.episodes=4",
+    "+eval.env.game_seconds=5",
+    "env.nthread=1",
+]
 # the lives of each run: a delay in seconds (a random moment) or a point to die at, on its Nth passage
 LIVES = {
     "ppo": [0.9, ("staging", 2), 0.7, ("evaluation", 1), 1.0, ("optimiser", 3), 0.6, ("env_step", 40), 0.8, 1.1],
@@ -55,6 +76,7 @@ def _die_at(point: str, nth: int) -> None:
                     original(*args, **kwargs)
                 os.kill(os.getpid(), signal.SIGKILL)
             return original(*args, **kwargs)
+
         return dying
 
     if point == "staging":

@@ -1,15 +1,22 @@
 """The tabular Q-learning baseline (torchrl_nav/tasks/maze/tabular_q.py): the shortest path on a small
 hand-made maze, the exit of its own 27 x 27 maze but not of another one (the paper's point), runs
 fixed by their seed, and one-sentence ConfigErrors for bad inputs."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from torchrl_nav.tasks.maze.tabular_q import (GridMaze, QLearningParams, check_params, grid_maze, run_greedy,
-                                          train_q_table)
-from torchrl_nav.tasks.maze.generator import maze_seed
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.tasks.maze.generator import maze_seed
+from torchrl_nav.tasks.maze.tabular_q import (
+    GridMaze,
+    QLearningParams,
+    check_params,
+    grid_maze,
+    run_greedy,
+    train_q_table,
+)
 
 # two ways round the middle block: over the top 7 moves, along the bottom 11
 LOOP = """\
@@ -78,11 +85,23 @@ def test_a_run_is_fixed_by_its_seed(trained_on_a):
     assert other.episode_steps != result.episode_steps  # another seed explores otherwise
 
 
-@pytest.mark.parametrize("key, value", [
-    ("episodes", 0), ("episodes", 2.5), ("max_steps", True), ("patience", 0), ("seed", -1),
-    ("alpha", 0.0), ("alpha", 1.5), ("gamma", -0.1), ("epsilon", 2.0), ("epsilon", "0.1"),
-    ("step_reward", float("nan")), ("exit_reward", None),
-])
+@pytest.mark.parametrize(
+    "key, value",
+    [
+        ("episodes", 0),
+        ("episodes", 2.5),
+        ("max_steps", True),
+        ("patience", 0),
+        ("seed", -1),
+        ("alpha", 0.0),
+        ("alpha", 1.5),
+        ("gamma", -0.1),
+        ("epsilon", 2.0),
+        ("epsilon", "0.1"),
+        ("step_reward", float("nan")),
+        ("exit_reward", None),
+    ],
+)
 def test_bad_params_fail_with_one_sentence(key, value):
     with pytest.raises(ConfigError) as err:
         check_params(QLearningParams(**{key: value}))
@@ -90,19 +109,22 @@ def test_bad_params_fail_with_one_sentence(key, value):
     assert message.startswith(f"grid_q.{key}={value!r} is not allowed: ") and "\n" not in message
 
 
-@pytest.mark.parametrize("build, key", [
-    (lambda: GridMaze.from_text("#####\n#S x#\n###E#\n"), "grid_q.maze"),
-    (lambda: GridMaze.from_text("#####\n#SS #\n###E#\n"), "grid_q.maze"),
-    (lambda: GridMaze.from_text("#####\n#S  #\n####\n"), "grid_q.maze"),
-    (lambda: GridMaze(np.zeros(5, bool), (0, 0), (0, 1)), "grid_q.maze"),
-    (lambda: GridMaze(np.eye(3, dtype=bool), (0, 0), (0, 1)), "grid_q.start"),
-    (lambda: GridMaze(np.zeros((3, 3), bool), (0, 0), (3, 1)), "grid_q.exit"),
-    (lambda: train_q_table(GridMaze.from_text("#####\n#S#E#\n#####\n")), "grid_q.maze"),
-    (lambda: run_greedy(np.zeros((9, 4)), GridMaze.from_text(LOOP)), "grid_q.q"),
-    (lambda: run_greedy(np.zeros((49, 4)), GridMaze.from_text(LOOP), max_steps=0), "grid_q.max_steps"),
-    (lambda: grid_maze(0, (1, 13)), "grid_q.cells"),
-    (lambda: grid_maze(-2), "grid_q.maze_seed"),
-])
+@pytest.mark.parametrize(
+    "build, key",
+    [
+        (lambda: GridMaze.from_text("#####\n#S x#\n###E#\n"), "grid_q.maze"),
+        (lambda: GridMaze.from_text("#####\n#SS #\n###E#\n"), "grid_q.maze"),
+        (lambda: GridMaze.from_text("#####\n#S  #\n####\n"), "grid_q.maze"),
+        (lambda: GridMaze(np.zeros(5, bool), (0, 0), (0, 1)), "grid_q.maze"),
+        (lambda: GridMaze(np.eye(3, dtype=bool), (0, 0), (0, 1)), "grid_q.start"),
+        (lambda: GridMaze(np.zeros((3, 3), bool), (0, 0), (3, 1)), "grid_q.exit"),
+        (lambda: train_q_table(GridMaze.from_text("#####\n#S#E#\n#####\n")), "grid_q.maze"),
+        (lambda: run_greedy(np.zeros((9, 4)), GridMaze.from_text(LOOP)), "grid_q.q"),
+        (lambda: run_greedy(np.zeros((49, 4)), GridMaze.from_text(LOOP), max_steps=0), "grid_q.max_steps"),
+        (lambda: grid_maze(0, (1, 13)), "grid_q.cells"),
+        (lambda: grid_maze(-2), "grid_q.maze_seed"),
+    ],
+)
 def test_bad_mazes_and_tables_fail_with_one_sentence(build, key):
     with pytest.raises(ConfigError) as err:
         build()

@@ -1,5 +1,6 @@
 """Imitation on the maze: the expert's labels (PathLeader), the DAgger mixer and schedule, and a
 tiny behaviour-cloning + DAgger run whose student must beat a random policy on unseen mazes."""
+
 from __future__ import annotations
 
 import math
@@ -67,7 +68,9 @@ def test_progress_never_jumps_across_a_wall_to_a_later_part_of_the_walk():
 
 
 def test_the_expert_labels_drive_the_student_out_of_unseen_mazes_alone():
-    task = make_task({"name": "maze", "mode": "solo", "maze_set": "test", "cells": [4, 4]}, num_envs=16, seed=3, nthread=1)
+    task = make_task(
+        {"name": "maze", "mode": "solo", "maze_set": "test", "cells": [4, 4]}, num_envs=16, seed=3, nthread=1
+    )
     task.reset()
     done, success, collision = np.zeros(16, bool), np.zeros(16, bool), np.zeros(16, bool)
     for _ in range(task.max_steps):
@@ -122,15 +125,28 @@ def test_imitation_needs_an_env_with_an_expert(tmp_path):
 
 @pytest.mark.parametrize("key", ["beta_start", "beta_decay", "beta_min"])
 def test_beta_outside_zero_one_is_refused(key, tmp_path):
-    cfg = make_cfg(TINY + ["env=maze", "env.cells=[3,3]", "algo=imitation", f"algo.{key}=1.5",
-                           f"run_dir={tmp_path / 'run'}"])
+    cfg = make_cfg(
+        TINY + ["env=maze", "env.cells=[3,3]", "algo=imitation", f"algo.{key}=1.5", f"run_dir={tmp_path / 'run'}"]
+    )
     with pytest.raises(ConfigError, match=f"algo.{key}"):
         run_training(plan_run(cfg))
 
 
-TINY_MAZE = ["env=maze", "env.mode=solo", "env.cells=[3,3]", "env.num_envs=16", "env.episode_seconds=120",
-             "algo=imitation", "algo.frames_per_batch=2048", "algo.utd_ratio=0.0625", "algo.hidden=[64,64]",
-             "algo.buffer_size=40000", "total_frames=24576", "eval.episodes=16", "eval.interval=1000"]
+TINY_MAZE = [
+    "env=maze",
+    "env.mode=solo",
+    "env.cells=[3,3]",
+    "env.num_envs=16",
+    "env.episode_seconds=120",
+    "algo=imitation",
+    "algo.frames_per_batch=2048",
+    "algo.utd_ratio=0.0625",
+    "algo.hidden=[64,64]",
+    "algo.buffer_size=40000",
+    "total_frames=24576",
+    "eval.episodes=16",
+    "eval.interval=1000",
+]
 
 
 def test_tiny_behaviour_cloning_and_dagger_run_beats_random(tmp_path):

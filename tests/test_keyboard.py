@@ -1,4 +1,5 @@
 """The keyboard pilot of launch/play.py: key -> rotor thrusts, the hold, and the headless refusal."""
+
 from __future__ import annotations
 
 import os
@@ -11,15 +12,26 @@ import pytest
 
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.tasks.drone2d.keyboard import (KEY_A, KEY_D, KEY_DOWN, KEY_LEFT, KEY_RIGHT, KEY_S, KEY_UP, KEY_W,
-                                          KeyboardPilot)
+from torchrl_nav.tasks.drone2d.keyboard import (
+    KEY_A,
+    KEY_D,
+    KEY_DOWN,
+    KEY_LEFT,
+    KEY_RIGHT,
+    KEY_S,
+    KEY_UP,
+    KEY_W,
+    KeyboardPilot,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module", params=[0.003, 0.0006], ids=["d=0.003", "d=0.0006"])
 def task(request):
-    return make_task({"name": "drone2d", "mode": "game", "differential": request.param}, num_envs=1, seed=1000, nthread=1)
+    return make_task(
+        {"name": "drone2d", "mode": "game", "differential": request.param}, num_envs=1, seed=1000, nthread=1
+    )
 
 
 def rotors(task, pilot, t):
@@ -127,8 +139,9 @@ def test_bad_settings_are_refused():
 
 def test_play_without_a_display_exits_2_in_one_line():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    out = subprocess.run([sys.executable, "launch/play.py"], cwd=ROOT, env=env, capture_output=True, text=True,
-                         timeout=120)
+    out = subprocess.run(
+        [sys.executable, "launch/play.py"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "display" in lines[0] and "xvfb" in lines[0].lower()

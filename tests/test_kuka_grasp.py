@@ -3,6 +3,7 @@ slot swapping, the camera, specs, seeding, the oracle and config errors.
 
 States are constructed by writing the task's arrays (object shapes and poses) after a reset.
 """
+
 from __future__ import annotations
 
 import gymnasium as gym
@@ -13,14 +14,14 @@ import torch
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.tasks.kuka_grasp.task import FINGER_CLOSED, FINGER_OPEN
-from torchrl_nav.tasks.kuka_grasp.ik import ArmIK, down_rotation
-from torchrl_nav.tasks.kuka_grasp.objects import make_shape, split_indices
-from torchrl_nav.tasks.kuka_grasp.mjcf import PARTS, SLOTS
 from torchrl_nav.envs.builder import make_task, task_params
 from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.tasks.kuka_grasp.grasp_oracle import GraspOracle, thinnest_yaw
+from torchrl_nav.tasks.kuka_grasp.ik import ArmIK, down_rotation
+from torchrl_nav.tasks.kuka_grasp.mjcf import PARTS, SLOTS
+from torchrl_nav.tasks.kuka_grasp.objects import make_shape, split_indices
+from torchrl_nav.tasks.kuka_grasp.task import FINGER_CLOSED, FINGER_OPEN
 
 STILL = np.zeros((1, 3))
 _built: dict = {}
@@ -69,8 +70,14 @@ def test_ik_reaches_top_down_poses_in_the_workspace():
     task = shared_task()
     rng = np.random.default_rng(0)
     n = 32
-    pos = np.stack([task.center[0] + rng.uniform(-0.12, 0.12, n), task.center[1] + rng.uniform(-0.12, 0.12, n),
-                    task.floor_z + rng.uniform(0.1, 0.58, n)], axis=1)
+    pos = np.stack(
+        [
+            task.center[0] + rng.uniform(-0.12, 0.12, n),
+            task.center[1] + rng.uniform(-0.12, 0.12, n),
+            task.floor_z + rng.uniform(0.1, 0.58, n),
+        ],
+        axis=1,
+    )
     yaw = rng.uniform(-1.5, 1.5, n)
     ik = ArmIK(arm, n, rest=task.q_start, iterations=100)
     q, err = ik.solve(pos, yaw, np.tile(task.q_start, (n, 1)))
@@ -141,7 +148,7 @@ def test_object_split_is_disjoint_and_shapes_are_pure_functions_of_their_index()
     assert set(train) | set(test) == set(range(1000))
     a, b = make_shape(905), make_shape(905)
     assert a.family == b.family and a.rgba == b.rgba
-    for pa, pb in zip(a.parts, b.parts):
+    for pa, pb in zip(a.parts, b.parts, strict=True):
         assert pa.kind == pb.kind and pa.size == pb.size
     test_task = task_of(num_envs=1, object_split="test")
     assert {s.index for s in test_task.library.shapes} == set(test.tolist())
@@ -156,10 +163,10 @@ def test_objects_settle_in_the_tray_and_episodes_draw_new_shapes():
     task.reset()
     pos = task.object_pos()
     assert (np.abs(pos[..., :2] - task.center).max(-1) < 0.15).mean() > 0.95  # inside the tray walls
-    assert (pos[..., 2] - task.floor_z < 0.08).mean() > 0.95                  # fallen
-    assert (pos[..., 2] > task.floor_z).all()                                 # none through the floor
+    assert (pos[..., 2] - task.floor_z < 0.08).mean() > 0.95  # fallen
+    assert (pos[..., 2] > task.floor_z).all()  # none through the floor
     speed = np.linalg.norm(task.qvel[:, 9:].reshape(-1, SLOTS, 6)[..., :3], axis=-1)
-    assert (speed < 0.05).mean() > 0.9 and speed.max() < 0.5                  # about at rest (some roll)
+    assert (speed < 0.05).mean() > 0.9 and speed.max() < 0.5  # about at rest (some roll)
     first = task.shape_ids.copy()
     task.reset()
     assert (task.shape_ids != first).any()
@@ -170,16 +177,29 @@ def _native_model(task, shape: int) -> mujoco.MjModel:
     lib, arm = task.library, mujoco.MjSpec.from_file(str(task.mjcf_path))
     arm.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
     for s in range(SLOTS):
-        body = arm.worldbody.add_body(name=f"object{s}", pos=[0.3 + 0.1 * s, 0.0, -0.3], explicitinertial=True,
-                                      mass=0.1, inertia=list(lib.inertia[shape] if s == 0 else [1e-5] * 3),
-                                      ipos=[0, 0, 0], iquat=[1, 0, 0, 0])
+        body = arm.worldbody.add_body(
+            name=f"object{s}",
+            pos=[0.3 + 0.1 * s, 0.0, -0.3],
+            explicitinertial=True,
+            mass=0.1,
+            inertia=list(lib.inertia[shape] if s == 0 else [1e-5] * 3),
+            ipos=[0, 0, 0],
+            iquat=[1, 0, 0, 0],
+        )
         body.add_freejoint()
         for j in range(PARTS):
             g = {f: lib.geom[f][shape, j] for f in ("geom_type", "geom_size", "geom_pos", "geom_quat", "geom_contype")}
             if s == 0:
-                body.add_geom(type=mujoco.mjtGeom(int(g["geom_type"])), size=list(g["geom_size"]),
-                              pos=list(g["geom_pos"]), quat=list(g["geom_quat"]), contype=int(g["geom_contype"]),
-                              conaffinity=int(g["geom_contype"]), friction=[1.0, 0.005, 0.0001], condim=3)
+                body.add_geom(
+                    type=mujoco.mjtGeom(int(g["geom_type"])),
+                    size=list(g["geom_size"]),
+                    pos=list(g["geom_pos"]),
+                    quat=list(g["geom_quat"]),
+                    contype=int(g["geom_contype"]),
+                    conaffinity=int(g["geom_contype"]),
+                    friction=[1.0, 0.005, 0.0001],
+                    condim=3,
+                )
             else:
                 body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], condim=3)
     return arm.compile()
@@ -203,7 +223,7 @@ def test_a_swapped_slot_falls_as_the_same_shape_compiled_in_place():
     for _ in range(120):
         mujoco.mj_step(native, data)
     a = task.object_qpos[0]
-    np.testing.assert_allclose(task.qpos[0, a:a + 7], data.qpos[a:a + 7], atol=1e-6)
+    np.testing.assert_allclose(task.qpos[0, a : a + 7], data.qpos[a : a + 7], atol=1e-6)
     assert task.qpos[0, a + 2] - task.floor_z < 0.06  # it did fall and land
 
 
@@ -227,13 +247,13 @@ def test_camera_image_is_not_blank_and_changes_when_an_object_moves():
     assert obs.std() > 20 and np.unique(obs[0].reshape(3, -1), axis=1).shape[1] > 20
     before = task._observe().copy()
     a = task.object_qpos[0]
-    saved = task.qpos[0, a:a + 3].copy()
-    task.qpos[0, a:a + 3] = [task.center[0] + 0.1, task.center[1] - 0.1, task.floor_z + 0.03]
+    saved = task.qpos[0, a : a + 3].copy()
+    task.qpos[0, a : a + 3] = [task.center[0] + 0.1, task.center[1] - 0.1, task.floor_z + 0.03]
     moved = task._observe().copy()
-    assert (moved[0] != before[0]).any(axis=0).sum() >= 6     # where it was and where it is now
-    np.testing.assert_array_equal(moved[1], before[1])        # the other sim did not
-    task.qpos[0, a:a + 3] = saved
-    np.testing.assert_array_equal(task._observe(), before)   # and rendering is deterministic
+    assert (moved[0] != before[0]).any(axis=0).sum() >= 6  # where it was and where it is now
+    np.testing.assert_array_equal(moved[1], before[1])  # the other sim did not
+    task.qpos[0, a : a + 3] = saved
+    np.testing.assert_array_equal(task._observe(), before)  # and rendering is deterministic
 
 
 def test_the_image_is_what_the_mjcf_camera_sees():
@@ -313,21 +333,26 @@ def test_oracle_lifts_an_object_in_most_episodes():
 
 
 # ---- config errors ---------------------------------------------------------------------------------------
-@pytest.mark.parametrize("key,value,match", [
-    ("object_split", "val", "env.object_split='val'.*choose one of train, test"),
-    ("image_size", 10, "env.image_size=10.*16, 256"),
-    ("grasp_height", 0.7, "env.start_height=0.58.*grasp_height"),
-    ("workspace_half", 0.3, "env.workspace_half=0.3.*inside the tray"),
-    ("test_shapes", 1000, "env.test_shapes=1000"),
-    ("ctrl_dt", 0.0, "env.ctrl_dt=0.0.*> 0"),
-])
+@pytest.mark.parametrize(
+    "key,value,match",
+    [
+        ("object_split", "val", "env.object_split='val'.*choose one of train, test"),
+        ("image_size", 10, "env.image_size=10.*16, 256"),
+        ("grasp_height", 0.7, "env.start_height=0.58.*grasp_height"),
+        ("workspace_half", 0.3, "env.workspace_half=0.3.*inside the tray"),
+        ("test_shapes", 1000, "env.test_shapes=1000"),
+        ("ctrl_dt", 0.0, "env.ctrl_dt=0.0.*> 0"),
+    ],
+)
 def test_bad_params_fail_with_one_sentence(key, value, match):
     with pytest.raises(ConfigError, match=match):
         task_of(num_envs=1, **{key: value})
 
 
 def test_unknown_key_names_the_known_ones():
-    with pytest.raises(ConfigError, match="env.tray_size=.*kuka_grasp has no key tray_size; did you mean env.image_size"):
+    with pytest.raises(
+        ConfigError, match="env.tray_size=.*kuka_grasp has no key tray_size; did you mean env.image_size"
+    ):
         task_params("kuka_grasp", {"tray_size": 0.3})
 
 
@@ -338,6 +363,7 @@ def test_evaluate_records_camera_frames_objects_and_each_grasp_outcome(tmp_path)
 
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
     from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+
     from conftest import make_cfg
 
     cfg = make_cfg(["env=kuka_grasp", "env.nthread=1"])
@@ -358,16 +384,17 @@ def _logged(path, entity: str, column: str) -> list:
     ``entity``, one item per log call."""
     from rerun.chunk import RrdReader
 
-    batches = [chunk.to_record_batch() for chunk in RrdReader(path).stream().to_chunks()
-               if str(chunk.entity_path) == entity]
+    batches = [
+        chunk.to_record_batch() for chunk in RrdReader(path).stream().to_chunks() if str(chunk.entity_path) == entity
+    ]
     return [row for b in batches if column in b.schema.names for row in b.column(column).to_pylist()]
 
 
 def test_scene_draws_the_arm_to_the_end_effector_and_the_two_fingers(tmp_path):
     import subprocess
 
-    from torchrl_nav.tasks.kuka_grasp.task import ARM_BODIES
     from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+    from torchrl_nav.tasks.kuka_grasp.task import ARM_BODIES
 
     task, quiet = task_of(2), task_of(2)  # the same episodes; only the first one's scene is recorded
     task.reset()

@@ -1,20 +1,18 @@
 """benchmarks/learning_cost.py: the learning-cost table assembled from the committed results JSON."""
+
 from __future__ import annotations
 
 import csv
 import json
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
+from benchmarks import learning_cost as lc
+from benchmarks.readme_results import BLOCKS
 
-from benchmarks import learning_cost as lc  # noqa: E402
-from benchmarks.readme_results import BLOCKS  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 RESULTS = REPO / "benchmarks" / "results"
 TASKS = {"drone2d", "social_nav", "target_follow", "maze", "kuka_grasp"}
@@ -68,13 +66,16 @@ def test_kuka_rows_are_kuka_agents_json(doc):
 
 
 def test_drone2d_rows_are_the_vs_sb3_summaries(doc):
-    stems = [stem for stem in ("drone2d_vs_sb3", "drone2d_vs_sb3_to66", "drone2d_vs_sb3_dqn")
-             if (RESULTS / f"{stem}.json").is_file()]
+    stems = [
+        stem
+        for stem in ("drone2d_vs_sb3", "drone2d_vs_sb3_to66", "drone2d_vs_sb3_dqn")
+        if (RESULTS / f"{stem}.json").is_file()
+    ]
     studies = [committed(stem) for stem in stems]
     rows = rows_of(doc, "drone2d")
     assert len(rows) == sum(len(d["agents"]) for d in studies)  # no --drone2d-run: no run row
     pairs = [(d, agent) for d in studies for agent in d["agents"].values()]
-    for row, (d, agent) in zip(rows, pairs):
+    for row, (d, agent) in zip(rows, pairs, strict=True):
         tag = f"{d['target']:g}"
         s = agent["summary"]
         assert row["source"].endswith(".json") and row["source"].split("/")[-1][:-5] in stems
@@ -120,11 +121,23 @@ def test_social_nav_with_its_json_reads_the_target_summary(tmp_path):
     results = tmp_path / "results"
     shutil.copytree(RESULTS, results, ignore=shutil.ignore_patterns("*.png", "quick"))
     point = {"wall_s": 120.0, "frames": 81920, "success": 0.72, "ci95": 0.09}
-    summary = {"wall_s_to_target": 120.0, "frames_to_target": 81920, "reached_target": "yes", "best": point,
-               "final": point, "wall_s_total": 300.0, "frames_total": 200000}
-    fake = {"minutes": 5.0, "target": 0.7, "eval": "100 test episodes", "machine": "2 CPU cores",
-            "command": "python benchmarks/social_nav_vs_sb3.py --minutes 5",
-            "agents": {"ours": {"curve": [point], "summary": summary}}}
+    summary = {
+        "wall_s_to_target": 120.0,
+        "frames_to_target": 81920,
+        "reached_target": "yes",
+        "best": point,
+        "final": point,
+        "wall_s_total": 300.0,
+        "frames_total": 200000,
+    }
+    fake = {
+        "minutes": 5.0,
+        "target": 0.7,
+        "eval": "100 test episodes",
+        "machine": "2 CPU cores",
+        "command": "python benchmarks/social_nav_vs_sb3.py --minutes 5",
+        "agents": {"ours": {"curve": [point], "summary": summary}},
+    }
     (results / "social_nav_vs_sb3.json").write_text(json.dumps(fake))
     (row,) = rows_of(run_main(tmp_path, results=results), "social_nav")
     assert (row["reached"], row["frames_to"], row["seconds_to"]) == (True, 81920, 120.0)
@@ -142,17 +155,32 @@ def write_run(run: Path, evals: list[tuple[int, float, float]], last_frames: int
             w.writerow([2 * i, frames - 1000, seconds - 1.0, 5.0, "", ""])
             w.writerow([2 * i + 1, frames, seconds, 5.0, balloons, 1.5])
         w.writerow([len(evals) * 2, last_frames, 99.0, 5.0, "", ""])
-    (run / "config.yaml").write_text("env:\n  name: drone2d\n  num_envs: 4\n  differential: 0.003\nalgo:\n"
-                                     "  name: sac\ntotal_frames: 500000\neval:\n  episodes: 20\n  seed: 1000\n")
-    (run / "run.json").write_text(json.dumps([{"command": "python launch/train.py experiment=drone2d_sac_d003",
-                                               "commit": "abc", "seed": 0, "resumed": False,
-                                               "started": "2026-12-14T01:41:14+0000"}]))
+    (run / "config.yaml").write_text(
+        "env:\n  name: drone2d\n  num_envs: 4\n  differential: 0.003\nalgo:\n"
+        "  name: sac\ntotal_frames: 500000\neval:\n  episodes: 20\n  seed: 1000\n"
+    )
+    (run / "run.json").write_text(
+        json.dumps(
+            [
+                {
+                    "command": "python launch/train.py experiment=drone2d_sac_d003",
+                    "commit": "abc",
+                    "seed": 0,
+                    "resumed": False,
+                    "started": "2026-12-14T01:41:14+0000",
+                }
+            ]
+        )
+    )
 
 
 def test_a_drone2d_run_gives_its_first_eval_at_the_target_best_and_last(tmp_path):
     run = tmp_path / "02-00-00_drone2d_sac_s0"
-    write_run(run, [(20480, 10.0, 30.0), (40960, 20.0, 65.9), (61440, 30.0, 66.0), (81920, 40.0, 70.5),
-                    (102400, 50.0, 12.0)], last_frames=110000)
+    write_run(
+        run,
+        [(20480, 10.0, 30.0), (40960, 20.0, 65.9), (61440, 30.0, 66.0), (81920, 40.0, 70.5), (102400, 50.0, 12.0)],
+        last_frames=110000,
+    )
     doc = run_main(tmp_path, "--drone2d-run", str(run))
     row = rows_of(doc, "drone2d")[-1]
     assert (row["reached"], row["frames_to"], row["seconds_to"]) == (True, 61440, 30.0)

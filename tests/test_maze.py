@@ -1,5 +1,6 @@
 """maze: the generator, the text format and its errors, the right-hand expert, every stop rule and
 reward term at constructed states, specs in both modes, seeding and the train/test split."""
+
 from __future__ import annotations
 
 import math
@@ -9,16 +10,25 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.sim.geometry2d import Shapes, clearance, signed_distance
-from torchrl_nav.tasks.maze.generator import (PARK, PARKED_GROUP, block_centers, edge_sizes, generate_maze, generate_mazes,
-                                    load_maze_file, maze_seed, parse_maze_text)
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.sim.geometry2d import Shapes, clearance, signed_distance
+from torchrl_nav.tasks.maze.generator import (
+    PARK,
+    PARKED_GROUP,
+    block_centers,
+    edge_sizes,
+    generate_maze,
+    generate_mazes,
+    load_maze_file,
+    maze_seed,
+    parse_maze_text,
+)
 from torchrl_nav.tasks.maze.right_hand import RightHandExpert, pursuit_action, right_hand_path
 
 STILL = np.array([[-1.0, 0.0]])  # v = 0 (the action's v spans [0, 0.26] m/s), w = 0
 AHEAD = np.array([[1.0, 0.0]])
-SPIN = np.array([[-1.0, 1.0]])   # v = 0, full left turn
+SPIN = np.array([[-1.0, 1.0]])  # v = 0, full left turn
 CORRIDOR = "#########\n#S      E\n#########\n"  # 9 x 3 blocks of 1 m: S at (-3, 0), the exit gap at x >= 3.5
 CENTRAL = np.deg2rad([-15.0, -7.5, 0.0, 7.5, 15.0])  # the 5 central beams of the 25-beam, 180-degree fan
 
@@ -45,6 +55,7 @@ def place(task, pos, heading):
 
 # ---- text mazes ---------------------------------------------------------------------------
 
+
 def test_text_maze_is_parsed():
     maze = parse_maze_text("#####\n#S..E\n#####\n", cell_size=1.0)
     assert maze.wall.shape == (3, 5) and maze.start == (1, 1) and maze.exit == (1, 4)
@@ -54,20 +65,25 @@ def test_text_maze_is_parsed():
     assert shipped.path[-1].tolist() == list(shipped.exit)
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("#####\n#S  #\n#####\n", "no E (exit)"),
-    ("#####\n#   E\n#####\n", "no S (start)"),
-    ("#####\n#SS E\n#####\n", "2 S (start)"),
-    ("#####\n#S  E\n####\n", "ragged rows"),
-    ("#####\n#S x E\n######\n", "holds 'x'"),
-    ("#####\n#S   \n#E###\n", "must be # (only the exit"),
-    ("#####\nS   E\n#####\n", "is on the outer wall; the start must be inside"),
-    ("####E\n#S  #\n#####\n", "not a corner"),
-    ("#####\n#S#.E\n#####\n", "cannot be reached from S"),
-    ("#########\n#       #\n#   #   #\n#       #\n# # S # #\n#       #\n#   #   #\n#       #\n####E####\n",
-     "right-hand rule from S never reaches E"),
-    ("", "empty"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("#####\n#S  #\n#####\n", "no E (exit)"),
+        ("#####\n#   E\n#####\n", "no S (start)"),
+        ("#####\n#SS E\n#####\n", "2 S (start)"),
+        ("#####\n#S  E\n####\n", "ragged rows"),
+        ("#####\n#S x E\n######\n", "holds 'x'"),
+        ("#####\n#S   \n#E###\n", "must be # (only the exit"),
+        ("#####\nS   E\n#####\n", "is on the outer wall; the start must be inside"),
+        ("####E\n#S  #\n#####\n", "not a corner"),
+        ("#####\n#S#.E\n#####\n", "cannot be reached from S"),
+        (
+            "#########\n#       #\n#   #   #\n#       #\n# # S # #\n#       #\n#   #   #\n#       #\n####E####\n",
+            "right-hand rule from S never reaches E",
+        ),
+        ("", "empty"),
+    ],
+)
 def test_bad_text_mazes_fail_with_one_sentence(tmp_path, text, fragment):
     path = write(tmp_path, text)
     with pytest.raises(ConfigError) as err:
@@ -89,6 +105,7 @@ def test_generated_maze_round_trips_through_the_text_format():
 
 # ---- the right-hand expert ---------------------------------------------------------------
 
+
 def test_expert_walks_a_straight_corridor():
     maze = parse_maze_text(CORRIDOR, 1.0)
     assert maze.path.tolist() == [[1, c] for c in range(1, 9)]
@@ -103,8 +120,21 @@ def test_expert_takes_the_right_hand_turns():
 
 def test_expert_walks_into_a_dead_end_and_back():
     maze = parse_maze_text("######\n#S   E\n# ####\n#   ##\n######\n", 1.0)
-    assert maze.path.tolist() == [[1, 1], [2, 1], [3, 1], [3, 2], [3, 3], [3, 2], [3, 1], [2, 1], [1, 1],
-                                  [1, 2], [1, 3], [1, 4], [1, 5]]
+    assert maze.path.tolist() == [
+        [1, 1],
+        [2, 1],
+        [3, 1],
+        [3, 2],
+        [3, 3],
+        [3, 2],
+        [3, 1],
+        [2, 1],
+        [1, 1],
+        [1, 2],
+        [1, 3],
+        [1, 4],
+        [1, 5],
+    ]
 
 
 def test_expert_starting_in_an_open_room_walks_to_a_wall_first():
@@ -124,7 +154,7 @@ def _check_right_hand_moves(mazes):
     drow, dcol = np.array([0, -1, 0, 1]), np.array([1, 0, -1, 0])
     padded = np.pad(mazes.block, ((0, 0), (1, 1), (1, 1)), constant_values=True)
     for i in range(len(mazes.seeds)):
-        path = mazes.path[i, :mazes.count[i]]
+        path = mazes.path[i, : mazes.count[i]]
         step = np.diff(path, axis=0)
         assert (np.abs(step).sum(axis=1) == 1).all()
         assert not mazes.block[i][path[:, 0], path[:, 1]].any()
@@ -140,8 +170,10 @@ def _check_right_hand_moves(mazes):
                 assert padded[i, r + drow[d], c + dcol[d]], (mazes.seeds[i], t)
 
 
-@pytest.mark.parametrize("cells, loops", [((2, 2), 0.0), ((5, 5), 0.0), ((9, 4), 0.0), ((5, 5), 0.2),
-                                          ((8, 8), 0.5), ((6, 3), 1.0), ((14, 14), 0.1)])
+@pytest.mark.parametrize(
+    "cells, loops",
+    [((2, 2), 0.0), ((5, 5), 0.0), ((9, 4), 0.0), ((5, 5), 0.2), ((8, 8), 0.5), ((6, 3), 1.0), ((14, 14), 0.1)],
+)
 def test_expert_exits_every_generated_maze(cells, loops):
     seeds = np.arange(300)
     mazes = generate_mazes(seeds, list(cells), loops)
@@ -175,6 +207,7 @@ def test_expert_slows_down_as_the_student_falls_behind():
 
 
 # ---- generated mazes and their walls ------------------------------------------------------
+
 
 def test_perfect_mazes_have_no_loops_and_loops_remove_walls():
     perfect = generate_mazes(np.arange(20), [6, 4], 0.0)
@@ -216,8 +249,12 @@ def test_lidar_sees_the_generated_walls():
         while not mazes.block[i, r + dr, c + dc]:
             r, c = r + dr, c + dc
         r, c = r + dr, c + dc  # the first wall block ahead: the distance to its near face
-        face = {0: xs[c] - cols[c] / 2 - pos[i, 0], 1: ys[r] - rows[r] / 2 - pos[i, 1],
-                2: pos[i, 0] - (xs[c] + cols[c] / 2), 3: pos[i, 1] - (ys[r] + rows[r] / 2)}[d]
+        face = {
+            0: xs[c] - cols[c] / 2 - pos[i, 0],
+            1: ys[r] - rows[r] / 2 - pos[i, 1],
+            2: pos[i, 0] - (xs[c] + cols[c] / 2),
+            3: pos[i, 1] - (ys[r] + rows[r] / 2),
+        }[d]
         assert ahead[i] == pytest.approx(face, abs=1e-6) if face <= 3.5 else np.isinf(ahead[i])
 
 
@@ -240,9 +277,13 @@ def test_each_sim_has_its_own_walls_and_parked_slots_are_hidden_from_the_lidar()
 def test_clearance_is_the_nearest_signed_distance():
     rng = np.random.default_rng(0)
     n, num_shapes = 4, 7
-    shapes = Shapes(center=rng.uniform(-2, 2, (n, num_shapes, 2)), yaw=rng.uniform(-np.pi, np.pi, (n, num_shapes)),
-                    half=rng.uniform(0.1, 0.8, (num_shapes, 2)), radius=rng.uniform(0.1, 0.8, num_shapes),
-                    is_box=np.arange(num_shapes) % 2 == 0)
+    shapes = Shapes(
+        center=rng.uniform(-2, 2, (n, num_shapes, 2)),
+        yaw=rng.uniform(-np.pi, np.pi, (n, num_shapes)),
+        half=rng.uniform(0.1, 0.8, (num_shapes, 2)),
+        radius=rng.uniform(0.1, 0.8, num_shapes),
+        is_box=np.arange(num_shapes) % 2 == 0,
+    )
     points = rng.uniform(-3, 3, (n, 50, 2))
     expected = signed_distance(points, shapes).min(axis=-1)
     assert (expected < 0).any()  # some points inside a shape
@@ -250,6 +291,7 @@ def test_clearance_is_the_nearest_signed_distance():
 
 
 # ---- stop rules -----------------------------------------------------------------------------
+
 
 def test_stalling_stops_after_the_window(tmp_path):
     task = task_of(maze_file=write(tmp_path, CORRIDOR))
@@ -353,6 +395,7 @@ def test_time_limit_truncates(tmp_path):
 
 # ---- reward terms -----------------------------------------------------------------------------
 
+
 def test_each_reward_term_at_a_constructed_state(tmp_path):
     path = write(tmp_path, CORRIDOR)
     for mode in ("follow_expert", "solo"):
@@ -384,12 +427,12 @@ def test_speed_turn_and_impasse_terms_follow_the_measured_speeds(tmp_path):
     v, w = task.vel[0]
     assert abs(v) < 1e-6 and w > 1.0
     assert r.info["reward/impasse"][0] == pytest.approx(0.3 * 0.5)
-    assert r.info["reward/turn"][0] == pytest.approx(0.0015 * w ** 2)
+    assert r.info["reward/turn"][0] == pytest.approx(0.0015 * w**2)
     task.reset()
     r = step(task, np.array([[0.6, 0.2]]), 5)
     v, w = task.vel[0]
     assert v > 0.15 and r.info["reward/speed"][0] == pytest.approx(v)
-    assert r.info["reward/turn"][0] == pytest.approx(0.0015 * w ** 2)
+    assert r.info["reward/turn"][0] == pytest.approx(0.0015 * w**2)
     assert r.info["reward/impasse"][0] == 0.0  # moving
 
 
@@ -404,6 +447,7 @@ def test_reward_weights_come_from_the_config(tmp_path):
 
 
 # ---- observation, specs, episodes ------------------------------------------------------------
+
 
 def test_observation_is_the_papers_33_values_in_both_modes(tmp_path):
     path = write(tmp_path, CORRIDOR)
@@ -481,11 +525,19 @@ def test_grid_size_may_grow_up_to_the_slot_budget():
         task.set_params({"cells": [6, 4]})
 
 
-@pytest.mark.parametrize("params, key", [
-    ({"mode": "chase"}, "env.mode"), ({"maze_set": "val"}, "env.maze_set"), ({"cells": [1, 4]}, "env.cells"),
-    ({"loops": 1.5}, "env.loops"), ({"corridor": 0.3}, "env.corridor"), ({"max_linear": 0.5}, "env.max_linear"),
-    ({"lidar": {"fov": 7.0}}, "env.lidar.fov"), ({"lidar": {"rays": 3}}, "env.lidar.rays"),
-])
+@pytest.mark.parametrize(
+    "params, key",
+    [
+        ({"mode": "chase"}, "env.mode"),
+        ({"maze_set": "val"}, "env.maze_set"),
+        ({"cells": [1, 4]}, "env.cells"),
+        ({"loops": 1.5}, "env.loops"),
+        ({"corridor": 0.3}, "env.corridor"),
+        ({"max_linear": 0.5}, "env.max_linear"),
+        ({"lidar": {"fov": 7.0}}, "env.lidar.fov"),
+        ({"lidar": {"rays": 3}}, "env.lidar.rays"),
+    ],
+)
 def test_bad_params_fail_with_the_key(params, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         task_of(**params)
@@ -494,8 +546,8 @@ def test_bad_params_fail_with_the_key(params, key):
 def test_the_config_file_matches_the_params():
     from omegaconf import OmegaConf
 
-    from torchrl_nav.config import check_env
     from torchrl_nav.app import CONF_DIR
+    from torchrl_nav.config import check_env
 
     cfg = OmegaConf.load(CONF_DIR / "env" / "maze.yaml")
     check_env(cfg)

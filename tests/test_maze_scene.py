@@ -2,6 +2,7 @@
 back to check that every row drew exactly its maze's standing walls (again after a new episode),
 text mazes, the evaluation path with a recorder, the agent-name check, and the geometry helpers
 with exact numbers."""
+
 from __future__ import annotations
 
 import subprocess
@@ -12,17 +13,34 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 from torchrl.envs.utils import RandomPolicy
 
-from conftest import make_cfg
-from torchrl_nav.tasks.maze.scene import (GHOST_ALPHA, exit_box, lidar_fan, log_maze_scene, maze_blueprint,
-                                         standing_walls, student_outline)
-from torchrl_nav.tasks.maze.generator import PARK, generate_mazes
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-from torchrl_nav.tasks.maze.right_hand import pursuit_action
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+from torchrl_nav.tasks.maze.generator import PARK, generate_mazes
+from torchrl_nav.tasks.maze.right_hand import pursuit_action
+from torchrl_nav.tasks.maze.scene import (
+    GHOST_ALPHA,
+    exit_box,
+    lidar_fan,
+    log_maze_scene,
+    maze_blueprint,
+    standing_walls,
+    student_outline,
+)
 
-ROW_ENTITIES = ("walls", "exit", "student", "student_path", "expert", "expert/heading", "expert_path",
-                "lidar/hits", "lidar/returns")
+from conftest import make_cfg
+
+ROW_ENTITIES = (
+    "walls",
+    "exit",
+    "student",
+    "student_path",
+    "expert",
+    "expert/heading",
+    "expert_path",
+    "lidar/hits",
+    "lidar/returns",
+)
 
 
 def _rerun(*args: str) -> subprocess.CompletedProcess:
@@ -79,8 +97,9 @@ def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
                 task.reset(np.flatnonzero(done))
             rec.set_time(step, episode=int(task.episodes[0]))
             task.log_scene(rec, rows, agents)
-            lengths.append([len(scratch["paths"][i][part]) for i in range(3) for part in ("student_path",
-                                                                                         "expert_path")])
+            lengths.append(
+                [len(scratch["paths"][i][part]) for i in range(3) for part in ("student_path", "expert_path")]
+            )
         seeds.append(task.maze_seeds.copy())
         lengths = np.array(lengths)
         assert list(lengths[:11, 0]) == list(range(2, 13)) and list(lengths[11:, 0]) == list(range(1, 14))
@@ -88,8 +107,17 @@ def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
         assert (np.diff(lengths[:, 2]) == 1).all() and (np.diff(lengths[:, 4]) == 1).all()  # b, c never reset
         np.testing.assert_allclose(scratch["paths"][1]["expert_path"][-1], task.expert.position[1])
         assert scratch["walls_drawn"] == [_standing_walls(task, s) for s in task.maze_seeds]
-        log_maze_scene(rec, {**task.scene_state(), "exit_lo": task.exit_lo, "exit_hi": task.exit_hi,
-                             "range_max": 3.5, "episode": task.episodes.copy()}, static=True)  # env0, env1, env2
+        log_maze_scene(
+            rec,
+            {
+                **task.scene_state(),
+                "exit_lo": task.exit_lo,
+                "exit_hi": task.exit_hi,
+                "range_max": 3.5,
+                "episode": task.episodes.copy(),
+            },
+            static=True,
+        )  # env0, env1, env2
     assert seeds[0][0] != seeds[1][0] and (seeds[0][1:] == seeds[1][1:]).all()
     text = _verified_entities(path)
     for name in agents:
@@ -106,8 +134,9 @@ def test_recorded_rollout_verifies_and_draws_the_standing_walls(tmp_path):
 
 
 def test_text_maze_walls_are_its_boxes_and_a_solo_expert_is_a_ghost(tmp_path):
-    task = make_task({"name": "maze", "maze_file": "scenarios/mazes/small.txt", "mode": "solo"}, num_envs=2, seed=0,
-                     nthread=1)
+    task = make_task(
+        {"name": "maze", "maze_file": "scenarios/mazes/small.txt", "mode": "solo"}, num_envs=2, seed=0, nthread=1
+    )
     task.reset()
     path = tmp_path / "text.rrd"
     with SceneRecorder(path, blueprint=maze_blueprint(["a", "b"])) as rec:
@@ -120,8 +149,11 @@ def test_text_maze_walls_are_its_boxes_and_a_solo_expert_is_a_ghost(tmp_path):
     assert drawn == [len(boxes)] * 2
     _verified_entities(path)
     np.testing.assert_allclose(_logged_walls(path, "b")[0], boxes)
-    colors = [c for chunk in RrdReader(path).stream().filter(content="/envs/a/expert").to_chunks()
-              for c in chunk.to_record_batch().column("Points2D:colors").to_pylist()]
+    colors = [
+        c
+        for chunk in RrdReader(path).stream().filter(content="/envs/a/expert").to_chunks()
+        for c in chunk.to_record_batch().column("Points2D:colors").to_pylist()
+    ]
     assert len(colors) == 3 and all(c[0] & 0xFF == GHOST_ALPHA for c in colors)  # RGBA packed, alpha last
 
 

@@ -1,4 +1,5 @@
 """N-step returns: sums, bootstrap targets and the done flags of the window's last step."""
+
 import torch
 from tensordict import TensorDict
 
@@ -13,8 +14,16 @@ def _batch(terminated_at: dict, truncated_at: dict, T: int = 6) -> TensorDict:
     for env, t in truncated_at.items():
         trunc[env, t] = True
     steps = torch.arange(T, dtype=torch.float32).expand(2, T).unsqueeze(-1)
-    nxt = TensorDict({"observation": steps + 1, "reward": torch.ones(2, T, 1), "done": term | trunc,
-                      "terminated": term, "truncated": trunc}, [2, T])
+    nxt = TensorDict(
+        {
+            "observation": steps + 1,
+            "reward": torch.ones(2, T, 1),
+            "done": term | trunc,
+            "terminated": term,
+            "truncated": trunc,
+        },
+        [2, T],
+    )
     return TensorDict({"observation": steps.clone(), "next": nxt}, [2, T])
 
 

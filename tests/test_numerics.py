@@ -1,4 +1,5 @@
 """NaN and inf guards: a bad loss, gradient or observation stops the run with a sentence, nothing learns from it."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -6,8 +7,8 @@ import pytest
 import torch
 
 from torchrl_nav.config import plan_run
-from torchrl_nav.tasks.drone2d.task import Drone2DTask
 from torchrl_nav.numerics import NumericalFault, backward_and_step
+from torchrl_nav.tasks.drone2d.task import Drone2DTask
 from torchrl_nav.train import run_training
 
 
@@ -34,13 +35,22 @@ def test_a_nan_observation_stops_training_with_the_iteration_and_keeps_the_check
     def observe(self):
         obs = clean(self)
         calls["n"] += 1
-        if calls["n"] > 100 and self.num_envs == 32:  # the training batch goes bad in its 3rd iteration (32 steps each, plus resets)
+        if (
+            calls["n"] > 100 and self.num_envs == 32
+        ):  # the training batch goes bad in its 3rd iteration (32 steps each, plus resets)
             obs[3, 0] = np.nan
         return obs
 
     monkeypatch.setattr(Drone2DTask, "_observe", observe)
-    cfg = tiny_cfg("algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=512", "algo.epochs=1",
-                   "total_frames=8192", "checkpoint.interval=2", "eval.interval=1000")
+    cfg = tiny_cfg(
+        "algo=ppo",
+        "algo.frames_per_batch=1024",
+        "algo.minibatch_size=512",
+        "algo.epochs=1",
+        "total_frames=8192",
+        "checkpoint.interval=2",
+        "eval.interval=1000",
+    )
     plan = plan_run(cfg)
     with pytest.raises(NumericalFault) as err:
         run_training(plan)

@@ -1,5 +1,6 @@
 """Rerun logging: the TorchRL logger, the scene recorder with the drone2d scene, and the
 newest-.rrd finder behind launch/view.py. Files are checked with `rerun rrd verify`."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -10,13 +11,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-
 from torchrl.record.loggers.common import Logger
 
-from torchrl_nav.tasks.drone2d.scene import drone2d_blueprint, log_drone2d_scene
 from torchrl_nav.envs.builder import make_task
-from torchrl_nav.logging.rerun import (RerunLogger, RrdNotFoundError, SceneRecorder, find_newest_rrd,
-                                       rerun_cli, viewer_command, web_viewer_url)
+from torchrl_nav.logging.rerun import (
+    RerunLogger,
+    RrdNotFoundError,
+    SceneRecorder,
+    find_newest_rrd,
+    rerun_cli,
+    viewer_command,
+    web_viewer_url,
+)
+from torchrl_nav.tasks.drone2d.scene import drone2d_blueprint, log_drone2d_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -85,8 +92,14 @@ def test_scene_recorder_drone2d_game(tmp_path):
         assert rec.step == 30 and rec.episode == 0
     _verify(path)
     stats = _entities(path)
-    for entity in ("/arena/bounds", "/agents/pid/body", "/agents/sac/thrust", "/agents/random/path",
-                   "/agents/pid/balloon", "/scores/sac"):
+    for entity in (
+        "/arena/bounds",
+        "/agents/pid/body",
+        "/agents/sac/thrust",
+        "/agents/random/path",
+        "/agents/pid/balloon",
+        "/scores/sac",
+    ):
         assert entity in stats
     assert "step" in stats and "episode" in stats
 
@@ -145,12 +158,12 @@ def test_drone2d_trails_break_and_cap():
     trails = _Trails(1, max_points=6)
     for x in (0.0, 0.1, 0.2):
         trails.add(0, np.array([x, 0.0]), out=False)
-    trails.add(0, np.array([0.0, 0.0]), out=True)         # out of the game: the path breaks
+    trails.add(0, np.array([0.0, 0.0]), out=True)  # out of the game: the path breaks
     trails.add(0, np.array([0.0, 0.1]), out=False)
-    trails.add(0, np.array([10.0, 0.1]), out=False)       # a teleport (reset): breaks too
+    trails.add(0, np.array([10.0, 0.1]), out=False)  # a teleport (reset): breaks too
     trails.add(0, np.array([10.1, 0.1]), out=False)
     assert [len(s) for s in trails.segments[0]] == [3, 1, 2]
     assert [len(s) for s in trails.strips(0)] == [3, 2]  # single points draw nothing
-    trails.add(0, np.array([10.2, 0.1]), out=False)       # over the cap: the oldest point goes
+    trails.add(0, np.array([10.2, 0.1]), out=False)  # over the cap: the oldest point goes
     assert trails.count[0] == 6 and len(trails.segments[0][0]) == 2
     assert trails.strips(0)[0][0, 1] == -0.0 and trails.strips(0)[-1][-1, 0] == 10.2

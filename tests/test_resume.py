@@ -1,4 +1,5 @@
 """resume=<run dir> continues the same run: frames, optimiser, replay buffer, env streams, metrics."""
+
 from __future__ import annotations
 
 import csv
@@ -14,8 +15,15 @@ from torchrl_nav.config import plan_run
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.train import RunProgress, run_training
 
-SAC = ["algo=sac", "algo.frames_per_batch=256", "algo.warmup_frames=256", "algo.utd_ratio=0.02",
-       "algo.hidden=[32,32]", "eval.interval=1000", "checkpoint.interval=2"]
+SAC = [
+    "algo=sac",
+    "algo.frames_per_batch=256",
+    "algo.warmup_frames=256",
+    "algo.utd_ratio=0.02",
+    "algo.hidden=[32,32]",
+    "eval.interval=1000",
+    "checkpoint.interval=2",
+]
 
 
 def saved_state(cfg, run_dir):
@@ -25,9 +33,9 @@ def saved_state(cfg, run_dir):
     env = BatchedMujocoEnv(make_task({"name": "drone2d"}, cfg.env.num_envs, 0, nthread=1))
     agent = make_agent(cfg.algo, env)
     progress = RunProgress()
-    Checkpoint(progress=progress, optimizer=agent.optimizer, replay_buffer=ReplayBufferState(agent.buffer),
-               env=env.task).load(
-        resolve_checkpoint_path(run_dir / "checkpoints"))
+    Checkpoint(
+        progress=progress, optimizer=agent.optimizer, replay_buffer=ReplayBufferState(agent.buffer), env=env.task
+    ).load(resolve_checkpoint_path(run_dir / "checkpoints"))
     steps = {int(s["step"]) for s in agent.optimizer.state_dict()["state"].values()}
     return progress, steps, len(agent.buffer), env.task.streams.counters
 
@@ -37,7 +45,8 @@ def agent_buffer_sample(cfg, run_dir):
 
     agent = make_agent(cfg.algo, BatchedMujocoEnv(make_task({"name": "drone2d"}, cfg.env.num_envs, 0, nthread=1)))
     Checkpoint(replay_buffer=ReplayBufferState(agent.buffer)).load(
-        resolve_checkpoint_path(run_dir / "checkpoints"), components={"replay_buffer"})
+        resolve_checkpoint_path(run_dir / "checkpoints"), components={"replay_buffer"}
+    )
     return agent.buffer.sample()
 
 
@@ -89,11 +98,28 @@ def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path, signum):
 
     root = Path(__file__).resolve().parents[1]
     run = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "launch/train.py", "algo=ppo", "env.num_envs=32", "algo.frames_per_batch=1024",
-                             "algo.minibatch_size=256", "total_frames=10000000", "logger=none", "progress=false",
-                             "checkpoint.interval=1000", "eval.interval=1000", "eval.episodes=2",
-                             "eval.record_envs=0", f"run_dir={run}"], cwd=root,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "launch/train.py",
+            "algo=ppo",
+            "env.num_envs=32",
+            "algo.frames_per_batch=1024",
+            "algo.minibatch_size=256",
+            "total_frames=10000000",
+            "logger=none",
+            "progress=false",
+            "checkpoint.interval=1000",
+            "eval.interval=1000",
+            "eval.episodes=2",
+            "eval.record_envs=0",
+            f"run_dir={run}",
+        ],
+        cwd=root,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.time() + 120
         while time.time() < deadline:  # wait until a few iterations are on disk
@@ -143,8 +169,9 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
     after = {p: p.read_bytes() for p in (plan.run_dir / "checkpoints").rglob("*") if p.is_file()}
     assert after == before  # nothing saved was touched
 
-    resumed = resolve_resume(tiny_cfg(f"resume={plan.run_dir}"),
-                             overrides=["total_frames=1536", "checkpoint.fallback=true"])
+    resumed = resolve_resume(
+        tiny_cfg(f"resume={plan.run_dir}"), overrides=["total_frames=1536", "checkpoint.fallback=true"]
+    )
     run_training(plan_run(resumed))
     assert (plan.run_dir / "checkpoints" / "damaged" / newest.name).is_dir()  # set aside, not deleted
     progress, _, _, _ = saved_state(cfg, plan.run_dir)
@@ -155,7 +182,7 @@ def test_a_corrupted_checkpoint_is_named_and_the_previous_one_used_when_asked(ti
 
 def test_best_evaluation_is_kept_and_scores_the_same_when_reloaded(tiny_cfg):
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-    from torchrl_nav.evaluation.scoring import load_trained_agent
+    from torchrl_nav.evaluation.loading import load_trained_agent
 
     cfg = tiny_cfg(*SAC, "total_frames=1536", "eval.interval=1")
     plan = plan_run(cfg)

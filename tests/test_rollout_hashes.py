@@ -3,6 +3,7 @@
 Each case builds the env the way training does (the composed config, the run seed, random actions from a
 seeded torch generator) and hashes every tensor of a 48-step rollout of 4 envs, resets included. A change
 that is meant to change behaviour updates the hash in the same commit and says why."""
+
 from __future__ import annotations
 
 import hashlib

@@ -1,17 +1,17 @@
 """The LiDAR safety stop: it shortens only commands that would bring the footprint into what the scan
 sees, keeps the robot off walls and obstacles whatever the policy asks, and is off by default."""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
 import pytest
+from test_social_nav import AHEAD, step, task_of
 
 from torchrl_nav.envs.builder import make_task
-from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams, axle_after
 from torchrl_nav.errors import ConfigError
-
-from test_social_nav import AHEAD, step, task_of
+from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams, axle_after
 
 BEAMS = 360
 ANGLES = np.arange(BEAMS) * 2 * np.pi / BEAMS
@@ -56,7 +56,7 @@ def test_a_wall_ahead_slows_the_robot_to_what_stops_it_in_time():
 def test_a_halted_robot_may_always_turn_in_place_either_way(turn, return_at):
     if return_at == "field_edge":  # the return where the field's edge meets the 60-degree beam, 1 mm out
         ax = math.cos(math.radians(60))
-        point = (AXLE * ax + math.sqrt((AXLE * ax) ** 2 - AXLE ** 2 + FIELD ** 2) + 0.001, 60)
+        point = (AXLE * ax + math.sqrt((AXLE * ax) ** 2 - AXLE**2 + FIELD**2) + 0.001, 60)
     else:  # measured in an evaluation: a field about the footprint's centre halted the robot 24.1 cm from
         # an obstacle at the front-left, and turning right swung the centre towards it, so it stayed to the end
         point = (0.241, 57)

@@ -1,4 +1,5 @@
 """social_nav: LiDAR geometry, the crowd, every termination kind, each reward term, layouts and their errors."""
+
 from __future__ import annotations
 
 import math
@@ -8,16 +9,16 @@ import pytest
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.sim.geometry2d import Shapes, signed_distance
 from torchrl_nav.tasks.social_nav.pedestrians import CrowdParams, SocialForceCrowd
-from torchrl_nav.envs.builder import make_task
 from torchrl_nav.tasks.social_nav.rooms import load_layout
-from torchrl_nav.errors import ConfigError
 
 from conftest import write_layout
 
 STILL = np.array([[-1.0, 0.0]])  # v = 0 (the action's v spans [0, 0.26] m/s), w = 0
-AHEAD = np.array([[1.0, 0.0]])   # full speed ahead
+AHEAD = np.array([[1.0, 0.0]])  # full speed ahead
 
 
 def task_of(num_envs=1, seed=0, **params):
@@ -32,6 +33,7 @@ def step(task, action, times=1):
 
 
 # ---- sensors ----------------------------------------------------------------------------
+
 
 def test_lidar_ranges_match_known_geometry(corridor):
     task = task_of(layout_file=corridor)
@@ -71,10 +73,15 @@ def test_lidar_does_not_see_the_robot_or_the_goal(corridor):
 
 # ---- geometry and the crowd ---------------------------------------------------------------
 
+
 def test_signed_distance_of_box_and_circle():
-    shapes = Shapes(center=np.array([[[0.0, 0.0], [3.0, 0.0]]]), yaw=np.array([[math.pi / 2, 0.0]]),
-                    half=np.array([[1.0, 0.5], [0.0, 0.0]]), radius=np.array([0.0, 0.5]),
-                    is_box=np.array([True, False]))
+    shapes = Shapes(
+        center=np.array([[[0.0, 0.0], [3.0, 0.0]]]),
+        yaw=np.array([[math.pi / 2, 0.0]]),
+        half=np.array([[1.0, 0.5], [0.0, 0.0]]),
+        radius=np.array([0.0, 0.5]),
+        is_box=np.array([True, False]),
+    )
     points = np.array([[[0.0, 2.0], [2.0, 0.0], [0.0, 0.0], [3.0, 0.2]]])
     dist, normal = signed_distance(points, shapes, normals=True)
     # the box is turned 90 deg: it spans |x| <= 0.5, |y| <= 1
@@ -88,9 +95,13 @@ def test_signed_distance_of_box_and_circle():
 def empty_room(n=1, half=3.0):
     t = 0.1
     centers = np.array([[0, half + t / 2], [0, -half - t / 2], [half + t / 2, 0], [-half - t / 2, 0]])
-    return Shapes(center=np.repeat(centers[None], n, 0), yaw=np.zeros((n, 4)),
-                  half=np.array([[half + t, t / 2]] * 2 + [[t / 2, half + t]] * 2), radius=np.zeros(4),
-                  is_box=np.ones(4, bool))
+    return Shapes(
+        center=np.repeat(centers[None], n, 0),
+        yaw=np.zeros((n, 4)),
+        half=np.array([[half + t, t / 2]] * 2 + [[t / 2, half + t]] * 2),
+        radius=np.zeros(4),
+        is_box=np.ones(4, bool),
+    )
 
 
 def test_people_walking_head_on_pass_each_other_without_touching():
@@ -125,9 +136,13 @@ def test_people_avoid_a_robot_standing_in_their_way_and_stay_inside_walls():
 
 def test_people_never_end_up_inside_an_obstacle():
     room = empty_room()
-    pillar = Shapes(center=np.concatenate([room.center, [[[0.0, 0.0]]]], axis=1), yaw=np.zeros((1, 5)),
-                    half=np.concatenate([room.half, [[0.0, 0.0]]]), radius=np.append(room.radius, 0.5),
-                    is_box=np.append(room.is_box, False))
+    pillar = Shapes(
+        center=np.concatenate([room.center, [[[0.0, 0.0]]]], axis=1),
+        yaw=np.zeros((1, 5)),
+        half=np.concatenate([room.half, [[0.0, 0.0]]]),
+        radius=np.append(room.radius, 0.5),
+        is_box=np.append(room.is_box, False),
+    )
     crowd = SocialForceCrowd(CrowdParams(wall_strength=0.0), num_envs=1, max_people=1)  # only the projection
     crowd.active[:] = True
     crowd.pos[0, 0] = [-2.0, 0.0]
@@ -147,6 +162,7 @@ def test_inactive_slots_stay_parked_and_unobserved():
 
 
 # ---- terminations -------------------------------------------------------------------------
+
 
 def test_driving_into_the_obstacle_is_an_obstacle_collision(corridor):
     task = task_of(layout_file=corridor)
@@ -202,6 +218,7 @@ def test_time_limit_truncates_and_reports_timeout(corridor):
 
 # ---- rewards ------------------------------------------------------------------------------
 
+
 def test_efficiency_is_progress_plus_time_penalty(corridor):
     task = task_of(layout_file=corridor)
     task.reset()
@@ -226,8 +243,9 @@ def test_proximity_penalty_grows_inside_the_safety_margin(corridor):
 def test_social_penalty_inside_personal_space_and_switching_it_off(corridor):
     rewards = {}
     for on in (True, False):
-        task = task_of(layout_file=corridor, max_people=1,
-                       reward_terms={"safety": True, "efficiency": True, "social": on})
+        task = task_of(
+            layout_file=corridor, max_people=1, reward_terms={"safety": True, "efficiency": True, "social": on}
+        )
         task.reset()
         task.crowd.active[0, 0] = True
         task.crowd.pos[0, 0] = [0.0, 1.0]  # gap 1.0 - 0.25 - 0.21 = 0.54 m: personal, not intimate
@@ -259,6 +277,7 @@ def test_number_of_people_changes_between_episodes():
 
 # ---- episodes and layouts -----------------------------------------------------------------
 
+
 def test_random_layouts_keep_the_clearances_that_make_them_solvable():
     task = task_of(num_envs=64, num_people=3)
     for _ in range(3):
@@ -287,14 +306,17 @@ def test_check_env_specs():
 
 
 def test_layout_file_is_loaded(tmp_path):
-    path = write_layout(tmp_path, """
+    path = write_layout(
+        tmp_path,
+        """
 room: [6.0, 4.0]
 walls: [[0.0, -2.0, 0.0, 0.5]]
 obstacles:
   - {shape: box, size: [0.3, 0.2], pos: [1.5, 1.0], yaw: 0.4}
 people:
   - {route: [[-2, 1.5], [2, 1.5]], speed: 0.8}
-""")
+""",
+    )
     layout = load_layout(path)
     assert layout.size == (6.0, 4.0) and len(layout.walls) == 1 and layout.obstacles[0].half == (0.3, 0.2)
     task = task_of(num_envs=2, layout_file=path)
@@ -305,15 +327,18 @@ people:
     assert (signed_distance(pos[:, None], task.shapes).min(axis=-1) > 0).all()
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("room: [4, 4]\nfloor: 1\n", "layout keys are"),
-    ("room: [4, 4]\nobstacles:\n  - {shape: box, size: [0.3, 0.2]}\n", "need pos"),
-    ("room: [4, 4]\nobstacles:\n  - {shape: blob, pos: [0, 0]}\n", "shape: box"),
-    ("room: [4, 4]\nstart: [5.0, 0.0, 0.0]\n", "inside the room"),
-    ("room: [4, 4]\npeople:\n  - {route: [[0, 0]]}\n", "route of >= 2 points"),
-    ("room: [4, oops\n", "valid YAML"),
-    ("walls: []\n", "at least room"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("room: [4, 4]\nfloor: 1\n", "layout keys are"),
+        ("room: [4, 4]\nobstacles:\n  - {shape: box, size: [0.3, 0.2]}\n", "need pos"),
+        ("room: [4, 4]\nobstacles:\n  - {shape: blob, pos: [0, 0]}\n", "shape: box"),
+        ("room: [4, 4]\nstart: [5.0, 0.0, 0.0]\n", "inside the room"),
+        ("room: [4, 4]\npeople:\n  - {route: [[0, 0]]}\n", "route of >= 2 points"),
+        ("room: [4, oops\n", "valid YAML"),
+        ("walls: []\n", "at least room"),
+    ],
+)
 def test_bad_layout_files_fail_with_one_sentence(tmp_path, text, fragment):
     path = write_layout(tmp_path, text)
     with pytest.raises(ConfigError) as err:
@@ -327,13 +352,16 @@ def test_missing_layout_file_names_the_key():
         task_of(layout_file="/nonexistent/room.yaml")
 
 
-@pytest.mark.parametrize("params, key", [
-    ({"num_people": 6, "max_people": 5}, "env.num_people"),
-    ({"lidar": {"policy_beams": 7}}, "env.lidar.policy_beams"),
-    ({"reward_terms": {"comfort": True}}, "env.reward_terms"),
-    ({"crowd": {"strength": 1.0}}, "env.crowd.strength"),
-    ({"room": [1.0, 1.0]}, "env.room"),  # too small for 7 obstacles: found when the first episode is drawn
-])
+@pytest.mark.parametrize(
+    "params, key",
+    [
+        ({"num_people": 6, "max_people": 5}, "env.num_people"),
+        ({"lidar": {"policy_beams": 7}}, "env.lidar.policy_beams"),
+        ({"reward_terms": {"comfort": True}}, "env.reward_terms"),
+        ({"crowd": {"strength": 1.0}}, "env.crowd.strength"),
+        ({"room": [1.0, 1.0]}, "env.room"),  # too small for 7 obstacles: found when the first episode is drawn
+    ],
+)
 def test_bad_params_fail_with_the_key(params, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         task_of(**params).reset()

@@ -1,5 +1,6 @@
 """The social_nav Rerun scene: a short recorded rollout that `rerun rrd verify` accepts, the
 agent-name check, and the geometry helpers with exact numbers."""
+
 from __future__ import annotations
 
 import subprocess
@@ -9,9 +10,16 @@ import pytest
 import rerun.blueprint as rrb
 
 from torchrl_nav.envs.builder import make_task
-from torchrl_nav.tasks.social_nav.scene import (MAX_RAYS, _view, box_outline, footprint, lidar_segments,
-                                               log_social_nav_scene, social_nav_blueprint)
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+from torchrl_nav.tasks.social_nav.scene import (
+    MAX_RAYS,
+    _view,
+    box_outline,
+    footprint,
+    lidar_segments,
+    log_social_nav_scene,
+    social_nav_blueprint,
+)
 
 
 def _rerun(*args: str) -> subprocess.CompletedProcess:
@@ -53,10 +61,22 @@ def test_recorded_rollout_verifies(task, tmp_path):
     stats = _rerun("rrd", "stats", str(path))
     assert stats.returncode == 0, stats.stdout + stats.stderr
     text = stats.stdout + stats.stderr
-    for entity in ("/envs/a/walls", "/envs/a/obstacles", "/envs/b/robot", "/envs/a/path", "/envs/b/lidar/rays",
-                   "/envs/a/lidar/hits", "/envs/a/people", "/envs/b/people/velocity", "/envs/a/people/personal",
-                   "/envs/b/people/intimate", "/envs/a/goal", "/rewards/a/safety", "/rewards/b/social",
-                   "/envs/env1/robot"):
+    for entity in (
+        "/envs/a/walls",
+        "/envs/a/obstacles",
+        "/envs/b/robot",
+        "/envs/a/path",
+        "/envs/b/lidar/rays",
+        "/envs/a/lidar/hits",
+        "/envs/a/people",
+        "/envs/b/people/velocity",
+        "/envs/a/people/personal",
+        "/envs/b/people/intimate",
+        "/envs/a/goal",
+        "/rewards/a/safety",
+        "/rewards/b/social",
+        "/envs/env1/robot",
+    ):
         assert entity in text, entity
 
 
@@ -74,8 +94,7 @@ def test_box_outline_and_footprint_exact():
     expected = [[0.75, 2.5], [0.75, 1.5], [1.25, 1.5], [1.25, 2.5], [0.75, 2.5]]
     np.testing.assert_allclose(out, expected, atol=1e-12)
     outline, heading = footprint(np.array([0.0, 0.0]), 0.0)
-    np.testing.assert_allclose(outline[:4], [[0.1405, 0.153], [-0.1405, 0.153], [-0.1405, -0.153],
-                                             [0.1405, -0.153]])
+    np.testing.assert_allclose(outline[:4], [[0.1405, 0.153], [-0.1405, 0.153], [-0.1405, -0.153], [0.1405, -0.153]])
     np.testing.assert_allclose(heading, [[0.0, 0.0], [0.1405, 0.0]])
     np.testing.assert_allclose(_view([[1.0, 2.0]]), [[1.0, -2.0]])  # y flipped for the y-down view
 

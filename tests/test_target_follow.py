@@ -4,6 +4,7 @@ the waypoint CSV and its errors, specs and seeding.
 The target is pinned where a test needs it with a CSV path that stands still, so rewards
 compare with the paper's tables in closed form.
 """
+
 from __future__ import annotations
 
 import math
@@ -14,11 +15,11 @@ from torchrl.envs.utils import check_env_specs
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.builder import make_task
-from torchrl_nav.tasks.target_follow.paths import PATTERN_IDS, bounce, load_waypoints
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.tasks.target_follow.paths import PATTERN_IDS, bounce, load_waypoints
 
 V_MAX, W_MAX = 0.5, 2.0  # the default speed limits
-DT = 0.1                 # s per step
+DT = 0.1  # s per step
 
 
 def task_of(num_envs=1, seed=0, **params):
@@ -40,8 +41,10 @@ def write_csv(tmp_path, text, name="path.csv"):
 @pytest.fixture
 def pinned(tmp_path):
     """A path file that holds the target at (x, y)."""
+
     def make(x, y):
         return write_csv(tmp_path, f"t,x,y\n0,{x},{y}\n1,{x},{y}\n", name=f"pin_{x}_{y}.csv")
+
     return make
 
 
@@ -87,6 +90,7 @@ def test_wheeled_robot_turns_commands_into_wheel_speeds():
 
 
 # ---- target patterns ------------------------------------------------------------------------
+
 
 def target_track(task, steps):
     """(steps + 1, n, 2) targets from the reset on, the robot standing still."""
@@ -152,7 +156,7 @@ def test_same_seed_same_target_paths_whatever_num_envs():
         first = target_track(task, 20)
         second = target_track(task, 5)  # the second episode of every env
         tracks.append((first[:, :2], second[:, :2], task.pattern[:2].copy()))
-    for a, b in zip(*tracks):
+    for a, b in zip(*tracks, strict=True):
         np.testing.assert_array_equal(a, b)
     other = task_of(num_envs=2, seed=8, pattern="mixed")
     assert not np.allclose(target_track(other, 2), tracks[0][0][:3])
@@ -171,21 +175,37 @@ def test_a_curriculum_changes_the_pattern_at_the_next_reset():
 
 # ---- rewards and success --------------------------------------------------------------------
 
-@pytest.mark.parametrize("growth, expected", [
-    (-0.5, 17.0), (-0.08, 17.0),      # shrinks by a clear margin: the +17 plateau, met by the ramp at 0.08 m
-    (-0.04, 16.0), (0.0, 15.0), (0.4, 5.0),  # the ramp 15 - 25 (d_new - d_old)
-    (1.28, -17.0), (2.0, -17.0),      # grows: the -17 plateau, met by the ramp at 1.28 m
-])
+
+@pytest.mark.parametrize(
+    "growth, expected",
+    [
+        (-0.5, 17.0),
+        (-0.08, 17.0),  # shrinks by a clear margin: the +17 plateau, met by the ramp at 0.08 m
+        (-0.04, 16.0),
+        (0.0, 15.0),
+        (0.4, 5.0),  # the ramp 15 - 25 (d_new - d_old)
+        (1.28, -17.0),
+        (2.0, -17.0),  # grows: the -17 plateau, met by the ramp at 1.28 m
+    ],
+)
 def test_distance_term_table(growth, expected):
     assert task_of().distance_reward(np.array([growth]))[0] == pytest.approx(expected)
 
 
-@pytest.mark.parametrize("gamma, expected", [
-    (0.0, 17.0), (0.005, 17.0),                  # gamma = 0 (within 0.01 rad)
-    (0.5, 16 - 20.4 * 0.5), (-0.5, 16 - 20.4 * 0.5), (1.5, 16 - 20.4 * 1.5),  # the ramp
-    (math.pi / 2 - 1e-9, 16 - 20.4 * math.pi / 2),
-    (math.pi / 2 + 1e-9, -17.0), (-2.5, -17.0), (math.pi, -17.0),  # beyond pi/2
-])
+@pytest.mark.parametrize(
+    "gamma, expected",
+    [
+        (0.0, 17.0),
+        (0.005, 17.0),  # gamma = 0 (within 0.01 rad)
+        (0.5, 16 - 20.4 * 0.5),
+        (-0.5, 16 - 20.4 * 0.5),
+        (1.5, 16 - 20.4 * 1.5),  # the ramp
+        (math.pi / 2 - 1e-9, 16 - 20.4 * math.pi / 2),
+        (math.pi / 2 + 1e-9, -17.0),
+        (-2.5, -17.0),
+        (math.pi, -17.0),  # beyond pi/2
+    ],
+)
 def test_heading_term_table(gamma, expected):
     assert task_of().heading_reward(np.array([gamma]))[0] == pytest.approx(expected)
 
@@ -219,6 +239,7 @@ def test_reaching_the_target_region_pays_400_and_ends_the_episode(pinned):
 
 # ---- the waypoint file ------------------------------------------------------------------------
 
+
 def test_waypoint_csv_interpolates_and_holds_the_last_point(tmp_path):
     path = write_csv(tmp_path, "t,x,y\n0,0,0\n2,4,2\n4,4,6\n")
     waypoints = load_waypoints(path)
@@ -230,15 +251,18 @@ def test_waypoint_csv_interpolates_and_holds_the_last_point(tmp_path):
     np.testing.assert_allclose(track[:, 1], expected, atol=1e-5)
 
 
-@pytest.mark.parametrize("text, message", [
-    (None, "existing CSV"),
-    ("t,x,z\n0,0,0\n1,1,1\n", "header must be exactly t,x,y"),
-    ("t,x,y,z\n0,0,0,0\n1,1,1,1\n", "header must be exactly t,x,y"),
-    ("t,x,y\n0,0,0\n1,one,1\n", "'one' is not a number"),
-    ("t,x,y\n0,0,0\n", "at least 2 waypoints"),
-    ("t,x,y\n0,0,0\n1,1,1\n1,2,2\n", "strictly increasing"),
-    ("t,x,y\n0,0,0\n2,1,1\n1,2,2\n", "strictly increasing"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (None, "existing CSV"),
+        ("t,x,z\n0,0,0\n1,1,1\n", "header must be exactly t,x,y"),
+        ("t,x,y,z\n0,0,0,0\n1,1,1,1\n", "header must be exactly t,x,y"),
+        ("t,x,y\n0,0,0\n1,one,1\n", "'one' is not a number"),
+        ("t,x,y\n0,0,0\n", "at least 2 waypoints"),
+        ("t,x,y\n0,0,0\n1,1,1\n1,2,2\n", "strictly increasing"),
+        ("t,x,y\n0,0,0\n2,1,1\n1,2,2\n", "strictly increasing"),
+    ],
+)
 def test_waypoint_csv_errors_name_the_key(tmp_path, text, message):
     path = str(tmp_path / "missing.csv") if text is None else write_csv(tmp_path, text)
     with pytest.raises(ConfigError, match=message) as err:
@@ -246,11 +270,16 @@ def test_waypoint_csv_errors_name_the_key(tmp_path, text, message):
     assert err.value.key == "env.path_file" and str(err.value).startswith("env.path_file=")
 
 
-@pytest.mark.parametrize("params, key", [
-    ({"robot": "tracked"}, "env.robot"), ({"pattern": "spiral"}, "env.pattern"),
-    ({"pattern": "csv"}, "env.path_file"), ({"center_range": [5.0, 2.0]}, "env.center_range"),
-    ({"reward": {"bonus": 1.0}}, "env.reward.bonus"),
-])
+@pytest.mark.parametrize(
+    "params, key",
+    [
+        ({"robot": "tracked"}, "env.robot"),
+        ({"pattern": "spiral"}, "env.pattern"),
+        ({"pattern": "csv"}, "env.path_file"),
+        ({"center_range": [5.0, 2.0]}, "env.center_range"),
+        ({"reward": {"bonus": 1.0}}, "env.reward.bonus"),
+    ],
+)
 def test_bad_params_stop_with_one_sentence(params, key):
     with pytest.raises(ConfigError) as err:
         task_of(**params)
@@ -258,6 +287,7 @@ def test_bad_params_stop_with_one_sentence(params, key):
 
 
 # ---- specs -------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("robot", ["kinematic", "wheeled"])
 def test_env_specs(robot):

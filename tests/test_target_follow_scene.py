@@ -1,6 +1,7 @@
 """The target_follow Rerun scene: a short recorded rollout of each robot that `rerun rrd verify`
 accepts, the paths restarting with the episode, the wheel speeds handed to the scene, the
 agent-name check, and the geometry helpers with exact numbers."""
+
 from __future__ import annotations
 
 import subprocess
@@ -11,9 +12,15 @@ import rerun.blueprint as rrb
 
 import torchrl_nav.tasks.target_follow.scene as scene
 from torchrl_nav.envs.builder import make_task
-from torchrl_nav.tasks.target_follow.scene import (_view, box_outline, circle_outline, footprint,
-                                                  log_target_follow_scene, target_follow_blueprint)
 from torchrl_nav.logging.rerun import SceneRecorder, rerun_cli
+from torchrl_nav.tasks.target_follow.scene import (
+    _view,
+    box_outline,
+    circle_outline,
+    footprint,
+    log_target_follow_scene,
+    target_follow_blueprint,
+)
 
 ACTION = np.array([[0.5, 0.2]] * 2)  # V = 0.375 m/s, W = 0.4 rad/s
 
@@ -64,9 +71,17 @@ def test_recorded_rollout_verifies(robot, tmp_path):
     stats = _rerun("rrd", "stats", str(path))
     assert stats.returncode == 0, stats.stdout + stats.stderr
     text = stats.stdout + stats.stderr
-    for entity in ("/envs/a/robot", "/envs/b/robot_path", "/envs/a/target", "/envs/b/target_path",
-                   "/envs/a/success_region", "/wheels/a/left", "/wheels/b/right", "/distance/a",
-                   "/envs/env1/robot"):
+    for entity in (
+        "/envs/a/robot",
+        "/envs/b/robot_path",
+        "/envs/a/target",
+        "/envs/b/target_path",
+        "/envs/a/success_region",
+        "/wheels/a/left",
+        "/wheels/b/right",
+        "/distance/a",
+        "/envs/env1/robot",
+    ):
         assert entity in text, entity
 
 
@@ -104,8 +119,9 @@ def test_footprint_and_outlines_exact():
     expected = [[0.911, 2.037], [0.911, 1.899], [1.089, 1.899], [1.089, 2.037], [0.911, 2.037]]
     np.testing.assert_allclose(outline, expected, atol=1e-12)
     np.testing.assert_allclose(heading, [[1.0, 2.0], [1.0, 2.3]], atol=1e-12)
-    np.testing.assert_allclose(box_outline([0.0, 0.0], 0.0, [0.5, 0.25])[:4],
-                               [[0.5, 0.25], [-0.5, 0.25], [-0.5, -0.25], [0.5, -0.25]])
+    np.testing.assert_allclose(
+        box_outline([0.0, 0.0], 0.0, [0.5, 0.25])[:4], [[0.5, 0.25], [-0.5, 0.25], [-0.5, -0.25], [0.5, -0.25]]
+    )
     ring = circle_outline([1.0, -1.0], 0.5, n=4)
     np.testing.assert_allclose(ring, [[1.5, -1.0], [1.0, -0.5], [0.5, -1.0], [1.0, -1.5], [1.5, -1.0]], atol=1e-12)
     np.testing.assert_allclose(_view([[1.0, 2.0]]), [[1.0, -2.0]])  # y flipped for the y-down view

@@ -1,12 +1,13 @@
 """Tournaments and scripted scoring: every entrant plays the very same games."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.logging.rerun import SceneRecorder
 from torchrl_nav.evaluation.tournament import format_tournament, run_tournament, tournament_record
+from torchrl_nav.logging.rerun import SceneRecorder
 
 from conftest import make_cfg
 
@@ -21,8 +22,9 @@ def test_entrants_face_the_same_balloons(tmp_path):
     assert (tmp_path / "t.rrd").stat().st_size > 0
     # game by game, the PID's scores do not depend on who else plays: the games are the same
     again = run_tournament(["pid"], env_cfg, games=4, seed=1000)
-    np.testing.assert_array_equal(results["pid"].per_episode["balloons_per_100s"],
-                                  again["pid"].per_episode["balloons_per_100s"])
+    np.testing.assert_array_equal(
+        results["pid"].per_episode["balloons_per_100s"], again["pid"].per_episode["balloons_per_100s"]
+    )
     assert results["pid"].per_episode["balloons_per_100s"].mean() > 40
     assert results["random"].per_episode["balloons_per_100s"].mean() < 10
     table = format_tournament(results, {"pid": 55})
@@ -53,9 +55,10 @@ def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
 
     def scored(*overrides):
         with initialize_config_dir(version_base=None, config_dir=str(CONF_DIR)):
-            cfg = compose(config_name="evaluate", overrides=[f"run={run}", "episodes=4",
-                                                             "record_envs=0", f"out={tmp_path / 'e.rrd'}",
-                                                             *overrides])
+            cfg = compose(
+                config_name="evaluate",
+                overrides=[f"run={run}", "episodes=4", "record_envs=0", f"out={tmp_path / 'e.rrd'}", *overrides],
+            )
         return score(cfg)[0].summary()
 
     assert math.isfinite(scored()["min_person_gap_m"][0])  # the run's own scene: 3 people
@@ -63,8 +66,8 @@ def test_env_overrides_change_the_scene_a_trained_run_is_scored_in(tmp_path):
 
 
 def test_a_discrete_entrant_plays_its_own_action_set_in_the_tournament_formula():
-    from torchrl_nav.tasks.drone2d.task import DISCRETE_SETS
     from torchrl_nav.evaluation.tournament import discrete_table
+    from torchrl_nav.tasks.drone2d.task import DISCRETE_SETS
 
     tournament_env = make_cfg([]).env  # continuous, d = 0.003
     paper = discrete_table(make_cfg(["env.discrete_set=paper"]).env, tournament_env).numpy()

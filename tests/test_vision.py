@@ -1,4 +1,5 @@
 """Networks over image observations (models/vision.py) and the algorithms that use them on kuka_grasp."""
+
 from __future__ import annotations
 
 import pytest
@@ -23,8 +24,9 @@ def kuka_env():
 
 @pytest.fixture(scope="module")
 def kuka_discrete_env():
-    return BatchedMujocoEnv(make_task({"name": "kuka_grasp", "grayscale": True}, num_envs=4, seed=0, nthread=1,
-                                      action_mode="discrete"))
+    return BatchedMujocoEnv(
+        make_task({"name": "kuka_grasp", "grayscale": True}, num_envs=4, seed=0, nthread=1, action_mode="discrete")
+    )
 
 
 def algo_cfg(name: str, **extra):
@@ -33,14 +35,16 @@ def algo_cfg(name: str, **extra):
 
 def test_spatial_softmax_finds_the_bright_spot():
     maps = torch.full((2, 1, 9, 9), -10.0)
-    maps[0, 0, 0, 8] = 10.0   # top right
-    maps[1, 0, 8, 0] = 10.0   # bottom left
+    maps[0, 0, 0, 8] = 10.0  # top right
+    maps[1, 0, 8, 0] = 10.0  # bottom left
     xy = SpatialSoftmax()(maps)
     assert torch.allclose(xy, torch.tensor([[1.0, -1.0], [-1.0, 1.0]]), atol=1e-3)
 
 
-@pytest.mark.parametrize("options", [{}, {"batch_norm": True, "xavier": True, "activation": "leaky_relu"},
-                                     {"attention": True}, {"keypoints": True}])
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"batch_norm": True, "xavier": True, "activation": "leaky_relu"}, {"attention": True}, {"keypoints": True}],
+)
 def test_the_trunk_takes_uint8_images_with_any_leading_dims(options):
     trunk = ConvTrunk((3, 48, 48), [[16, 5, 2], [16, 3, 2]], **options)
     images = torch.randint(0, 256, (2, 5, 3, 48, 48), dtype=torch.uint8)
@@ -63,7 +67,7 @@ def test_ppo_learns_from_images(kuka_env, extra):
         batch = kuka_env.rollout(4, agent.policy, break_when_any_done=False)
     losses = agent.update(batch)
     assert all(torch.isfinite(torch.tensor(v)) for v in losses.values())
-    assert any(not torch.equal(a, b) for a, b in zip(before, agent.loss.parameters()))
+    assert any(not torch.equal(a, b) for a, b in zip(before, agent.loss.parameters(), strict=True))
 
 
 def test_a_shared_trunk_is_one_set_of_weights():

@@ -1,5 +1,6 @@
 """The ours-vs-SB3 comparisons: a tiny social_nav run writes all three agents' curves and the
 time-to-target fields; drone2d's script still runs and renders its committed results unchanged."""
+
 from __future__ import annotations
 
 import json
@@ -8,7 +9,6 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 AGENTS = {"ours", "sb3_default", "sb3_oursettings"}
 FRAMES = 1024  # the cap ends every agent long before its wall-clock budget
@@ -21,8 +21,24 @@ def test_social_nav_vs_sb3_tiny_run_writes_three_curves_and_time_to_target(tmp_p
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # ours' run folder lands here, not in /tmp
 
-    main(["--minutes", "1", "--frames", str(FRAMES), "--num-envs", "4", "--eval-episodes", "4",
-          "--ours-eval-interval", "1", "--eval-every", "1000", "--out", str(tmp_path)])
+    main(
+        [
+            "--minutes",
+            "1",
+            "--frames",
+            str(FRAMES),
+            "--num-envs",
+            "4",
+            "--eval-episodes",
+            "4",
+            "--ours-eval-interval",
+            "1",
+            "--eval-every",
+            "1000",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     out = json.loads((tmp_path / "social_nav_vs_sb3.json").read_text())
     assert (tmp_path / "social_nav_vs_sb3.md").exists() and (tmp_path / "social_nav_vs_sb3.png").exists()
     assert set(out) == {"minutes", "target", "eval", "machine", "torch", "command", "agents"}
@@ -44,8 +60,13 @@ def test_social_nav_vs_sb3_tiny_run_writes_three_curves_and_time_to_target(tmp_p
 
 
 def test_drone2d_vs_sb3_help_and_renderer_reproduce_its_committed_results():
-    r = subprocess.run([sys.executable, "benchmarks/drone2d_vs_sb3.py", "--help"], cwd=ROOT,
-                       capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "benchmarks.drone2d_vs_sb3", "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert r.returncode == 0 and "--minutes" in r.stdout and "--out" not in r.stdout
 
     from benchmarks.drone2d_vs_sb3 import DRONE2D
@@ -59,8 +80,9 @@ def test_drone2d_vs_sb3_help_and_renderer_reproduce_its_committed_results():
 
 
 def _curve(*scores):
-    return [{"wall_s": 10.0 * (i + 1), "frames": 1000 * (i + 1), "balloons": b, "ci95": 1.0}
-            for i, b in enumerate(scores)]
+    return [
+        {"wall_s": 10.0 * (i + 1), "frames": 1000 * (i + 1), "balloons": b, "ci95": 1.0} for i, b in enumerate(scores)
+    ]
 
 
 def _fails():
@@ -71,9 +93,12 @@ def test_compare_runs_agents_side_by_side_in_the_order_asked_and_keeps_failures(
     from benchmarks.drone2d_vs_sb3 import DRONE2D
     from benchmarks.vs_sb3_common import compare, header
 
-    runners = {"slow": lambda: (__import__("time").sleep(0.5), {"curve": _curve(50.0, 67.0)})[1],
-               "fast": lambda: {"curve": _curve(70.0)}, "broken": _fails}
-    out = header(DRONE2D, 1.0, "20 games", "python benchmarks/drone2d_vs_sb3.py --parallel 2")
+    runners = {
+        "slow": lambda: (__import__("time").sleep(0.5), {"curve": _curve(50.0, 67.0)})[1],
+        "fast": lambda: {"curve": _curve(70.0)},
+        "broken": _fails,
+    }
+    out = header(DRONE2D, 1.0, "20 games", "python -m benchmarks.drone2d_vs_sb3 --parallel 2")
     compare(DRONE2D, out, ["slow", "fast", "broken"], runners, tmp_path, parallel=2)
     saved = json.loads((tmp_path / "drone2d_vs_sb3.json").read_text())
     assert list(saved["agents"]) == ["slow", "fast", "broken"] and saved["parallel"] == 2

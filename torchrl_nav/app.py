@@ -259,11 +259,3 @@ def evaluate_cli() -> None:
     if not any(a in argv for a in HELP_FLAGS):
         check_composes("evaluate", argv)
     _run_hydra("evaluate", evaluate_main)
-
-
-def play_cli() -> None:
-    """``python launch/play.py ...``: fly drone2d from the keyboard."""
-    from torchrl_nav.play import play_main
-
-    check_group_overrides(sys.argv[1:])
-    _run_hydra("play", play_main)

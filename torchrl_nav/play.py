@@ -26,8 +26,9 @@ import time
 
 from omegaconf import DictConfig, OmegaConf
 
-from torchrl_nav.app import fail
+from torchrl_nav.app import check_group_overrides, fail
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.paths import CONF_DIR
 
 NO_DISPLAY = (
     "the keyboard game needs a display: run it in a desktop session, or under a virtual "
@@ -217,3 +218,11 @@ def play_main(cfg: DictConfig) -> int | None:
         print(f"game stopped after {steps * step_s:.1f} s (window closed): score {score} balloons", flush=True)
     viewer.close()
     return score
+
+
+def play_cli() -> None:
+    """``python launch/play.py ...`` and the ``torchrl-nav-play`` console script."""
+    import hydra
+
+    check_group_overrides(sys.argv[1:])
+    hydra.main(version_base=None, config_path=str(CONF_DIR), config_name="play")(play_main)()

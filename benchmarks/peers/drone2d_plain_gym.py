@@ -16,6 +16,7 @@ Rules shared by both: thrust per rotor = 4.905 (1 + a0) +- 4.905 * 0.075 * a1 N
 reward = alive bonus - distance to the balloon; the episode terminates when the
 drone is more than 34 m from the origin and is truncated after 240 steps.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -26,11 +27,11 @@ import numpy as np
 
 MJCF_PATH = Path(__file__).resolve().parents[2] / "envs_mjcf" / "drone2d.xml"
 FRAME_SKIP = 5
-HOVER = 4.905                  # N per rotor: m g / 2 with m = 1 kg
-DIFF = HOVER * 0.075           # N of differential thrust at |a1| = 1
-CRASH_DISTANCE = 34.0          # m from the origin
+HOVER = 4.905  # N per rotor: m g / 2 with m = 1 kg
+DIFF = HOVER * 0.075  # N of differential thrust at |a1| = 1
+CRASH_DISTANCE = 34.0  # m from the origin
 MAX_STEPS = 240
-HALF_EXTENT = 6.81             # balloons in [-6.81, 6.81]^2 m; also the obs scale
+HALF_EXTENT = 6.81  # balloons in [-6.81, 6.81]^2 m; also the obs scale
 ALIVE, DIST_COST = 5.0 / 60.0, 5.0 / 60.0 / HALF_EXTENT  # per env step
 GYM_ID = "peers/Drone2DPlain-v0"
 
@@ -63,8 +64,9 @@ class PlainDrone2DEnv(gym.Env):
 
     def _obs(self) -> np.ndarray:
         q, v = self.data.qpos, self.data.qvel
-        return np.array(observation(q[0], q[1], q[2], v[0], v[1], v[2], self.balloon[0], self.balloon[1], np),
-                        dtype=np.float32)
+        return np.array(
+            observation(q[0], q[1], q[2], v[0], v[1], v[2], self.balloon[0], self.balloon[1], np), dtype=np.float32
+        )
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -93,10 +95,10 @@ if GYM_ID not in gym.registry:
 # ---- TorchRL's MujocoEnv -------------------------------------------------------
 # Imported lazily so that the Gymnasium peer (and its test) do not need torch.
 
+
 def make_torchrl_mujoco_env(seed: int = 0):
     """One drone2d env as TorchRL's MujocoEnv with the C-bindings backend (a ParallelEnv worker factory)."""
-    return _torchrl_mujoco_class()(backend="mujoco", seed=seed, frame_skip=FRAME_SKIP,
-                                   max_episode_steps=MAX_STEPS)
+    return _torchrl_mujoco_class()(backend="mujoco", seed=seed, frame_skip=FRAME_SKIP, max_episode_steps=MAX_STEPS)
 
 
 _CLASS = None
@@ -124,12 +126,16 @@ def _torchrl_mujoco_class():
         def _make_specs(self) -> None:
             super()._make_specs()
             # the agent acts in [-1, 1]^2; _prepare_ctrl maps that to thrusts in N
-            self.action_spec = Bounded(low=-1.0, high=1.0, shape=(self.num_envs, 2), dtype=self.dtype,
-                                       device=self.device)
+            self.action_spec = Bounded(
+                low=-1.0, high=1.0, shape=(self.num_envs, 2), dtype=self.dtype, device=self.device
+            )
 
         def _make_obs_spec(self) -> Composite:
-            return Composite(observation=Unbounded(shape=(self.num_envs, 9), dtype=self.dtype, device=self.device),
-                             shape=(self.num_envs,), device=self.device)
+            return Composite(
+                observation=Unbounded(shape=(self.num_envs, 9), dtype=self.dtype, device=self.device),
+                shape=(self.num_envs,),
+                device=self.device,
+            )
 
         def _draw_balloon(self, n: int) -> torch.Tensor:
             return (torch.rand(n, 2, generator=self.rng, device=self.device) * 2.0 - 1.0) * HALF_EXTENT
@@ -148,8 +154,9 @@ def _torchrl_mujoco_class():
         def _make_obs(self, state) -> torch.Tensor:
             q, v = state["qpos"].to(self.dtype), state["qvel"].to(self.dtype)
             b = self.balloon.to(self.dtype)
-            return torch.stack(observation(q[:, 0], q[:, 1], q[:, 2], v[:, 0], v[:, 1], v[:, 2],
-                                           b[:, 0], b[:, 1], torch), dim=-1)
+            return torch.stack(
+                observation(q[:, 0], q[:, 1], q[:, 2], v[:, 0], v[:, 1], v[:, 2], b[:, 0], b[:, 1], torch), dim=-1
+            )
 
         def _compute_reward(self, state, action, next_state) -> torch.Tensor:
             q = next_state["qpos"].to(self.dtype)

@@ -14,11 +14,12 @@ It has none of the task: no LiDAR, people, rendering, rewards or rules, so it do
 per step than the task it stands beside.  MujocoEnv loads XML only, and some tasks build their
 model with ``MjSpec``: ``compiled_xml`` gets the XML of a task's model either way.
 """
+
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import mujoco
 import torch
@@ -43,8 +44,14 @@ class PhysicsOnlyMujocoEnv(MujocoEnv):
 def make_physics_env(xml_path: str, frame_skip: int, max_steps: int, seed: int = 0) -> PhysicsOnlyMujocoEnv:
     """One env (a ParallelEnv worker factory, with functools.partial); the XML is loaded unpatched
     (MujocoEnv's default patch would add a floor, a camera and a light)."""
-    return PhysicsOnlyMujocoEnv(xml_path=xml_path, patch_xml=False, backend="mujoco", seed=seed,
-                                frame_skip=frame_skip, max_episode_steps=max_steps)
+    return PhysicsOnlyMujocoEnv(
+        xml_path=xml_path,
+        patch_xml=False,
+        backend="mujoco",
+        seed=seed,
+        frame_skip=frame_skip,
+        max_episode_steps=max_steps,
+    )
 
 
 @contextlib.contextmanager

@@ -15,7 +15,7 @@ from torchrl_nav.config import SEED
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.best_policy import BEST, best_info
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-from torchrl_nav.evaluation.scoring import load_trained_agent
+from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.paths import PRETRAINED_DIR
 from torchrl_nav.schema import Int
 

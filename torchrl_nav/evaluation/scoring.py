@@ -9,9 +9,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import RandomPolicy
 
-from torchrl_nav.algos import make_agent
-from torchrl_nav.checkpoints import VerifiedCheckpoint, resolve_verified
-from torchrl_nav.config import SEED, check_env, resolve_action_mode
+from torchrl_nav.config import SEED, check_env
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import (
     EvalResult,
@@ -19,7 +17,15 @@ from torchrl_nav.evaluation.evaluate import (
     evaluation_notes,
     make_eval_env,
 )
+from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
+from torchrl_nav.evaluation.tournament import (
+    entrant_source,
+    format_tournament,
+    make_entrant,
+    run_tournament,
+    tournament_record,
+)
 from torchrl_nav.logging.rerun import SceneRecorder
 from torchrl_nav.provenance import git_commit
 from torchrl_nav.schema import Dict, Int, List, Str, check_section
@@ -63,20 +69,6 @@ def env_keys_typed(overrides: list[str]) -> tuple[str | None, dict]:
         elif key.startswith("env."):
             keys[key[4:]] = OmegaConf.select(OmegaConf.from_dotlist([f"v={value}"]), "v")
     return group, keys
-
-
-def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
-    """(run config, action mode, agent with the checkpoint's weights, checkpoint path) of a run."""
-    run = Path(run)
-    if not (run / "config.yaml").is_file():
-        raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
-    cfg = OmegaConf.load(run / "config.yaml")
-    path = resolve_verified(checkpoint or run / "checkpoints", "checkpoint" if checkpoint else "run")
-    action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    probe = make_eval_env(cfg.env, 1, 0, action_mode)
-    agent = make_agent(cfg.algo, probe)
-    VerifiedCheckpoint(loss=agent.loss).load(path, components={"loss"})
-    return cfg, action_mode, agent, path
 
 
 def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path, str, list[str]]:
@@ -157,13 +149,6 @@ def format_table(result: EvalResult, label: str, notes: list[str] = ()) -> str:
 
 def tournament(cfg: DictConfig) -> tuple[str, Path]:
     """Play ``cfg.tournament.policies`` on the same games; return the table and the .rrd."""
-    from torchrl_nav.evaluation.tournament import (
-        entrant_source,
-        format_tournament,
-        make_entrant,
-        run_tournament,
-        tournament_record,
-    )
 
     check_evaluate_keys(cfg)
     check_env(cfg.env)

@@ -19,6 +19,7 @@ from torchrl.envs.utils import RandomPolicy
 from torchrl_nav.envs.builder import make_task, task_overrides, task_params
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import EvalResult, evaluate, make_eval_env
+from torchrl_nav.evaluation.loading import load_trained_agent, run_and_checkpoint
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
 from torchrl_nav.logging.metrics import mean_ci95
 
@@ -55,7 +56,6 @@ class RoutedPolicy(TensorDictModuleBase):
 def make_entrant(spec: str, env_cfg) -> Entrant:
     """``pid`` / ``random`` / an expert of the task, a run (or pretrained) folder, or one checkpoint of a
     run (``<run>/checkpoints/best``)."""
-    from torchrl_nav.evaluation.scoring import load_trained_agent
 
     experts = EXPERT_POLICIES.get(env_cfg.name, {})
     if spec in experts:
@@ -76,14 +76,6 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
         raise ConfigError("tournament.policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
     table = discrete_table(run_env, env_cfg) if action_mode == "discrete" else None
     return Entrant(path.name if checkpoint is None else f"{run.name}/{path.name}", policy, table)
-
-
-def run_and_checkpoint(path: Path) -> tuple[Path, Path | None]:
-    """(run folder, None) for a run or pretrained folder; (its run, the checkpoint) for one checkpoint of
-    a run (``<run>/checkpoints/<name>``)."""
-    if not (path / "config.yaml").is_file() and (path.parents[1] / "config.yaml").is_file():
-        return path.parents[1], path
-    return path, None
 
 
 def discrete_table(run_env, env_cfg) -> torch.Tensor:

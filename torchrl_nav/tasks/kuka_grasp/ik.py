@@ -11,6 +11,8 @@ Jacobian's null space, which keeps the elbow up and the solution smooth from ste
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import mujoco
 import mujoco.batch
 import numpy as np
@@ -106,3 +108,12 @@ class ArmIK:
             dq *= np.minimum(1.0, 0.3 / np.maximum(step, 1e-12))  # at most 0.3 rad per joint per iteration
             q = np.clip(q + dq, self.lo, self.hi)
         return q, err_pos
+
+
+class ArmPose(NamedTuple):
+    """The arm and the jaw of m sims in the world frame (MuJoCo's conventions)."""
+
+    chain: np.ndarray  # (m, len(ARM_BODIES) + 1, 3) body origins base to flange, then the end effector
+    finger_pos: np.ndarray  # (m, 2, 3) finger box centres
+    finger_quat: np.ndarray  # (m, 2, 4) their orientations, quaternions wxyz
+    finger_half: np.ndarray  # (2, 3) their half-sizes

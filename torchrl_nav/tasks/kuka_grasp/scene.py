@@ -13,7 +13,7 @@ import rerun.blueprint as rrb
 from torchrl_nav.logging.rerun import agent_names, scene_layout
 
 if TYPE_CHECKING:
-    from torchrl_nav.tasks.kuka_grasp.task import ArmPose
+    from torchrl_nav.tasks.kuka_grasp.ik import ArmPose
 
 ARM_GREY, JOINT_GREY, FINGER_GREY = (150, 150, 155), (90, 90, 95), (64, 64, 72)
 

@@ -32,7 +32,7 @@ perturbation (``camera_jitter``) is off by default.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, NamedTuple
+from typing import ClassVar
 
 import mujoco
 import numpy as np
@@ -41,7 +41,7 @@ from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.schema import Choice, Int, Key, non_negative, positive
 from torchrl_nav.sim.batch_render import BatchRenderer, free_camera_of
-from torchrl_nav.tasks.kuka_grasp.ik import ARM_JOINTS, ArmIK
+from torchrl_nav.tasks.kuka_grasp.ik import ARM_JOINTS, ArmIK, ArmPose
 from torchrl_nav.tasks.kuka_grasp.mjcf import (
     GEOM_FIELDS,
     SLOTS,
@@ -62,15 +62,6 @@ _LIBRARIES: dict[tuple, ShapeLibrary] = {}  # built once per process and split (
 # the MJCF's serial chain, base to flange; the scene draws it through their origins (the joints' too)
 ARM_BODIES = ("iiwa_base", "link1", "link2", "link3", "link4", "link5", "link6", "link7", "gripper")
 FINGER_GEOMS = ("finger_left", "finger_right")  # the jaw's two box pads
-
-
-class ArmPose(NamedTuple):
-    """The arm and the jaw of m sims in the world frame (MuJoCo's conventions)."""
-
-    chain: np.ndarray  # (m, len(ARM_BODIES) + 1, 3) body origins base to flange, then the end effector
-    finger_pos: np.ndarray  # (m, 2, 3) finger box centres
-    finger_quat: np.ndarray  # (m, 2, 4) their orientations, quaternions wxyz
-    finger_half: np.ndarray  # (2, 3) their half-sizes
 
 
 @dataclass
