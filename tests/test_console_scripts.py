@@ -1,0 +1,35 @@
+"""The console scripts pyproject.toml installs start the same checked Hydra apps as launch/*.py."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SCRIPTS = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
+
+
+@pytest.mark.parametrize("name", sorted(SCRIPTS))
+def test_the_console_script_prints_its_help(name):
+    script = Path(sys.executable).parent / name  # installed beside the interpreter by `pip install -e .`
+    assert script.is_file(), f"{name} is not installed: run make setup"
+    done = subprocess.run([str(script), "--help"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "Override anything in the config" in done.stdout or "== Config ==" in done.stdout, done.stdout[:500]
+
+
+def test_a_bad_override_through_the_console_script_is_one_line_and_exit_2(tmp_path):
+    script = Path(sys.executable).parent / "torchrl-nav-train"
+    done = subprocess.run(
+        [str(script), "algo.lr=-1", f"run_dir={tmp_path / 'run'}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 2 and "algo.lr" in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()
