@@ -22,7 +22,7 @@ from gymnasium.utils.env_checker import check_env
 from torchrl.envs.utils import RandomPolicy, check_env_specs
 
 from torchrl_nav.config import plan_run
-from torchrl_nav.envs.builder import make_env
+from torchrl_nav.envs.builder import ENV_CORE_KEYS, make_env
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.paths import REPO_ROOT
 from torchrl_nav.tasks import TASKS, task_class
@@ -39,7 +39,6 @@ FILES = (
     "goal_reach/task.py",
     "goal_reach/goal_reach.xml",
     "conf/env/goal_reach.yaml",
-    "train_goal_reach.py",
 )
 # the tiny run: 16 sims x 64 steps a batch, 16 batches (16384 steps, ~15 s on 2 cores); only the final evaluation
 TINY_PPO = [
@@ -102,9 +101,7 @@ def test_the_tutorial_is_one_folder_one_mjcf_one_yaml_and_under_200_lines(projec
     assert lines < 200, f"the tutorial's Python is {lines} lines"
     assert NAME in TASKS and GYM_ID in gymnasium.registry
     # the YAML holds the dataclass defaults, so the Gymnasium env (built from the defaults) is the trained task
-    params = {
-        k: v for k, v in env_yaml(project).items() if k not in ("name", "num_envs", "nthread", "action_mode", "mjcf")
-    }
+    params = {k: v for k, v in env_yaml(project).items() if k not in ENV_CORE_KEYS}
     defaults = dataclasses.asdict(task_class(NAME).params_cls())
     assert params == defaults
 
@@ -134,11 +131,13 @@ def test_gymnasium_id_passes_the_env_checker(project):
 def test_tiny_ppo_run_beats_a_random_policy(project, tmp_path):
     # the tutorial copies its YAML into the checkout's conf/env/; the test must not write there (the working
     # tree is shared), so it puts the project's conf/ on Hydra's search path: `env=goal_reach` composes the same
-    # config. (launch/train.py refuses env= options outside conf/env/, so a reader copies the file.)
+    # config. (launch/train.py takes env= options from conf/env/ only, so a reader copies the file there.)
     cfg = make_cfg(
         [f"hydra.searchpath=[file://{project / 'conf'}]", "env=goal_reach", *TINY_PPO, f"run_dir={tmp_path / 'run'}"]
     )
+    TASKS.pop(NAME)  # a fresh process has not imported goal_reach: the YAML's task: key registers it
     plan = plan_run(cfg)
+    assert TASKS[NAME].target == env_yaml(project)["task"]
     env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
     torch.manual_seed(0)  # RandomPolicy samples from torch's generator: the same random actions every run
     random = evaluate(RandomPolicy(env.action_spec), env).summary()

@@ -2,18 +2,24 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-SCRIPTS = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
+# what `pip install -e .` installed from pyproject.toml's [project.scripts]
+SCRIPTS = sorted(
+    ep.name for ep in importlib.metadata.distribution("torchrl_nav").entry_points if ep.group == "console_scripts"
+)
 
 
-@pytest.mark.parametrize("name", sorted(SCRIPTS))
+def test_the_training_script_is_installed():
+    assert "torchrl-nav-train" in SCRIPTS and "torchrl-nav-evaluate" in SCRIPTS
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
 def test_the_console_script_prints_its_help(name):
     script = Path(sys.executable).parent / name  # installed beside the interpreter by `pip install -e .`
     assert script.is_file(), f"{name} is not installed: run make setup"

@@ -22,6 +22,7 @@ from torchrl_nav.envs.builder import (
     ENV_CORE_KEYS,
     check_task_name,
     make_task,
+    register_from_config,
     task_overrides,
     task_params,
 )
@@ -64,6 +65,7 @@ ENV_CORE = {
     "nthread": Int(ge=0),
     "action_mode": Choice("auto", "continuous", "discrete"),
     "mjcf": Str(nullable=True, doc="the task's own"),
+    "task": Str(nullable=True, doc="a shipped task, or one registered in code"),
 }
 
 
@@ -84,6 +86,7 @@ def check_run_keys(cfg: DictConfig) -> None:
 
 def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     allowed = ACTION_MODES[algo_name]
+    register_from_config(env_cfg)
     has_discrete = task_class(env_cfg.name).discrete_actions is not None
     mode = env_cfg.get("action_mode", "auto")
     if mode not in ("auto", "continuous", "discrete"):
@@ -104,6 +107,7 @@ def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
 
 
 def check_env(env_cfg: DictConfig) -> None:
+    register_from_config(env_cfg)
     check_task_name(env_cfg.get("name"))
     check_section("env.", {k: env_cfg[k] for k in ENV_CORE_KEYS if k in env_cfg}, ENV_CORE)
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys

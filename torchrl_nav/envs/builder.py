@@ -22,10 +22,10 @@ from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.task import MujocoTask
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.schema import check_section, dataclass_keys
-from torchrl_nav.tasks import TASKS, task_class, task_names
+from torchrl_nav.tasks import TASKS, register_task, task_class, task_names
 
 # the env keys the core reads; every other env key is a parameter of the task
-ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf")
+ENV_CORE_KEYS = ("name", "num_envs", "nthread", "action_mode", "mjcf", "task")
 
 
 def task_overrides(env_cfg: Mapping | DictConfig) -> dict:
@@ -38,6 +38,27 @@ def plain_mapping(env_cfg: Mapping | DictConfig) -> dict[str, Any]:
     if isinstance(env_cfg, DictConfig):
         return cast(dict[str, Any], OmegaConf.to_container(env_cfg, resolve=True))
     return dict(env_cfg)
+
+
+def register_from_config(env_cfg: Mapping | DictConfig) -> None:
+    """A task from outside torchrl_nav/tasks names its class in its env YAML (``task: package.module:Class``).
+    Registering it here, where every entry point and every collector worker checks or builds its env, means
+    no launcher has to import it first (the package must be importable: installed, or on PYTHONPATH)."""
+    target, name = env_cfg.get("task"), env_cfg.get("name")
+    if not target or (name in TASKS and TASKS[name].target == target):
+        return
+    if not isinstance(target, str) or ":" not in target or not isinstance(name, str):
+        raise ConfigError("env.task", target, "expected package.module:TaskClass (and env.name set)")
+    previous = TASKS.get(name)
+    register_task(name, target)
+    try:
+        task_class(name)
+    except (ImportError, AttributeError) as err:
+        if previous is None:
+            del TASKS[name]
+        else:
+            TASKS[name] = previous
+        raise ConfigError("env.task", target, f"expected an importable package.module:TaskClass ({err})") from None
 
 
 def check_task_name(name: Any, key: str = "env.name") -> None:
@@ -69,6 +90,7 @@ def make_task(
 ) -> MujocoTask:
     """``num_envs`` sims of the task ``env_cfg`` names, with the global env ids ``env_offset + row`` (or
     ``env_ids``) keying their random streams; ``nthread`` defaults to ``env.nthread`` (0: all cores)."""
+    register_from_config(env_cfg)
     name = str(env_cfg.get("name"))
     p = task_params(name, task_overrides(env_cfg))  # also refuses an unknown task name
     extra: dict[str, Any] = {}

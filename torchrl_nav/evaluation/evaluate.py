@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.builder import make_env
+from torchrl_nav.envs.builder import make_env, register_from_config
 from torchrl_nav.logging.metrics import mean_ci95
 from torchrl_nav.tasks import task_class
 
@@ -45,6 +45,7 @@ def make_eval_env(
     (row ``k * episodes + i`` plays case i), for tournaments. The task's evaluation settings
     (``eval_params``: maze's test mazes, kuka's held-out shapes) apply except to the keys in
     ``explicit``, which the user set for this evaluation."""
+    register_from_config(env_cfg)
     forced = {k: v for k, v in task_class(env_cfg.name).eval_params.items() if k not in explicit}
     env_ids = np.tile(np.arange(episodes), copies) if copies > 1 else None
     return make_env(
