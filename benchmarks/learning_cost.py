@@ -51,7 +51,7 @@ MAZE_PAPER = {
     "value": None,
 }
 KUKA_STOP = 0.5  # the paper's early stop: mean reward 0.5 over the last 100 episodes (50% success)
-SOCIAL_NAV_COMMAND = "python benchmarks/social_nav_vs_sb3.py --minutes 5"
+SOCIAL_NAV_COMMAND = "python -m benchmarks.social_nav_vs_sb3 --minutes 5"
 DRONE2D_EVAL = "eval/balloons_per_100s"
 
 VS_SB3_AGENTS = {"ours": "ours", "sb3_default": "SB3 at its defaults", "sb3_oursettings": "SB3 at our settings"}
@@ -251,7 +251,7 @@ def drone2d_rows(results: Path) -> list[dict]:
                 66.0,
                 "66 balloons per 100-s game",
                 source,
-                "python benchmarks/drone2d_vs_sb3.py --minutes 6",
+                "python -m benchmarks.drone2d_vs_sb3 --minutes 6",
             )
         ]
     rows = vs_sb3_rows(
@@ -520,7 +520,7 @@ def target_follow_rows(results: Path) -> list[dict]:
 
 
 def transfer_command(cfg: dict) -> str:
-    parts = ["python benchmarks/target_follow_transfer.py"]
+    parts = ["python -m benchmarks.target_follow_transfer"]
     for name in ("seeds", "pretrain_frames", "finetune_frames", "scratch_frames", "episodes", "target"):
         value = cfg.get(name)
         if value is not None:
@@ -546,7 +546,7 @@ def maze_rows(results: Path) -> list[dict]:
                 None,
                 "none (the paper reports no rate)",
                 source,
-                "python benchmarks/maze_student.py --seeds 0 1 2 --paper-seeds 0",
+                "python -m benchmarks.maze_student --seeds 0 1 2 --paper-seeds 0",
             )
         ]
     sizes = list(runs[0]["solo"])
@@ -560,7 +560,7 @@ def maze_rows(results: Path) -> list[dict]:
     seeds = [r["seed"] for r in runs]
     papers = sorted({r["seed"] for r in d["runs"] if r["method"] == "paper"})
     command = (
-        f"python benchmarks/maze_student.py --seeds {' '.join(map(str, sorted(set(seeds))))}"
+        f"python -m benchmarks.maze_student --seeds {' '.join(map(str, sorted(set(seeds))))}"
         + (f" --paper-seeds {' '.join(map(str, papers))}" if papers else "")
         + f" --episodes {d['episodes']}"
     )
@@ -657,7 +657,7 @@ def kuka_paper(variant: str) -> dict:
 
 def kuka_command(d: dict) -> str:
     return (
-        f"python benchmarks/kuka_agents.py --variants {' '.join(r['variant'] for r in d['runs'])} "
+        f"python -m benchmarks.kuka_agents --variants {' '.join(r['variant'] for r in d['runs'])} "
         f"--seed {' '.join(sorted({str(r['seed']) for r in d['runs']}))} --episodes {d['episodes']}"
     )
 
@@ -677,7 +677,7 @@ def build(results: Path = RESULTS, drone2d_runs: list[Path] | None = None, kept_
     runs = [*(kept_runs or []), *(read_drone2d_run(run, DRONE2D_PAPER["value"]) for run in drone2d_runs)]
     drone2d = drone2d_rows(results) + [drone2d_run_row(run) for run in runs]
     rows = [*drone2d, *social_nav_rows(results), *target_follow_rows(results), *maze_rows(results), *kuka_rows(results)]
-    command = "python benchmarks/learning_cost.py"
+    command = "python -m benchmarks.learning_cost"
     if kept_runs:
         command += " --keep-stored-runs"
     if drone2d_runs:

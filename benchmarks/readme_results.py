@@ -336,7 +336,7 @@ def social_nav_curriculum(d: dict) -> Part:
         "episodes per policy on the final scene (evaluation seed 1000: the same rooms, starts, goals and "
         "people for every policy)" + (f"; both arms' env in training and test:{env}" if env else "")
     )
-    command = "python benchmarks/social_nav_curriculum.py " + flags(
+    command = "python -m benchmarks.social_nav_curriculum " + flags(
         cfg, ("seeds", "frames", "episodes", "people", "env", "tag")
     )
     return Part(md_table(header, rows, "lrlr" + "r" * len(extra) + "rr") + ["", tests], how, command)
@@ -347,7 +347,7 @@ def social_nav_throughput(d: dict) -> Part:
         "ours, `BatchedMujocoEnv` step_and_maybe_reset, against the raw limit, `Batch.step` of the same model "
         "plus one `Batch.ray` call casting the same beams and nothing else, timed in the same run"
     )
-    return Part(body(social_nav_throughput_render(d)), how, "python benchmarks/social_nav_throughput.py")
+    return Part(body(social_nav_throughput_render(d)), how, "python -m benchmarks.social_nav_throughput")
 
 
 # ---- target_follow ---------------------------------------------------------------------
@@ -361,7 +361,7 @@ TRANSFER_HOW = (
 
 
 def transfer_command(cfg: dict) -> str:
-    return "python benchmarks/target_follow_transfer.py " + flags(cfg, TRANSFER_FLAGS)
+    return "python -m benchmarks.target_follow_transfer " + flags(cfg, TRANSFER_FLAGS)
 
 
 def target_follow_transfer(d: dict) -> Part:
@@ -442,7 +442,7 @@ def target_follow_decision_time(d: dict) -> Part:
         f"batch 1, {cfg['calls']} calls of the TorchRL actor module under torch.no_grad after 50 warm-up "
         f"calls, {threads}"
     )
-    command = "python benchmarks/target_follow_decision_time.py " + flags(cfg, ("calls", "threads"))
+    command = "python -m benchmarks.target_follow_decision_time " + flags(cfg, ("calls", "threads"))
     return Part(md_table(header, rows, "lrrrr") + ["", update], how, command)
 
 
@@ -492,7 +492,7 @@ def maze_student(d: dict) -> Part:
     student = sorted({r["seed"] for r in d["runs"] if r["method"] != "paper"})
     paper = sorted({r["seed"] for r in d["runs"] if r["method"] == "paper"})
     command = (
-        f"python benchmarks/maze_student.py --seeds {' '.join(map(str, student))} "
+        f"python -m benchmarks.maze_student --seeds {' '.join(map(str, student))} "
         f"--paper-seeds {' '.join(map(str, paper))} --episodes {d['episodes']}"
     )
     return Part(md_table(header, rows, "ll" + "r" * (len(header) - 2)), how, command)
@@ -505,7 +505,7 @@ def maze_tabular_q(d: dict) -> Part:
         "the maze paper's motivating baseline: a Q-table learnt on one grid maze until its greedy walk is the "
         "shortest path, then run greedily on another maze, against a table learnt on that maze from zero"
     )
-    command = "python benchmarks/maze_tabular_q.py " + flags(cfg, ("pairs", "learner_seeds", "cells"))
+    command = "python -m benchmarks.maze_tabular_q " + flags(cfg, ("pairs", "learner_seeds", "cells"))
     return Part(lines, how, command)
 
 
@@ -554,7 +554,7 @@ def kuka_agents(d: dict) -> Part:
         f"0.5 (evaluations excluded); paper: {KUKA_PAPER_NOTE}"
     )
     command = (
-        f"python benchmarks/kuka_agents.py --variants {' '.join(r['variant'] for r in d['runs'])} "
+        f"python -m benchmarks.kuka_agents --variants {' '.join(r['variant'] for r in d['runs'])} "
         f"--seed {' '.join(sorted({str(r['seed']) for r in d['runs']}))} --episodes {d['episodes']}"
     )
     return Part(md_table(header, [kuka_row(r) for r in runs], "lrllr"), how, command)
@@ -594,7 +594,7 @@ def kuka_throughput(d: dict) -> Part:
         f"of ~{cfg['target_s']:g} s per row; one env step = one image and 80 physics substeps; raw physics: "
         "`task.batch.step(nstep=80)` with the servo targets held"
     )
-    return Part(lines, how, "python benchmarks/kuka_throughput.py")
+    return Part(lines, how, "python -m benchmarks.kuka_throughput")
 
 
 # ---- throughput ------------------------------------------------------------------------
@@ -633,7 +633,7 @@ def scaling(d: dict) -> Part:
         "over its raw limit, the same model and sensors in `mujoco.batch.Batch` stepping plus the same ray casts "
         f"or renders and nothing else, measured in the same run; {d['seconds']:.0f} s in all"
     )
-    return Part(lines, how, "python benchmarks/scaling.py")
+    return Part(lines, how, "python -m benchmarks.scaling")
 
 
 SB3_PEERS = {"sb3/plain-gym/DummyVecEnvx8": "DummyVecEnv(8) over a plain Gymnasium env of the same model"}
@@ -701,7 +701,7 @@ def env_throughput(d: dict) -> Part:
     return Part(
         md_table(["measured side by side in one run", "env steps/s", "ratio"], table, "lrl"),
         how,
-        "python benchmarks/env_throughput.py",
+        "python -m benchmarks.env_throughput",
     )
 
 

@@ -40,7 +40,7 @@ def rows_of(doc: dict, task: str) -> list[dict]:
 
 def test_every_task_has_rows_with_a_source_and_a_threshold(doc):
     assert {r["task"] for r in doc["rows"]} == TASKS
-    assert doc["command"] == "python benchmarks/learning_cost.py"
+    assert doc["command"] == "python -m benchmarks.learning_cost"
     for row in doc["rows"]:
         assert row["source"].endswith(".json") and row["paper"]["headline"]
         assert row["threshold_text"]
@@ -113,7 +113,7 @@ def test_social_nav_without_its_json_says_how_to_measure_it(tmp_path):
     shutil.copytree(RESULTS, results, ignore=shutil.ignore_patterns("*.png", "quick", "social_nav_vs_sb3.json"))
     (row,) = rows_of(run_main(tmp_path, results=results), "social_nav")
     assert row["reached"] is None
-    assert row["not_measured"] == "not measured yet (python benchmarks/social_nav_vs_sb3.py --minutes 5)"
+    assert row["not_measured"] == "not measured yet (python -m benchmarks.social_nav_vs_sb3 --minutes 5)"
     assert "not measured yet" in "\n".join(lc.table({"rows": [row]}))
 
 
@@ -135,7 +135,7 @@ def test_social_nav_with_its_json_reads_the_target_summary(tmp_path):
         "target": 0.7,
         "eval": "100 test episodes",
         "machine": "2 CPU cores",
-        "command": "python benchmarks/social_nav_vs_sb3.py --minutes 5",
+        "command": "python -m benchmarks.social_nav_vs_sb3 --minutes 5",
         "agents": {"ours": {"curve": [point], "summary": summary}},
     }
     (results / "social_nav_vs_sb3.json").write_text(json.dumps(fake))
@@ -207,7 +207,7 @@ def test_stored_run_rows_survive_a_rebuild_without_their_folders(tmp_path):
     shutil.rmtree(run)
     again = run_main(tmp_path, "--keep-stored-runs")  # the same --out: its learning_cost.json holds the read
     assert again["rows"] == first["rows"]
-    assert again["command"] == "python benchmarks/learning_cost.py --keep-stored-runs"
+    assert again["command"] == "python -m benchmarks.learning_cost --keep-stored-runs"
     assert rows_of(run_main(tmp_path), "drone2d")[-1].get("run") is None  # without the flag the row is gone
 
 
