@@ -337,7 +337,7 @@ def test_oracle_lifts_an_object_in_most_episodes():
     "key,value,match",
     [
         ("object_split", "val", "env.object_split='val'.*choose one of train, test"),
-        ("image_size", 10, "env.image_size=10.*16, 256"),
+        ("image_size", 10, "env.image_size=10.*>= 16 and <= 256"),
         ("grasp_height", 0.7, "env.start_height=0.58.*grasp_height"),
         ("workspace_half", 0.3, "env.workspace_half=0.3.*inside the tray"),
         ("test_shapes", 1000, "env.test_shapes=1000"),

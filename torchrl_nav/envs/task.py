@@ -25,6 +25,7 @@ from torchrl_nav.envs.task_kernels import clip_actions, diverged_rows
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.numerics import NumericalFault
 from torchrl_nav.paths import MJCF_DIR
+from torchrl_nav.schema import dataclass_keys
 
 
 def load_mjcf(path: str | Path, key: str = "env.mjcf") -> mujoco.MjModel:
@@ -136,7 +137,10 @@ class MujocoTask:
 
     # ---- core ------------------------------------------------------------
     def set_params(self, updates: dict) -> None:
-        """Change episode-level parameters (``stage_params``); each sim picks them up at its next reset."""
+        """Change episode-level parameters (``stage_params``); each sim picks them up at its next reset. Each
+        value is checked by the same declaration as the env config's key, then ``check_params`` checks the
+        relations between them."""
+        declared = dataclass_keys(type(self.p))
         for key, value in updates.items():
             if key not in self.stage_params:
                 raise ConfigError(
@@ -144,11 +148,14 @@ class MujocoTask:
                     value,
                     f"a curriculum may change {', '.join(self.stage_params) or 'nothing'} of {self.name}",
                 )
+            declared[key].check(f"env.{key}", value)
+        for key, value in updates.items():
             setattr(self.p, key, copy.deepcopy(value))
         self.check_params(self.p)
 
     def check_params(self, p) -> None:
-        """What the declared field types and ``limits`` cannot say (relations between fields, files, derived
+        """What the declared field types and ``limits`` (checked before a task is built, and by ``set_params``)
+        cannot say (relations between fields, files, derived
         settings): raise ``ConfigError`` naming the key.  Tasks call it while they are built, and
         ``set_params`` calls it again after a curriculum stage changes parameters."""
 

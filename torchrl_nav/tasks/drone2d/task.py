@@ -98,15 +98,10 @@ class Drone2DTask(MujocoTask):
     }
 
     def check_params(self, p: Drone2DParams) -> None:
-        if p.mode not in ("train", "game"):
-            raise ConfigError("env.mode", p.mode, "choose train or game")
-        if p.frame_skip < 1:
-            raise ConfigError("env.frame_skip", p.frame_skip, "it must be an integer >= 1")
+        # (mode, frame_skip, discrete_set and every number are declared in Drone2DParams.limits)
         unknown = set(p.reward) - {"alive", "distance", "balloon", "crash"}
         if unknown:
             raise ConfigError("env.reward", sorted(unknown), "reward terms are alive, distance, balloon, crash")
-        if p.discrete_set not in DISCRETE_SETS:
-            raise ConfigError("env.discrete_set", p.discrete_set, f"choose {' or '.join(DISCRETE_SETS)}")
 
     def __init__(
         self,

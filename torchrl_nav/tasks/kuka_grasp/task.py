@@ -96,7 +96,7 @@ class KukaGraspParams:
         "test_shapes": Int(ge=1),
         "shape_seed": Int(ge=0),
         "max_steps": Int(ge=1),
-        "image_size": Int(ge=8),
+        "image_size": Int(ge=16, le=256),  # pixels
         "object_split": Choice("train", "test"),
         **positive(
             "ctrl_dt",
@@ -112,8 +112,9 @@ class KukaGraspParams:
             "workspace_half",
             "max_yaw",
             "settle_seconds",
+            "drop_spacing",
         ),
-        **non_negative("drop_half", "drop_spacing", "camera_jitter", "camera_jitter_deg"),
+        **non_negative("drop_half", "camera_jitter", "camera_jitter_deg"),
     }
 
 
@@ -126,33 +127,11 @@ def _library(p: KukaGraspParams) -> ShapeLibrary:
 
 
 def check_kuka_params(p: KukaGraspParams) -> None:
-    if p.object_split not in ("train", "test"):
-        raise ConfigError("env.object_split", p.object_split, "choose train or test")
-    if not (isinstance(p.num_shapes, int) and isinstance(p.test_shapes, int) and 1 <= p.test_shapes < p.num_shapes):
+    # (each number's type and range is declared in KukaGraspParams.limits; here, what relates them)
+    if p.test_shapes >= p.num_shapes:
         raise ConfigError(
             "env.test_shapes", p.test_shapes, f"it must be an integer in [1, num_shapes = {p.num_shapes})"
         )
-    if isinstance(p.image_size, bool) or not isinstance(p.image_size, int) or not 16 <= p.image_size <= 256:
-        raise ConfigError("env.image_size", p.image_size, "it must be an integer number of pixels in [16, 256]")
-    if isinstance(p.max_steps, bool) or not isinstance(p.max_steps, int) or p.max_steps < 1:
-        raise ConfigError("env.max_steps", p.max_steps, "it must be an integer >= 1")
-    positive = (
-        "ctrl_dt",
-        "move_step",
-        "rotate_step",
-        "close_seconds",
-        "lift_seconds",
-        "workspace_half",
-        "max_yaw",
-        "settle_seconds",
-        "drop_spacing",
-    )
-    for key in positive:
-        if not getattr(p, key) > 0:
-            raise ConfigError(f"env.{key}", getattr(p, key), "it must be a number > 0")
-    if p.descent < 0 or p.camera_jitter < 0 or p.camera_jitter_deg < 0 or p.drop_half < 0:
-        key = next(k for k in ("descent", "camera_jitter", "camera_jitter_deg", "drop_half") if getattr(p, k) < 0)
-        raise ConfigError(f"env.{key}", getattr(p, key), "it must be a number >= 0")
     if not 0 < p.grasp_height < p.start_height <= 0.6:
         raise ConfigError(
             "env.start_height",

@@ -184,10 +184,6 @@ class MazeParams:
     }
 
 
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 class MazeTask(PlanarBase, MujocoTask):
     name = "maze"
     params_cls = MazeParams
@@ -313,34 +309,7 @@ class MazeTask(PlanarBase, MujocoTask):
                 list(p.cells),
                 f"the model holds walls for at most [{self.max_cols}, {self.max_rows}] cells (env.max_cells)",
             )
-        for key in ("loops", "start_distance"):
-            value = getattr(p, key)
-            if not _number(value) or not 0.0 <= value <= 1.0:
-                raise ConfigError(f"env.{key}", value, "it must be a fraction in [0, 1]")
-        positive = (
-            "corridor",
-            "wall_thickness",
-            "wall_height",
-            "ctrl_dt",
-            "episode_seconds",
-            "max_linear",
-            "max_angular",
-            "robot_radius",
-            "label_lookahead",
-            "max_expert_distance",
-            "expert_speed",
-            "expert_stop_distance",
-            "stop_speed",
-            "turn_speed",
-        )
-        for key in positive + (("cell_size",) if p.cell_size is not None else ()):
-            value = getattr(p, key)
-            if not _number(value) or not value > 0:
-                raise ConfigError(f"env.{key}", value, "it must be a number > 0")
-        for key in ("stall_steps", "stall_stride", "impasse_steps"):
-            value = getattr(p, key)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ConfigError(f"env.{key}", value, "it must be an integer >= 1")
+        # (each number's type and range is declared in MazeParams.limits)
         unknown = sorted(set(p.reward) - set(DEFAULT_REWARD))
         if unknown:
             raise ConfigError(

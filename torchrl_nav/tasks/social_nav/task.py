@@ -256,14 +256,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     # ---- configuration -------------------------------------------------------
     def check_params(self, p: SocialNavParams) -> None:
-        if not (isinstance(p.max_people, int) and p.max_people >= 0):
-            raise ConfigError("env.max_people", p.max_people, "it must be an integer >= 0")
-        if not (isinstance(p.num_people, int) and 0 <= p.num_people <= p.max_people):
+        # (each number's type and range is declared in SocialNavParams.limits; here, what relates them)
+        if p.num_people > p.max_people:
             raise ConfigError(
                 "env.num_people", p.num_people, f"it must be an integer in [0, env.max_people = {p.max_people}]"
             )
-        if not (isinstance(p.observed_people, int) and p.observed_people >= 0):
-            raise ConfigError("env.observed_people", p.observed_people, "it must be an integer >= 0")
         if set(p.reward_terms) - set(TERMS):
             raise ConfigError(
                 "env.reward_terms", sorted(set(p.reward_terms) - set(TERMS))[0], f"reward terms are {', '.join(TERMS)}"
@@ -275,16 +272,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
                 "env.reward", sorted(unknown or missing)[0], f"reward constants are {', '.join(REWARD_KEYS)}"
             )
         lo, hi = p.people_speed
-        if not 0 < lo <= hi:
+        if lo > hi:
             raise ConfigError("env.people_speed", list(p.people_speed), "expected [low, high] with 0 < low <= high")
-        for key, value in (
-            ("env.ctrl_dt", p.ctrl_dt),
-            ("env.episode_seconds", p.episode_seconds),
-            ("env.max_linear", p.max_linear),
-            ("env.max_angular", p.max_angular),
-        ):
-            if not value > 0:
-                raise ConfigError(key, value, "it must be > 0")
         self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
         self.lidar_params = self._sub(LidarParams, p.lidar, "env.lidar")
         self.safety_stop_params = self._sub(SafetyStopParams, p.safety_stop, "env.safety_stop")

@@ -196,24 +196,9 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             self._path_source = p.path_file
         elif not p.path_file:
             self.path = None
-        for key, value in (
-            ("ctrl_dt", p.ctrl_dt),
-            ("episode_seconds", p.episode_seconds),
-            ("max_linear", p.max_linear),
-            ("max_angular", p.max_angular),
-            ("success_radius", p.success_radius),
-            ("circle_radius", p.circle_radius),
-        ):
-            if not _number(value) or not value > 0:
-                raise ConfigError(f"env.{key}", value, "it must be a number > 0")
-        for key, value in (("noise", p.noise), ("target_speed", p.target_speed)):
-            if not _number(value) or not value >= 0:
-                raise ConfigError(f"env.{key}", value, "it must be a number >= 0")
-        if not _number(p.angle_step):
-            raise ConfigError("env.angle_step", p.angle_step, "it must be a finite number (rad/s)")
+        # (each number's range is declared in TargetFollowParams.limits; here, what relates two of them)
         for key, value, strict in (("center_range", p.center_range, False), ("segment_range", p.segment_range, True)):
-            ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(_number(v) for v in value)
-            if not ok or (value[0] >= value[1] if strict else value[0] > value[1]):
+            if value[0] >= value[1] if strict else value[0] > value[1]:
                 relation = "<" if strict else "<="
                 raise ConfigError(f"env.{key}", value, f"expected [low, high] in m with low {relation} high")
 
@@ -490,10 +475,6 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             state["wheel_speeds"] = self.wheel_speeds(np.stack([forward, ang[:, 2]], axis=1)[rows])
         state["success_radius"] = self.p.success_radius
         log_target_follow_scene(recorder, state, agents)
-
-
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
