@@ -286,6 +286,18 @@ def _worker(index: int, exitcode) -> str:
     return f"worker {index} ({how})"
 
 
+def _dead_worker(collector) -> str | None:
+    """The worker that died first, read from the collector's processes: the one not ended by the SIGTERM the
+    liveness check sends the others."""
+    dead = []
+    for i, proc in enumerate(getattr(collector, "procs", None) or []):
+        with contextlib.suppress(ValueError):  # a closed process has no exit code to read
+            if proc.exitcode not in (None, 0):
+                dead.append((i, proc.exitcode))
+    first = next((d for d in dead if d[1] != -signal.SIGTERM), dead[0] if dead else None)
+    return _worker(*first) if first else None
+
+
 def _death_of(err: BaseException, collector) -> str | None:
     """What died, if ``err`` says a collector worker died (None otherwise)."""
     if isinstance(err, _WorkerGone):
@@ -296,6 +308,10 @@ def _death_of(err: BaseException, collector) -> str | None:
         return _worker(int(found[1]), int(found[2]))
     if isinstance(err, (BrokenPipeError, ConnectionResetError, EOFError)):  # a pipe to a dead process
         return "a worker process"
+    if isinstance(err, ValueError) and "Cannot close a process while it is still running" in text:
+        # torchrl's liveness check terminates the other workers and closes each 0.1 s later; on a loaded
+        # machine one is still exiting, and the close raises this instead of naming the dead worker
+        return _dead_worker(collector)
     with contextlib.suppress(ImportError):
         from ray.exceptions import RayActorError, WorkerCrashedError
 
