@@ -6,6 +6,7 @@ import os
 import sys
 import traceback
 from pathlib import Path
+from typing import NoReturn, cast
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -15,7 +16,7 @@ from torchrl_nav.paths import CONF_DIR
 GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment", "tournament")
 
 
-def fail(message: str) -> None:
+def fail(message: str) -> NoReturn:
     """One line and exit code 2; HYDRA_FULL_ERROR=1 also prints the traceback (for debugging)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
         traceback.print_exc()
@@ -120,7 +121,7 @@ def check_sweep_jobs(argv: list[str]) -> None:
         for number, job in enumerate(jobs):
             cfg = compose(config_name="config", overrides=[*job, f"run_dir={scratch}/job{number}"])
             try:
-                cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+                cfg = cast(DictConfig, OmegaConf.create(OmegaConf.to_container(cfg, resolve=True)))
                 if cfg.get("resume"):
                     continue  # a resumed job is checked against its own saved run when it starts
                 plan_run(cfg)
@@ -163,7 +164,7 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
         resumed = resume_config(cfg, ckpt, overrides=overrides)
     resumed.run_dir = str(run_dir)
     resumed.resume = str(run_dir)
-    return resumed
+    return cast(DictConfig, resumed)
 
 
 def unique_run_dir(cfg: DictConfig) -> None:
@@ -190,7 +191,7 @@ def train_main(cfg: DictConfig) -> float | None:
         if cfg.get("resume"):
             cfg = resolve_resume(cfg)
         else:
-            cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+            cfg = cast(DictConfig, OmegaConf.create(OmegaConf.to_container(cfg, resolve=True)))
             unique_run_dir(cfg)
         plan = plan_run(cfg)
     except ConfigError as err:

@@ -11,6 +11,7 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -134,7 +135,7 @@ def eval_env_config(cfg: DictConfig) -> DictConfig:
             )
     if not changes:
         return cfg.env
-    env = OmegaConf.merge(cfg.env, changes)
+    env = cast(DictConfig, OmegaConf.merge(cfg.env, changes))
     check_env(env)
     return env
 

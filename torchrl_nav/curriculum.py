@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import torch
@@ -139,6 +140,8 @@ class Curriculum:
 
 
 class _StageValue(nn.Module):
+    stage: torch.Tensor  # a buffer: it rides in the policy's state and weight sync
+
     def __init__(self):
         super().__init__()
         self.register_buffer("stage", torch.zeros((), dtype=torch.int64))
@@ -155,7 +158,7 @@ class StageBroadcast(TensorDictModule):
         self.set(stage)
 
     def set(self, stage: int) -> None:
-        self.module.stage.fill_(int(stage))
+        cast(_StageValue, self.module).stage.fill_(int(stage))
 
 
 class CurriculumTransform(Transform):

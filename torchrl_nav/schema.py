@@ -79,8 +79,12 @@ class Key:
                 return False
             if not math.isfinite(value):
                 return False
-            tests = ((self.ge, value.__ge__), (self.gt, value.__gt__), (self.le, value.__le__), (self.lt, value.__lt__))
-            return all(test(bound) is True for bound, test in tests if bound is not None)
+            return (
+                (self.ge is None or value >= self.ge)
+                and (self.gt is None or value > self.gt)
+                and (self.le is None or value <= self.le)
+                and (self.lt is None or value < self.lt)
+            )
         if self.kind == "str":
             return isinstance(value, str) and (not self.choices or value in self.choices)
         if self.kind == "list":
