@@ -21,9 +21,8 @@ from torchrl_nav.curriculum import Curriculum, parse_curriculum
 from torchrl_nav.early_stop import EARLY_STOP_KEYS, EarlyStop
 from torchrl_nav.envs.builder import (
     ENV_CORE_KEYS,
-    check_task_name,
     make_task,
-    register_from_config,
+    task_of,
     task_overrides,
     task_params,
 )
@@ -31,7 +30,6 @@ from torchrl_nav.envs.task import load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.run_lock import RunLock
 from torchrl_nav.schema import Bool, Choice, Dict, Float, Int, List, Str, check_section
-from torchrl_nav.tasks import task_class
 
 COLLECTORS = ("sync", "multisync", "multiasync", "ray")  # built in torchrl_nav/collectors.py
 LOGGER_BACKENDS = ("csv", "rerun")
@@ -87,8 +85,7 @@ def check_run_keys(cfg: DictConfig) -> None:
 
 def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
     allowed = ACTION_MODES[algo_name]
-    register_from_config(env_cfg)
-    has_discrete = task_class(env_cfg.name).discrete_actions is not None
+    has_discrete = task_of(env_cfg).discrete_actions is not None
     mode = env_cfg.get("action_mode", "auto")
     if mode not in ("auto", "continuous", "discrete"):
         raise ConfigError("env.action_mode", mode, "choose auto, continuous or discrete")
@@ -108,8 +105,7 @@ def resolve_action_mode(env_cfg: DictConfig, algo_name: str) -> str:
 
 
 def check_env(env_cfg: DictConfig) -> None:
-    register_from_config(env_cfg)
-    check_task_name(env_cfg.get("name"))
+    task_of(env_cfg)  # registers a task of the user's own (env.task), refuses an unknown name
     check_section("env.", {k: env_cfg[k] for k in ENV_CORE_KEYS if k in env_cfg}, ENV_CORE)
     task_params(env_cfg.name, task_overrides(env_cfg))  # unknown or ill-typed task keys
     if env_cfg.get("mjcf"):  # null: the task picks its own file (target_follow: diffdrive_<robot>.xml)
@@ -210,7 +206,7 @@ def curriculum_of(cfg: DictConfig) -> Curriculum | None:
     ccfg = cfg.get("curriculum") or {}
     if ccfg.get("name", "none") == "none":
         return None
-    task_cls = task_class(cfg.env.name)
+    task_cls = task_of(cfg.env)
     if not task_cls.stage_params:
         raise ConfigError(
             "curriculum",

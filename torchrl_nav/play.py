@@ -24,7 +24,7 @@ import sys
 import threading
 import time
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from torchrl_nav.app import check_group_overrides, fail
 from torchrl_nav.errors import ConfigError
@@ -149,9 +149,9 @@ def play_main(cfg: DictConfig) -> int | None:
 
     import mujoco
 
-    from torchrl_nav.envs.builder import make_task
+    from torchrl_nav.envs.builder import make_task, plain_mapping
 
-    task = make_task({**OmegaConf.to_container(cfg.env, resolve=True), "mode": "game"}, 1, int(cfg.seed), nthread=1)
+    task = make_task({**plain_mapping(cfg.env), "mode": "game"}, 1, int(cfg.seed), nthread=1)
     model = task.model
     data = mujoco.MjData(model)
     task.reset()

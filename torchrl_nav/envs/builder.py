@@ -61,6 +61,13 @@ def register_from_config(env_cfg: Mapping | DictConfig) -> None:
         raise ConfigError("env.task", target, f"expected an importable package.module:TaskClass ({err})") from None
 
 
+def task_of(env_cfg: Mapping | DictConfig) -> type[MujocoTask]:
+    """The task class an env config names (registering a ``task:`` of its own first)."""
+    register_from_config(env_cfg)
+    check_task_name(env_cfg.get("name"))
+    return task_class(str(env_cfg.get("name")))
+
+
 def check_task_name(name: Any, key: str = "env.name") -> None:
     if name not in TASKS:
         raise ConfigError(key, name, f"choose one of {', '.join(task_names())}")
@@ -90,16 +97,15 @@ def make_task(
 ) -> MujocoTask:
     """``num_envs`` sims of the task ``env_cfg`` names, with the global env ids ``env_offset + row`` (or
     ``env_ids``) keying their random streams; ``nthread`` defaults to ``env.nthread`` (0: all cores)."""
-    register_from_config(env_cfg)
-    name = str(env_cfg.get("name"))
-    p = task_params(name, task_overrides(env_cfg))  # also refuses an unknown task name
+    task_cls = task_of(env_cfg)
+    p = task_params(str(env_cfg.get("name")), task_overrides(env_cfg))
     extra: dict[str, Any] = {}
     if env_cfg.get("mjcf"):
         extra["mjcf"] = env_cfg["mjcf"]
     if env_ids is not None:
         extra["env_ids"] = env_ids
     threads = int(env_cfg.get("nthread") or 0) if nthread is None else int(nthread)
-    return task_class(name)(
+    return task_cls(
         p, num_envs=num_envs, seed=seed, nthread=threads, env_offset=env_offset, action_mode=action_mode, **extra
     )
 

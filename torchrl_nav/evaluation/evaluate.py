@@ -13,13 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from torchrl_nav.envs.batched import BatchedMujocoEnv
-from torchrl_nav.envs.builder import make_env, register_from_config
+from torchrl_nav.envs.builder import make_env, plain_mapping, task_of
 from torchrl_nav.logging.metrics import mean_ci95
-from torchrl_nav.tasks import task_class
 
 
 @dataclass
@@ -45,11 +44,10 @@ def make_eval_env(
     (row ``k * episodes + i`` plays case i), for tournaments. The task's evaluation settings
     (``eval_params``: maze's test mazes, kuka's held-out shapes) apply except to the keys in
     ``explicit``, which the user set for this evaluation."""
-    register_from_config(env_cfg)
-    forced = {k: v for k, v in task_class(env_cfg.name).eval_params.items() if k not in explicit}
+    forced = {k: v for k, v in task_of(env_cfg).eval_params.items() if k not in explicit}
     env_ids = np.tile(np.arange(episodes), copies) if copies > 1 else None
     return make_env(
-        {**OmegaConf.to_container(env_cfg, resolve=True), **forced},
+        {**plain_mapping(env_cfg), **forced},
         episodes * copies,
         seed,
         env_ids=env_ids,

@@ -10,6 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import RandomPolicy
 
 from torchrl_nav.config import SEED, check_env
+from torchrl_nav.envs.builder import task_of
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import (
     EvalResult,
@@ -29,7 +30,6 @@ from torchrl_nav.evaluation.tournament import (
 from torchrl_nav.logging.rerun import SceneRecorder
 from torchrl_nav.provenance import git_commit
 from torchrl_nav.schema import Dict, Int, List, Str, check_section
-from torchrl_nav.tasks import task_class
 
 # launch/evaluate.py's keys (conf/evaluate.yaml)
 EVALUATE_KEYS = {
@@ -156,7 +156,7 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
     entrants = [make_entrant(spec, cfg.env) for spec in t.policies]  # every entrant checked before any file
     out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
     out.parent.mkdir(parents=True, exist_ok=True)
-    blueprint = task_class(cfg.env.name).scene_blueprint()
+    blueprint = task_of(cfg.env).scene_blueprint()
     recorder = SceneRecorder(out, app_id=f"torchrl_nav_{cfg.env.name}", blueprint=blueprint)
     try:
         results = run_tournament(entrants, cfg.env, t.episodes, cfg.seed, recorder)
