@@ -30,6 +30,18 @@ TINY_ALGOS = {
         "algo.hidden=[64,64]",
         "total_frames=24000",
     ],
+    # CrossQ: no target networks, batch-renormalised critics (narrow here: a [256, 256] critic costs 5x)
+    "crossq": [
+        "algo=crossq",
+        "algo.frames_per_batch=256",
+        "algo.warmup_frames=2048",
+        "algo.utd_ratio=0.0625",
+        "algo.batch_size=512",
+        "algo.buffer_size=24000",
+        "algo.critic_hidden=[64,64]",
+        "algo.bn_warmup_updates=200",
+        "total_frames=24000",
+    ],
     "dqn": [
         "algo=dqn",
         "algo.frames_per_batch=256",

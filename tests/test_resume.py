@@ -47,7 +47,7 @@ def agent_buffer_sample(cfg, run_dir):
     Checkpoint(replay_buffer=ReplayBufferState(agent.buffer)).load(
         resolve_checkpoint_path(run_dir / "checkpoints"), components={"replay_buffer"}
     )
-    return agent.buffer.sample()
+    return agent.buffer.sample(int(cfg.algo.batch_size))
 
 
 def test_resume_continues_where_the_checkpoint_left_off(tiny_cfg):

@@ -18,3 +18,4 @@ grad_clip: null
 reward_scale: 0.01
 hidden: [64, 64]             # larger nets cost more time per update than they gain here
 activation: relu
+compile: false               # torch.compile the loss and its backward (about 15 s of compiling at the start)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from torchrl_nav.algos.base import Agent
+from torchrl_nav.algos.crossq import CrossQAgent
 from torchrl_nav.algos.ddpg import DDPGAgent
 from torchrl_nav.algos.dqn import DQNAgent
 from torchrl_nav.algos.imitation import ImitationAgent
@@ -12,6 +13,7 @@ from torchrl_nav.algos.sac import SACAgent
 ALGOS: dict[str, type[Agent]] = {
     "ppo": PPOAgent,
     "sac": SACAgent,
+    "crossq": CrossQAgent,
     "dqn": DQNAgent,
     "ddpg": DDPGAgent,
     "imitation": ImitationAgent,
@@ -20,6 +22,7 @@ ALGOS: dict[str, type[Agent]] = {
 ACTION_MODES: dict[str, tuple[str, ...]] = {
     "ppo": ("continuous", "discrete"),
     "sac": ("continuous",),
+    "crossq": ("continuous",),
     "dqn": ("discrete",),
     "ddpg": ("continuous",),
     "imitation": ("continuous",),

@@ -5,6 +5,7 @@ An algorithm builds its networks from the env's specs and never imports a task.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import torch
@@ -15,8 +16,8 @@ from torchrl.objectives import LossModule, SoftUpdate
 
 from torchrl_nav.algos.multistep import NStep
 from torchrl_nav.models.mlp import ACTIVATIONS
-from torchrl_nav.numerics import backward_and_step
-from torchrl_nav.schema import Choice, Float, Int, Key, List, Str
+from torchrl_nav.numerics import checked_backward
+from torchrl_nav.schema import Bool, Choice, Float, Int, Key, List, Str
 
 
 def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:
@@ -30,8 +31,9 @@ def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:
 
 
 def adam(groups: list[tuple[Any, float]]) -> torch.optim.Adam:
-    """One Adam with a learning rate per parameter group."""
-    return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups])
+    """One Adam with a learning rate per parameter group; fused (one kernel over all parameters): on CPU
+    torch's default steps tensor by tensor, 3.7x slower for these small networks (0.88 against 0.24 ms)."""
+    return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups], fused=True)
 
 
 # the algo.* keys every algorithm reads; each agent class adds its own in ``config_keys``
@@ -56,6 +58,7 @@ OFF_POLICY_KEYS: dict[str, Key] = {
     "warmup_frames": Int(ge=0),
     "n_step": Int(ge=1),
     "tau": Float(gt=0, le=1),
+    "compile": Bool(),  # torch.compile the loss forward and backward
 }
 
 
@@ -106,6 +109,9 @@ class ReplayBufferState:
             self.buffer.extend(rows.unflatten_keys("/"))
 
 
+SAMPLE_ROWS = 16384  # replay rows per draw of the sampler (about 3 MB of drone2d rows)
+
+
 def total_loss(loss_td: TensorDictBase) -> torch.Tensor:
     return sum(v for k, v in loss_td.items() if k.startswith("loss"))
 
@@ -119,18 +125,19 @@ class OffPolicyAgent(Agent):
     """
 
     on_policy = False
+    has_targets = True  # soft-updated target networks (tau); CrossQ has none
 
     def __init__(self, cfg, loss: LossModule, optimizer: torch.optim.Optimizer, exploration=None):
         self.cfg = cfg
         self.loss = loss
         self.optimizer = optimizer
         self.exploration = exploration
-        self.target_updater = SoftUpdate(loss, tau=cfg.tau)
-        self.buffer = TensorDictReplayBuffer(
-            storage=LazyTensorStorage(int(cfg.buffer_size)), batch_size=int(cfg.batch_size)
-        )
+        self.target_updater = SoftUpdate(loss, tau=cfg.tau) if self.has_targets else None
+        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(int(cfg.buffer_size)))
         self.frames_seen = 0
         self.n_step = NStep(cfg.gamma, cfg.get("n_step", 1))
+        # one graph for the loss and (through AOTAutograd) its backward, shapes fixed by batch_size
+        self.loss_terms = torch.compile(self._loss_terms, dynamic=False) if cfg.get("compile") else self._loss_terms
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         flat = self.n_step(batch).reshape(-1)
@@ -143,18 +150,43 @@ class OffPolicyAgent(Agent):
         if len(self.buffer) < self.cfg.warmup_frames:
             return {}
         n_updates = max(1, round(flat.numel() * self.cfg.utd_ratio))
-        sums: dict[str, float] = {}
-        for _ in range(n_updates):
-            sample = scaled_reward(self.buffer.sample(), self.cfg.reward_scale)
-            loss_td = self.loss(sample)
-            backward_and_step(
-                self.optimizer, total_loss(loss_td), self.loss.parameters(), self.cfg.grad_clip, f"the {self.name} loss"
-            )
+        terms = [self.gradient_step(sample) for sample in self.samples(n_updates)]
+        # one read of the loss terms per batch, not one per update and key
+        return {k: float(torch.stack([t[k] for t in terms]).double().mean()) for k in terms[0]}
+
+    def samples(self, n_updates: int) -> Iterator[TensorDictBase]:
+        """``n_updates`` replay samples of ``batch_size`` rows (rewards scaled), drawn up to SAMPLE_ROWS rows
+        at a time: the sampler, its indexing of every key and the reward scaling run once per draw, not
+        once per update (1.3 of 8 ms per SAC update), and uniform draws with replacement split into
+        batches are the same distribution as one draw per batch."""
+        size = int(self.cfg.batch_size)
+        per_draw = max(1, SAMPLE_ROWS // size)
+        for start in range(0, n_updates, per_draw):
+            k = min(per_draw, n_updates - start)
+            yield from scaled_reward(self.buffer.sample(k * size), self.cfg.reward_scale).split(size)
+
+    def gradient_step(
+        self, sample: TensorDictBase, clock: Callable[[str], None] = lambda phase: None
+    ) -> dict[str, torch.Tensor]:
+        """One gradient update on a replay sample; returns the loss terms it logs (detached scalars).
+        ``clock(phase)`` is called at the end of each phase (benchmarks/learner_cost.py times them)."""
+        clock("replay sample")
+        loss, terms = self.loss_terms(sample)
+        clock("loss forward")
+        checked_backward(self.optimizer, loss, self.loss.parameters(), self.cfg.grad_clip, f"the {self.name} loss")
+        clock("backward")
+        self.optimizer.step()
+        clock("optimizer step")
+        if self.target_updater is not None:
             self.target_updater.step()
-            for k, v in loss_td.items():
-                if k.startswith("loss") or k in ("alpha", "entropy"):
-                    sums[k] = sums.get(k, 0.0) + float(v.detach().mean())
-        return {k: v / n_updates for k, v in sums.items()}
+            clock("target update")
+        return terms
+
+    def _loss_terms(self, sample: TensorDictBase) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """(the summed loss, the terms it logs, detached)."""
+        loss_td = self.loss(sample)
+        logged = {k: v.detach().mean() for k, v in loss_td.items() if k.startswith("loss") or k in ("alpha", "entropy")}
+        return total_loss(loss_td), logged
 
     def components(self) -> dict[str, Any]:
         parts = {"loss": self.loss, "optimizer": self.optimizer, "replay_buffer": ReplayBufferState(self.buffer)}

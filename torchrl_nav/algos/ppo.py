@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import torch
 from tensordict.nn import TensorDictModule
 from torchrl.modules import ActorValueOperator, ValueOperator
@@ -17,7 +19,7 @@ from torchrl_nav.models.vision import (
     make_trunk,
     observation_net,
 )
-from torchrl_nav.numerics import backward_and_step
+from torchrl_nav.numerics import checked_backward
 from torchrl_nav.schema import Bool, Choice, Float, Int
 
 
@@ -74,21 +76,29 @@ class PPOAgent(Agent):
 
     def update(self, batch):
         batch = scaled_reward(batch, self.cfg.reward_scale)
-        sums: dict[str, float] = {}
-        n = 0
+        terms = []
         for _ in range(self.cfg.epochs):
             with torch.no_grad():
                 batch = self.advantage(batch)  # recomputed each epoch with the current critic
             flat = batch.reshape(-1)
-            for idx in torch.randperm(flat.numel()).split(self.cfg.minibatch_size):
-                loss_td = self.loss(flat[idx])
-                loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
-                backward_and_step(self.optimizer, loss, self.loss.parameters(), self.cfg.grad_clip, "the ppo loss")
-                for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy"):
-                    if k in loss_td.keys():
-                        sums[k] = sums.get(k, 0.0) + float(loss_td[k].detach().mean())
-                n += 1
-        return {k: v / n for k, v in sums.items()}
+            terms += [
+                self.minibatch_step(flat[idx]) for idx in torch.randperm(flat.numel()).split(self.cfg.minibatch_size)
+            ]
+        # one read of the loss terms per batch, not one per minibatch and key
+        return {k: float(torch.stack([t[k] for t in terms]).double().mean()) for k in terms[0]}
+
+    def minibatch_step(self, minibatch, clock: Callable[[str], None] = lambda phase: None) -> dict[str, torch.Tensor]:
+        """One gradient step of the clipped objective on a minibatch (with its advantages); returns the
+        loss terms it logs.  ``clock(phase)`` ends each phase (benchmarks/learner_cost.py times them)."""
+        loss_td = self.loss(minibatch)
+        clock("loss forward")
+        loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
+        checked_backward(self.optimizer, loss, self.loss.parameters(), self.cfg.grad_clip, "the ppo loss")
+        clock("backward")
+        self.optimizer.step()
+        clock("optimizer step")
+        keys = ("loss_objective", "loss_critic", "loss_entropy", "entropy")
+        return {k: loss_td[k].detach().mean() for k in keys if k in loss_td.keys()}
 
     def components(self):
         return {"loss": self.loss, "optimizer": self.optimizer}

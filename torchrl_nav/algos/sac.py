@@ -32,6 +32,9 @@ class SACAgent(OffPolicyAgent):
             alpha_init=cfg.alpha_init,
             delay_qvalue=True,
             action_spec=env.action_spec,
+            # a loop over the two critics, 0.5 ms less per update than torch.vmap; compiled, vmap (the
+            # loop swaps pytree registrations, which recompiles every call)
+            deactivate_vmap=not cfg.get("compile"),
             target_entropy=-float(env.action_spec.shape[-1]),
         )
         loss.make_value_estimator(gamma=cfg.gamma)
