@@ -18,8 +18,10 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+# the default run: SAC on drone2d (conf/algo/sac.yaml); ARGS add to it (a later algo= or key= wins)
+TRAIN_ARGS ?= algo=sac
 train: $(STAMP)
-	$(PY) launch/train.py $(ARGS)
+	$(PY) launch/train.py $(TRAIN_ARGS) $(ARGS)
 
 # the suite in TEST_WORKERS processes (pytest-xdist; modules with a slow shared fixture stay on one worker)
 TEST_WORKERS ?= 2

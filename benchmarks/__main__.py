@@ -36,6 +36,7 @@ SUITE: dict[str, tuple[list[str] | None, list[str]]] = {
     "scaling": (["--quick"], []),
     "task_peers": (["--quick"], []),
     "target_follow_decision_time": (["--calls", "300"], []),
+    "learner_cost": (["--quick"], ["--compile"]),
     "maze_tabular_q": (["--pairs", "2"], []),
     "drone2d_vs_sb3": (None, []),
     "learning_cost": ([], []),  # reads the learning studies' JSON: seconds

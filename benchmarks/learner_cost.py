@@ -467,17 +467,21 @@ def _calls(fn):
     return lambda k: [fn() for _ in range(k)]
 
 
-def markdown(results: dict, meta: dict) -> str:
-    lines = [
-        "# Learner cost: milliseconds per gradient update",
-        "",
-        f"drone2d's sizes; {meta['threads']} torch thread(s); best of {meta['repeats']} round-robin repeats. "
-        "ours: the agent's own update step; sb3: Stable-Baselines3's train() (CrossQ: sb3-contrib's); floor: "
-        "the same maths in plain eager PyTorch. PPO: one minibatch.",
-        "",
-        "| algo | batch | ours ms | sb3 ms | floor ms | ours / sb3 | ours / floor | ours: where the time goes (ms) |",
-        "|---|---:|---:|---:|---:|---:|---:|---|",
-    ]
+HEADER = [
+    "algo",
+    "batch",
+    "ours ms",
+    "sb3 ms",
+    "floor ms",
+    "ours / sb3",
+    "ours / floor",
+    "ours: where the time goes (ms)",
+]
+
+
+def table_rows(results: dict) -> list[list[str]]:
+    """One row per algorithm, batch size and our variant (eager, compiled)."""
+    rows = []
     for e in results.values():
         for who in ("ours", "ours_compiled"):
             if f"{who}_ms" not in e:
@@ -486,10 +490,25 @@ def markdown(results: dict, meta: dict) -> str:
             floor = f"{e['floor_ms']:.2f}" if "floor_ms" in e else "-"
             over_floor = f"{e[who + '_over_floor']:.2f}" if who + "_over_floor" in e else "-"
             name = e["algo"] + (f" (compiled: {e['compile_s']:.0f} s first update)" if who == "ours_compiled" else "")
-            lines.append(
-                f"| {name} | {e['batch_size']} | {e[who + '_ms']:.2f} | {e['sb3_ms']:.2f} | {floor} | "
-                f"{e[who + '_over_sb3']:.2f} | {over_floor} | {parts} |"
+            rows.append(
+                [name, str(e["batch_size"]), f"{e[who + '_ms']:.2f}", f"{e['sb3_ms']:.2f}", floor]
+                + [f"{e[who + '_over_sb3']:.2f}", over_floor, parts]
             )
+    return rows
+
+
+def method(meta: dict) -> str:
+    return (
+        f"drone2d's sizes; {meta['threads']} torch thread(s); best of {meta['repeats']} round-robin repeats. "
+        "ours: the agent's own update step; sb3: Stable-Baselines3's train() (CrossQ: sb3-contrib's); floor: "
+        "the same maths in plain eager PyTorch. PPO: one minibatch"
+    )
+
+
+def markdown(results: dict, meta: dict) -> str:
+    lines = ["# Learner cost: milliseconds per gradient update", "", method(meta) + ".", ""]
+    lines += ["| " + " | ".join(HEADER) + " |", "|---|" + "---:|" * (len(HEADER) - 2) + "---|"]
+    lines += ["| " + " | ".join(row) + " |" for row in table_rows(results)]
     lines += ["", f"Machine: {meta['machine']['cpu_model']}, load {meta['machine']['loadavg_start']}.", ""]
     lines.append(f"Command: `{meta['command']}`")
     return "\n".join(lines) + "\n"

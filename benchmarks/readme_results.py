@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+from benchmarks import learner_cost as learner
 from benchmarks import task_peers as peers
 from benchmarks.harness import KUKA_PAPER, fmt
 from benchmarks.learning_cost import how as learning_cost_how
@@ -134,11 +135,27 @@ def learning_cost(d: dict) -> Part:
 
 # ---- drone2d ---------------------------------------------------------------------------
 
+# the committed 6-minute and to-66 tables ran SAC's defaults before the learner work: batch 512, 1/16 update per frame
 SB3_AGENTS = {
-    "ours": "ours (`algo=sac` defaults, 256 batched envs)",
+    "ours": "ours (`algo=sac`, then batch 512 x 1/16 update per frame; 256 batched envs)",
     "sb3_default": "SB3 SAC at its defaults (1 env)",
     "sb3_oursettings": "SB3 SAC at our settings (8 envs, DummyVecEnv)",
 }
+# the seeded comparison at the current defaults (--seeds: agents named <agent>_s<seed>)
+SEEDED_AGENTS = {
+    "ours": "ours (`algo=sac`: batch 2048 x 1/64 update per frame, 3-step returns; 256 batched envs)",
+    "ours_crossq": "ours, CrossQ (`algo=crossq`)",
+    "sb3_oursettings": "SB3 SAC at our settings (8 envs, DummyVecEnv)",
+    "sb3_crossq": "sb3-contrib CrossQ at our CrossQ settings (8 envs)",
+}
+
+
+def seeded_labels(d: dict) -> dict[str, str]:
+    out = {}
+    for name in d["agents"]:
+        base, _, seed = name.rpartition("_s")
+        out[name] = f"{SEEDED_AGENTS.get(base, base)}, seed {seed}"
+    return out
 
 
 def balloons(point: dict | None) -> str:
@@ -705,6 +722,17 @@ def env_throughput(d: dict) -> Part:
     )
 
 
+def learner_cost(d: dict) -> Part:
+    """Milliseconds per gradient update: ours, SB3's train() and the plain-PyTorch floor (learner_cost.py)."""
+    meta = d["meta"]
+    m = meta["machine"]
+    how = learner.method(meta) + (
+        f"; {m['cpus_usable']} CPUs, load average {m['loadavg_start'][0]:.2f} at the start and "
+        f"{meta['loadavg_end'][0]:.2f} at the end"
+    )
+    return Part(md_table(learner.HEADER, learner.table_rows(d["results"]), "l" + "r" * 6 + "l"), how, meta["command"])
+
+
 def task_peers(d: dict) -> Part:
     # the script's own table and notes (what each MujocoEnv peer does)
     lines = peers.markdown_table(peers.HEADER, peers.table_body(d["tasks"]))
@@ -722,6 +750,7 @@ def task_peers(d: dict) -> Part:
 SCALING_TASKS = ("drone2d", "social_nav", "maze", "target_follow", "kuka_grasp")
 BLOCKS: dict[str, Block] = {
     "learning_cost": Block("learning_cost", learning_cost),
+    "learner_cost": Block("learner_cost", learner_cost),
     "drone2d_tournament": Block("drone2d_tournament", drone2d_tournament),
     "drone2d_agents": Block(
         "drone2d_agents",
@@ -740,6 +769,16 @@ BLOCKS: dict[str, Block] = {
             (
                 "drone2d_vs_sb3_to66.png",
                 "drone2d: balloons per 100 s against wall-clock minutes to 66, ours and SB3's SAC",
+            ),
+        ),
+    ),
+    "drone2d_vs_sb3_to66_seeds": Block(
+        "drone2d_vs_sb3_to66_seeds",
+        lambda d: drone2d_vs_sb3(d, seeded_labels(d)),
+        (
+            (
+                "drone2d_vs_sb3_to66_seeds.png",
+                "drone2d: balloons per 100 s against wall-clock minutes to 66, ours and SB3's SAC, two seeds each",
             ),
         ),
     ),

@@ -300,6 +300,7 @@ def run_sb3(
     eval_every_s: float,
     frames: int | None = None,
     stop_at_target: bool = False,
+    seed: int = 0,
 ) -> dict:
     """Train ``agent`` for ``minutes`` (or until ``frames``, or the target), scored periodically and
     once at the end (unless it stopped on reaching the target)."""
@@ -308,14 +309,14 @@ def run_sb3(
     t0 = time.perf_counter()
     score = make_evaluator(cmp)
     venv = make_vec_env(cmp, agent.n_envs, agent.reward_scale)
-    model = agent.algo("MlpPolicy", venv, seed=0, verbose=0, device="cpu", **agent.kwargs)
+    model = agent.algo("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **agent.kwargs)
     settings = agent.settings()
     curve: list[dict] = []
     cb = sb3_callback(cmp, name, score, t0, budget, eval_every_s, frames, curve, stop_at_target)
     model.learn(total_timesteps=SB3_FRAMES, callback=cb)
     if not (stop_at_target and reached(cmp, curve)):
         cb.record()  # final score at the budget
-    return {"curve": curve, "settings": settings}
+    return {"curve": curve, "settings": settings, "seed": seed}
 
 
 # ---- results ------------------------------------------------------------------

@@ -124,3 +124,21 @@ def test_sb3_policy_acts_one_hot_on_a_discrete_action_space():
     td = SB3Policy(Model())(TensorDict({"observation": torch.zeros(7, 3)}, batch_size=[7]))
     assert td["action"].shape == (7, 5) and (td["action"].argmax(-1) == torch.arange(7) % 5).all()
     assert (td["action"].sum(-1) == 1).all()
+
+
+def test_drone2d_vs_sb3_has_both_crossq_agents_and_passes_the_seed_to_each(monkeypatch):
+    import argparse
+
+    from benchmarks import drone2d_vs_sb3
+
+    calls = []
+    monkeypatch.setattr(drone2d_vs_sb3, "run_ours", lambda cmp, *a, extra, **k: calls.append(("ours", extra)))
+    monkeypatch.setattr(drone2d_vs_sb3, "run_sb3", lambda cmp, name, agent, *a, seed, **k: calls.append((name, seed)))
+    args = argparse.Namespace(minutes=1.0, ours_eval_interval=10, eval_every=25.0, stop_at_target=True)
+    _, agents = drone2d_vs_sb3.runners("sac", args, seed=3)
+    assert {"ours", "ours_crossq", "sb3_oursettings", "sb3_crossq"} <= set(agents)
+    agents["ours_crossq"](), agents["sb3_crossq"]()
+    assert calls == [("ours", ["algo=crossq", "seed=3"]), ("sb3_crossq", 3)]
+    crossq = drone2d_vs_sb3.sb3_crossq_oursettings()
+    assert crossq.kwargs["policy_kwargs"]["net_arch"] == {"pi": [64, 64], "qf": [256, 256]}
+    assert crossq.kwargs["train_freq"] * drone2d_vs_sb3.SB3_N_ENVS == 16  # one update per 16 env steps, as ours

@@ -9,5 +9,11 @@ defaults:
 env:
   differential: 0.003
 algo:
+  # the schedule these numbers were measured with (conf/algo/sac.yaml's defaults before the learner work)
+  batch_size: 512
+  utd_ratio: 0.0625
+  actor_lr: 1.0e-3
+  critic_lr: 1.0e-3
+  n_step: 1
   buffer_size: 1_000_000     # the last 1M env steps (as SB3's default buffer)
 total_frames: 5_000_000      # env steps of 5 frames: the paper's 5M
