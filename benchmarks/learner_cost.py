@@ -81,6 +81,7 @@ def build_ours(algo: str, batch_size: int | None, compiled: bool = False):
     with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
         rollout = env.rollout(PPO_BATCH // 64, agent.policy, break_when_any_done=False)
         flat = agent.advantage(scaled_reward(rollout, cfg.algo.reward_scale)).reshape(-1)
+        flat = flat.select(*agent.loss_keys, strict=False)  # as PPOAgent.update
     size = int(cfg.algo.minibatch_size)
 
     def minibatch(clock=lambda phase: None):

@@ -71,6 +71,8 @@ class PPOAgent(Agent):
             normalize_advantage=True,
         )
         self.optimizer = adam([(self.loss.parameters(), cfg.lr)])
+        keys = self.loss.tensor_keys
+        self.loss_keys = [*self.loss.in_keys, keys.advantage, keys.value_target]
         self.policy = self.actor
         self.eval_policy = self.actor  # deterministic under ExplorationType.DETERMINISTIC
 
@@ -80,7 +82,8 @@ class PPOAgent(Agent):
         for _ in range(self.cfg.epochs):
             with torch.no_grad():
                 batch = self.advantage(batch)  # recomputed each epoch with the current critic
-            flat = batch.reshape(-1)
+            # only what the loss reads: indexing every info leaf of the batch per minibatch cost 3 of 23 ms
+            flat = batch.reshape(-1).select(*self.loss_keys, strict=False)
             terms += [
                 self.minibatch_step(flat[idx]) for idx in torch.randperm(flat.numel()).split(self.cfg.minibatch_size)
             ]
