@@ -289,10 +289,14 @@ def social_nav_vs_sb3(d: dict) -> Part:
                 reached,
             ]
         )
-    header = ["agent", f"frames in {d['minutes']:g} min", "best", "final", f"paper's {d['target']:.2f} reached"]
+    stops = "--stop-at-target" in d["command"]
+    reached_col = f"paper's {d['target']:.2f} reached" if d["target"] == 0.70 else f"{d['target']:.2f} reached"
+    frames_col = "frames run" if stops else f"frames in {d['minutes']:g} min"
+    header = ["agent", frames_col, "best", "final", reached_col]
     how = (
-        f"{d['minutes']:g} minutes of wall clock per agent, one after the other, evaluations and start-up "
-        f"included; success on the same {d['eval']} (95% CI); {d['machine']}"
+        f"{'up to ' if stops else ''}{d['minutes']:g} minutes of wall clock per agent, one after the other"
+        + (", each stopped at its first score of the target" if stops else "")
+        + f", evaluations and start-up included; success on the same {d['eval']} (95% CI); {d['machine']}"
     )
     return Part(md_table(header, rows, "lrrrl"), how, d["command"])
 

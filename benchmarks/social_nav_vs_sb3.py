@@ -78,29 +78,29 @@ def size_overrides(num_envs: int | None) -> list[str]:
     ]
 
 
-def comparison(episodes: int, eval_seed: int) -> Comparison:
+def comparison(episodes: int, eval_seed: int, target: float = TARGET, stem: str = "social_nav_vs_sb3") -> Comparison:
     from omegaconf import OmegaConf
 
     from torchrl_nav.config import task_overrides
 
     env_cfg = OmegaConf.load(Path(__file__).resolve().parents[1] / ENV_CONF)
     return Comparison(
-        stem="social_nav_vs_sb3",
+        stem=stem,
         env_conf=ENV_CONF,
         gym_id="torchrl_nav/SocialNav-v0",
         train_args=(EXPERIMENT,),
         metric="success",
         point_key="success",
-        target=TARGET,
+        target=target,
         target_tag="target",
         episodes=episodes,
         eval_seed=eval_seed,
         title="social_nav: ours vs SB3 PPO",
         what=f"Success rate on the same {episodes} test episodes (seed {eval_seed}; 7 obstacles, 3 people), 95% CI",
-        target_text=f"{TARGET:.2f} success",
+        target_text=f"{target:.2f} success",
         plot_title="social_nav: TorchRL PPO (ours) vs SB3 PPO",
         ylabel=f"success rate ({episodes} episodes)",
-        target_label=f"paper PPO ({TARGET:.2f})",
+        target_label=f"paper PPO ({TARGET:.2f})" if target == TARGET else f"target ({target:.2f})",
         digits=2,
         gym_kwargs=task_overrides(env_cfg),  # the config's task, not only the dataclass defaults
         notes=NOT_MIRRORED,
@@ -166,6 +166,9 @@ def parse_args(argv=None):
     )
     p.add_argument("--eval-episodes", type=int, default=None, help="default the experiment's eval.episodes (100)")
     p.add_argument("--out", type=Path, default=RESULTS, help="folder for social_nav_vs_sb3.{json,md,png}")
+    p.add_argument("--target", type=float, default=TARGET, help="success to time each agent to (the paper's 0.70)")
+    p.add_argument("--stop-at-target", action="store_true", help="end each agent at its first score >= --target")
+    p.add_argument("--tag", default="", help="suffix of the output files (social_nav_vs_sb3_<tag>.*)")
     return p.parse_args(argv)
 
 
@@ -175,7 +178,8 @@ def main(argv=None) -> str:
     if args.eval_episodes is not None:
         extra.append(f"eval.episodes={args.eval_episodes}")
     cfg = our_config(extra)
-    cmp = comparison(int(cfg.eval.episodes), int(cfg.eval.seed))
+    stem = "social_nav_vs_sb3" + (f"_{args.tag}" if args.tag else "")
+    cmp = comparison(int(cfg.eval.episodes), int(cfg.eval.seed), args.target, stem)
     shown = sys.argv[1:] if argv is None else list(argv)
     out = header(
         cmp,
@@ -183,10 +187,13 @@ def main(argv=None) -> str:
         f"{cmp.episodes} test episodes, seed {cmp.eval_seed}, deterministic policy, success rate",
         "python -m benchmarks.social_nav_vs_sb3 " + " ".join(map(str, shown)),
     )
-    runners = {"ours": lambda: run_ours(cmp, args.minutes, args.ours_eval_interval, args.frames, extra)}
+    stops = args.stop_at_target
+    runners = {
+        "ours": lambda: run_ours(cmp, args.minutes, args.ours_eval_interval, args.frames, extra, stop_at_target=stops)
+    }
     for name, agent in sb3_agents(cfg).items():
         runners[name] = lambda name=name, agent=agent: run_sb3(
-            cmp, name, agent, args.minutes, args.eval_every, args.frames
+            cmp, name, agent, args.minutes, args.eval_every, args.frames, stop_at_target=stops
         )
     table = compare(cmp, out, args.agents.split(","), runners, args.out)
     print(table)

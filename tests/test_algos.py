@@ -30,7 +30,8 @@ TINY_ALGOS = {
         "algo.hidden=[64,64]",
         "total_frames=24000",
     ],
-    # CrossQ: no target networks, batch-renormalised critics (narrow here: a [256, 256] critic costs 5x)
+    # CrossQ: no target networks, batch-renormalised critics; [128, 128] (a [64, 64] critic stayed at a random
+    # policy's return in 24k frames; [256, 256] costs 2x the time) with renormalisation from the first update
     "crossq": [
         "algo=crossq",
         "algo.frames_per_batch=256",
@@ -38,8 +39,8 @@ TINY_ALGOS = {
         "algo.utd_ratio=0.0625",
         "algo.batch_size=512",
         "algo.buffer_size=24000",
-        "algo.critic_hidden=[64,64]",
-        "algo.bn_warmup_updates=200",
+        "algo.critic_hidden=[128,128]",
+        "algo.bn_warmup_updates=0",
         "total_frames=24000",
     ],
     "dqn": [

@@ -46,10 +46,12 @@ COMMON = [
     "+eval.env.game_seconds=5",
     "env.nthread=1",
 ]
-# the lives of each run: a delay in seconds (a random moment) or a point to die at, on its Nth passage
+# the lives of each run: a random moment, as a fraction of the uninterrupted run's own wall time (so a
+# faster learner or machine does not finish the run before the lives are spent), or a point to die at,
+# on its Nth passage
 LIVES = {
-    "ppo": [0.9, ("staging", 2), 0.7, ("evaluation", 1), 1.0, ("optimiser", 3), 0.6, ("env_step", 40), 0.8, 1.1],
-    "sac": [0.8, ("optimiser", 6), 1.0, ("staging", 3), 0.7, ("env_step", 25), 0.9, ("evaluation", 1), 0.6, 1.1],
+    "ppo": [0.18, ("staging", 2), 0.14, ("evaluation", 1), 0.2, ("optimiser", 3), 0.12, ("env_step", 40), 0.16, 0.22],
+    "sac": [0.16, ("optimiser", 6), 0.2, ("staging", 3), 0.14, ("env_step", 25), 0.18, ("evaluation", 1), 0.12, 0.22],
 }
 
 
@@ -124,14 +126,16 @@ def test_sigkill_at_ten_moments_then_resume_is_exact(algo, tmp_path):
     from torchrl_nav.config import plan_run
     from torchrl_nav.train import run_training
 
+    started = time.time()
     run_training(plan_run(make_cfg([*COMMON, *RUNS[algo], f"run_dir={tmp_path / 'reference'}"])))
+    whole = time.time() - started
     run = tmp_path / "killed"
     killed = 0
     for i, death in enumerate(LIVES[algo]):
-        status = _life(run, algo, resume=i > 0, death=death)
+        status = _life(run, algo, resume=i > 0, death=death * whole if isinstance(death, float) else death)
         killed += os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
     assert _life(run, algo, resume=True, death=None) == 0  # the last life finishes the run
-    assert killed >= 8  # (a random moment may fall after the run's end on a fast machine)
+    assert killed >= 8
     assert metrics(run) == metrics(tmp_path / "reference")
     leftovers = [p.name for p in (run / "checkpoints").iterdir() if p.name.startswith(".")]
     assert leftovers == []

@@ -55,12 +55,12 @@ def test_a_compiled_update_computes_what_the_eager_one_does():
 def test_learner_cost_quick_times_every_row(tmp_path):
     learner_cost.main(["--quick", "--algos", "sac,dqn,ppo", "--out", str(tmp_path)])
     results = json.loads((tmp_path / "learner_cost.json").read_text())["results"]
-    assert set(results) == {"sac/512", "dqn/512", "ppo/4096"}
+    assert set(results) == {"sac/2048", "dqn/512", "ppo/4096"}  # each at its configured batch
     for row in results.values():
         assert row["ours_ms"] > 0 and row["sb3_ms"] > 0 and row["floor_ms"] > 0
         assert row["ours_over_sb3"] == pytest.approx(row["ours_ms"] / row["sb3_ms"])
     assert {"replay sample", "loss forward", "backward", "optimizer step", "target update"} == set(
-        results["sac/512"]["ours_phases_ms"]
+        results["sac/2048"]["ours_phases_ms"]
     )
     assert "minibatch index" in results["ppo/4096"]["ours_phases_ms"]
     assert "| sac | 512 |" in (tmp_path / "learner_cost.md").read_text()

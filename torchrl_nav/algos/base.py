@@ -30,10 +30,11 @@ def scaled_reward(batch: TensorDictBase, scale: float) -> TensorDictBase:
     return batch
 
 
-def adam(groups: list[tuple[Any, float]]) -> torch.optim.Adam:
-    """One Adam with a learning rate per parameter group; fused (one kernel over all parameters): on CPU
-    torch's default steps tensor by tensor, 3.7x slower for these small networks (0.88 against 0.24 ms)."""
-    return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups], fused=True)
+def adam(groups: list[tuple[Any, float]], fused: bool = False) -> torch.optim.Adam:
+    """One Adam with a learning rate per parameter group.  ``fused`` (one kernel over all parameters; the
+    off-policy agents, whose many small updates it speeds up): on CPU torch's default steps tensor by tensor,
+    3.7x slower for these small networks (0.88 against 0.24 ms a step); PPO's few large minibatches keep it."""
+    return torch.optim.Adam([{"params": list(p), "lr": lr} for p, lr in groups], fused=fused)
 
 
 # the algo.* keys every algorithm reads; each agent class adds its own in ``config_keys``

@@ -82,7 +82,8 @@ class CrossQAgent(OffPolicyAgent):
                 (loss.actor_network_params.values(True, True), cfg.actor_lr),
                 (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
                 ([loss.log_alpha], cfg.alpha_lr),
-            ]
+            ],
+            fused=True,
         )
         super().__init__(cfg, loss, optimizer)
         self.policy = self.actor

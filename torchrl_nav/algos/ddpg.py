@@ -60,7 +60,8 @@ class DDPGAgent(OffPolicyAgent):
             [
                 (loss.actor_network_params.values(True, True), cfg.actor_lr),
                 (loss.value_network_params.values(True, True), cfg.critic_lr),
-            ]
+            ],
+            fused=True,
         )
         super().__init__(cfg, loss, optimizer, exploration=noise)
         self.policy = TensorDictSequential(self.actor, noise)

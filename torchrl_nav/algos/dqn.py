@@ -67,6 +67,6 @@ class DQNAgent(OffPolicyAgent):
             eps_end=cfg.eps_end,
             annealing_num_steps=int(cfg.eps_annealing_frames),
         )
-        super().__init__(cfg, loss, adam([(loss.parameters(), cfg.lr)]), exploration=greedy)
+        super().__init__(cfg, loss, adam([(loss.parameters(), cfg.lr)], fused=True), exploration=greedy)
         self.policy = TensorDictSequential(self.qnet, greedy)
         self.eval_policy = self.qnet
