@@ -63,4 +63,4 @@ def test_learner_cost_quick_times_every_row(tmp_path):
         results["sac/2048"]["ours_phases_ms"]
     )
     assert "minibatch index" in results["ppo/4096"]["ours_phases_ms"]
-    assert "| sac | 512 |" in (tmp_path / "learner_cost.md").read_text()
+    assert "| sac | 2048 |" in (tmp_path / "learner_cost.md").read_text()
