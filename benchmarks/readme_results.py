@@ -801,6 +801,11 @@ BLOCKS: dict[str, Block] = {
         social_nav_vs_sb3,
         (("social_nav_vs_sb3.png", "social_nav: success against wall-clock minutes, ours and SB3's PPO"),),
     ),
+    "social_nav_vs_sb3_to95": Block(
+        "social_nav_vs_sb3_to95",
+        social_nav_vs_sb3,
+        (("social_nav_vs_sb3_to95.png", "social_nav: success against wall-clock minutes to 0.95, ours and SB3's PPO"),),
+    ),
     "social_nav_curriculum": Block(
         "social_nav_curriculum",
         social_nav_curriculum,
