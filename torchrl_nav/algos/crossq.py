@@ -9,7 +9,8 @@ from torch import nn
 from torchrl.modules import BatchRenorm1d, ValueOperator
 from torchrl.objectives import CrossQLoss
 
-from torchrl_nav.algos.base import COMMON_KEYS, REPLAY_KEYS, RETURN_KEYS, OffPolicyAgent, adam
+from torchrl_nav.algos.base import COMMON_KEYS, REPLAY_KEYS, RETURN_KEYS, OffPolicyAgent
+from torchrl_nav.algos.sac import entropy_regularised_adam
 from torchrl_nav.models.heads import make_stochastic_actor, obs_dim
 from torchrl_nav.models.mlp import ACTIVATIONS
 from torchrl_nav.schema import Bool, Float, Int, List
@@ -76,15 +77,6 @@ class CrossQAgent(OffPolicyAgent):
             deactivate_vmap=not cfg.get("compile"),
             target_entropy=-float(env.action_spec.shape[-1]),  # per action, not per batched env (see sac.py)
         )
-        loss.make_value_estimator(gamma=cfg.gamma)
-        optimizer = adam(
-            [
-                (loss.actor_network_params.values(True, True), cfg.actor_lr),
-                (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
-                ([loss.log_alpha], cfg.alpha_lr),
-            ],
-            fused=True,
-        )
-        super().__init__(cfg, loss, optimizer)
+        super().__init__(cfg, loss, entropy_regularised_adam(loss, cfg))
         self.policy = self.actor
         self.eval_policy = self.actor

@@ -37,15 +37,20 @@ class SACAgent(OffPolicyAgent):
             deactivate_vmap=not cfg.get("compile"),
             target_entropy=-float(env.action_spec.shape[-1]),
         )
-        loss.make_value_estimator(gamma=cfg.gamma)
-        optimizer = adam(
-            [
-                (loss.actor_network_params.values(True, True), cfg.actor_lr),
-                (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
-                ([loss.log_alpha], cfg.alpha_lr),
-            ],
-            fused=True,
-        )
-        super().__init__(cfg, loss, optimizer)
+        super().__init__(cfg, loss, entropy_regularised_adam(loss, cfg))
         self.policy = self.actor
         self.eval_policy = self.actor
+
+
+def entropy_regularised_adam(loss, cfg):
+    """The value estimator and one Adam over the actor, the critics and the temperature, each at its own
+    learning rate (SAC and CrossQ share the three)."""
+    loss.make_value_estimator(gamma=cfg.gamma)
+    return adam(
+        [
+            (loss.actor_network_params.values(True, True), cfg.actor_lr),
+            (loss.qvalue_network_params.values(True, True), cfg.critic_lr),
+            ([loss.log_alpha], cfg.alpha_lr),
+        ],
+        fused=True,
+    )
