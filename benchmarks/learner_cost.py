@@ -117,14 +117,19 @@ def phases(step: Callable, n: int) -> dict[str, float]:
 # ---- Stable-Baselines3 -----------------------------------------------------------
 
 
-def sb3_env(algo: str):
+def gym_env(algo: str):
+    """drone2d as a Gymnasium env, in the action space ``algo`` trains on."""
     import gymnasium
-    from stable_baselines3.common.vec_env import DummyVecEnv
 
     import torchrl_nav  # noqa: F401  (registers the Gymnasium ids)
 
-    kwargs = {"action_mode": "discrete"} if algo == "dqn" else {}
-    return DummyVecEnv([lambda: gymnasium.make("torchrl_nav/Drone2D-v0", **kwargs)] * SB3_N_ENVS)
+    return gymnasium.make("torchrl_nav/Drone2D-v0", **({"action_mode": "discrete"} if algo == "dqn" else {}))
+
+
+def sb3_env(algo: str):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    return DummyVecEnv([lambda: gym_env(algo)] * SB3_N_ENVS)
 
 
 def _fill_replay(model, venv, frames: int) -> None:
@@ -393,9 +398,9 @@ def build_floor(algo: str, cfg) -> Callable[[], None]:
 
 def _drone2d_sizes(algo: str) -> tuple[int, int]:
     """(observation width, action width or number of discrete actions) of the env ``algo`` trains on."""
-    space = sb3_env(algo).envs[0]
-    n_act = space.action_space.n if algo == "dqn" else space.action_space.shape[0]
-    return int(space.observation_space.shape[0]), int(n_act)
+    env = gym_env(algo)
+    n_act = env.action_space.n if algo == "dqn" else env.action_space.shape[0]
+    return int(env.observation_space.shape[0]), int(n_act)
 
 
 # ---- the run -------------------------------------------------------------------------

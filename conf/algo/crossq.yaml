@@ -19,4 +19,4 @@ critic_hidden: [256, 256]    # wider critics: batch renormalisation makes them t
 bn_momentum: 0.01            # of the running statistics: running += momentum * (batch - running)
 bn_warmup_updates: 10000     # plain batch norm before renormalisation (BatchRenorm1d's warmup_steps)
 activation: relu
-compile: false               # torch.compile the loss and its backward (about 15 s of compiling at the start)
+compile: false               # torch.compile the loss and its backward (3-30 s of compiling at the start)

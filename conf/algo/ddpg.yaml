@@ -21,4 +21,4 @@ reward_scale: 0.01
 model: default               # default: MLPs of `hidden`; paper: the target-following paper's actor and critic
 hidden: [64, 64]
 activation: relu
-compile: false               # torch.compile the loss and its backward (about 15 s of compiling at the start)
+compile: false               # torch.compile the loss and its backward (3-30 s of compiling at the start)

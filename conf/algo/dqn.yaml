@@ -20,4 +20,4 @@ reward_scale: 0.01
 hidden: [64, 64]
 dueling: false               # TorchRL's DuelingMlpDQNet: hidden[:-1] shared, then value and advantage heads of hidden[-1]
 activation: relu
-compile: false               # torch.compile the loss and its backward (about 15 s of compiling at the start)
+compile: false               # torch.compile the loss and its backward (3-30 s of compiling at the start)

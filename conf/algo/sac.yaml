@@ -1,5 +1,5 @@
 # SAC: TorchRL SACLoss (twin Q, learned temperature); `make train` runs it.
-# Fewer, larger updates: an update costs 9 ms at batch 512 and 18 ms at 2048 here while 2048 frames cost
+# Fewer, larger updates: an update costs 8.5 ms at batch 512 and 15.7 ms at 2048 here while 2048 frames cost
 # 30 ms to collect, so 32 updates of 2048 per batch with 3-step returns and a higher learning rate
 # (benchmarks/results/learner_cost.md; docs/results.md#drone2d) beat the old 128 of 512 in wall-clock.
 name: sac
@@ -20,4 +20,4 @@ grad_clip: null
 reward_scale: 0.01
 hidden: [64, 64]             # larger nets cost more time per update than they gain here
 activation: relu
-compile: false               # torch.compile the loss and its backward (about 15 s of compiling at the start)
+compile: false               # torch.compile the loss and its backward (3-30 s of compiling at the start)
