@@ -49,7 +49,7 @@ import dataclasses
 import sys
 
 from benchmarks.harness import composed_config
-from benchmarks.vs_sb3_common import SB3_FRAMES, Comparison, SB3Agent, compare, header, run_ours, run_sb3
+from benchmarks.vs_sb3_common import Comparison, SB3Agent, compare, header, run_ours, run_sb3, sb3_dqn_oursettings
 
 TARGET = 66.0  # the paper's balloons per 100 s
 METRIC = "eval/balloons_per_100s"
@@ -135,34 +135,6 @@ def sb3_crossq_oursettings() -> SB3Agent:
     return SB3Agent(CrossQ, n_envs=SB3_N_ENVS, kwargs=kwargs, reward_scale=crossq.reward_scale)
 
 
-def sb3_dqn_oursettings(algo) -> SB3Agent:
-    """SB3 DQN with our DQN's numbers (``algo``: the composed config's algo section)."""
-    from stable_baselines3 import DQN
-
-    from torchrl_nav.models.mlp import ACTIVATIONS
-
-    frames_per_update = round(1 / algo.utd_ratio)  # 16 env steps per gradient step
-    kwargs = dict(
-        batch_size=algo.batch_size,
-        learning_rate=algo.lr,
-        gamma=algo.gamma,
-        tau=algo.tau,
-        # SB3 soft-updates every target_update_interval // n_envs vector steps: once per gradient step
-        target_update_interval=frames_per_update,
-        train_freq=frames_per_update // SB3_N_ENVS,
-        gradient_steps=1,
-        learning_starts=algo.warmup_frames,
-        buffer_size=algo.buffer_size,
-        exploration_initial_eps=algo.eps_start,
-        exploration_final_eps=algo.eps_end,
-        exploration_fraction=algo.eps_annealing_frames / SB3_FRAMES,  # of SB3's total_timesteps
-        n_steps=algo.n_step,
-        max_grad_norm=algo.grad_clip,
-        policy_kwargs=dict(net_arch=list(algo.hidden), activation_fn=ACTIVATIONS[algo.activation]),
-    )
-    return SB3Agent(DQN, n_envs=SB3_N_ENVS, kwargs=kwargs, reward_scale=float(algo.reward_scale))
-
-
 def runners(algo: str, args, seed: int = 0) -> tuple[Comparison, dict]:
     """The comparison and its agents' runners for ``--algo``, with ``seed``."""
 
@@ -187,7 +159,7 @@ def runners(algo: str, args, seed: int = 0) -> tuple[Comparison, dict]:
             "sb3_oursettings": sb3(DRONE2D, "sb3_oursettings", sb3_sac_oursettings()),
             "sb3_crossq": sb3(DRONE2D, "sb3_crossq", sb3_crossq_oursettings()),
         }
-    dqn = sb3_dqn_oursettings(composed_config([DQN_EXPERIMENT]).algo)
+    dqn = sb3_dqn_oursettings(composed_config([DQN_EXPERIMENT]).algo, SB3_N_ENVS)
     return DRONE2D_DQN, {
         "ours": ours(DRONE2D_DQN),
         "sb3_oursettings": sb3(DRONE2D_DQN, "sb3_oursettings", dqn),

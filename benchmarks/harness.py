@@ -119,6 +119,37 @@ KUKA_PAPER = {
 }
 
 
+class RollingSuccess:
+    """The success rate of the last ``window`` training episodes, counted in whole batches: a batch's
+    episodes enter together and the oldest batches leave while the rest still hold ``window`` episodes
+    (the rule kuka_grasp's paper stops training on, 50% over the last 100 episodes)."""
+
+    def __init__(self, window: int = 100):
+        self.window = window
+        self.batches: list[tuple[float, float]] = []  # (episodes, successes) per batch
+
+    def add(self, episodes: float, successes: float) -> float | None:
+        """Count one batch; the rolling rate once ``window`` episodes are in, else None."""
+        self.batches.append((episodes, successes))
+        while sum(e for e, _ in self.batches[1:]) >= self.window:
+            self.batches.pop(0)
+        total = sum(e for e, _ in self.batches)
+        return sum(s for _, s in self.batches) / total if total >= self.window else None
+
+
+def rolling_success_rows(rows, window: int = 100):
+    """(row, rolling success) for every metrics.csv row of a batch that ended episodes, once ``window``
+    episodes are in (``train/episodes`` and ``train/success``, the batch's mean, as train.py logs them)."""
+    rolling = RollingSuccess(window)
+    for row in rows:
+        if not row.get("train/episodes"):
+            continue
+        n = float(row["train/episodes"])
+        rate = rolling.add(n, n * float(row["train/success"]))
+        if rate is not None:
+            yield row, rate
+
+
 # ---- timing ----------------------------------------------------------------------
 
 

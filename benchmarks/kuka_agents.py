@@ -21,7 +21,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from benchmarks.harness import KUKA_PAPER, machine_info
+from benchmarks.harness import KUKA_PAPER, machine_info, rolling_success_rows
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -43,17 +43,9 @@ def train(variant: str, seed: int, run_dir: Path) -> list[str]:
 def time_to_rolling(run_dir: Path, target: float = 0.5, window: int = 100) -> tuple[float | None, int | None]:
     """(training seconds, frames) when the success of the last ``window`` training episodes first
     reaches ``target``; batch-level means weighted by their episode counts."""
-    recent: list[tuple[float, float]] = []  # (episodes, successes) per batch
     with open(run_dir / "metrics.csv", newline="") as f:
-        for row in csv.DictReader(f):
-            if not row.get("train/episodes"):
-                continue
-            n = float(row["train/episodes"])
-            recent.append((n, n * float(row["train/success"])))
-            while sum(e for e, _ in recent[1:]) >= window:
-                recent.pop(0)
-            episodes = sum(e for e, _ in recent)
-            if episodes >= window and sum(s for _, s in recent) / episodes >= target:
+        for row, rate in rolling_success_rows(csv.DictReader(f), window):
+            if rate >= target:
                 return float(row["time/elapsed_s"]), int(row["frames"])
     return None, None
 

@@ -266,6 +266,7 @@ def drone2d_vs_sb3_dqn(d: dict) -> Part:
 
 SOCIAL_NAV_SB3_AGENTS = {
     "ours": "ours (`experiment=social_nav_ppo`, 64 batched envs)",
+    "ours_fast": "ours, 10 epochs of minibatch 512 (`experiment=social_nav_ppo_fast`)",
     "sb3_default": "SB3 PPO at its defaults (DummyVecEnv of 8 envs)",
     "sb3_oursettings": "SB3 PPO at our settings (64 envs, DummyVecEnv)",
 }

@@ -170,8 +170,8 @@ def main(argv=None) -> dict:
                     "success": p,
                     "success_ci95": half,
                     "collision": float(ep["collision"].mean()),
-                    "intimate_ratio": float(np.mean(ep["intimate_ratio"])),
-                    "intrusion_ratio": float(np.mean(ep["intrusion_ratio"])),
+                    "intimate_ratio": float(np.mean(ep["intimate_zone_ratio"])),
+                    "personal_zone_ratio": float(np.mean(ep["personal_zone_ratio"])),
                     **{k: float(np.mean(ep[k])) for k in EXTRA if k in ep},
                 }
             result["runs"][f"{arm}_s{seed}"] = entry
@@ -195,7 +195,7 @@ def main(argv=None) -> dict:
             p, half = proportion_ci(succ)
             per_seed = [float(e["success"].mean()) for e in eps]
             coll = float(np.concatenate([e["collision"] for e in eps]).mean())
-            intimate = float(np.mean(np.concatenate([e["intimate_ratio"] for e in eps])))
+            intimate = float(np.mean(np.concatenate([e["intimate_zone_ratio"] for e in eps])))
             extra = {k: float(np.mean(np.concatenate([e[k] for e in eps]))) for k in EXTRA if k in eps[0]}
             result["arms"][arm][people] = {
                 "success": p,

@@ -18,7 +18,9 @@ success rate; the target is the paper's plain-PPO test result, 70% success.
    + conf/experiment/social_nav_ppo.yaml): DummyVecEnv of 64 envs x n_steps 128, batch 2048,
    n_epochs 4, the same lr, gamma, lambda, clip, entropy, vf and grad-norm coefficients,
    net_arch pi/vf [128, 128] tanh, PyTorch's default init (ortho_init=False) and Adam eps
-   1e-8 as ours, reward x 0.1 by a TransformReward wrapper.
+   1e-8 as ours, reward x 0.1 by a TransformReward wrapper;
+4. ours_fast: ``launch/train.py experiment=social_nav_ppo_fast``, ours with 10 epochs of minibatch 512
+   (160 gradient steps per batch instead of 16), everything else as ours.
 
 What SB3 cannot mirror (NOT_MIRRORED, also under the markdown table): GAE recomputed before every
 epoch (SB3: once per rollout) and one batched MuJoCo simulation (SB3: 64 one-sim envs in turn); the
@@ -36,6 +38,7 @@ defaults are the experiment's.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -43,6 +46,7 @@ from benchmarks.harness import composed_config
 from benchmarks.vs_sb3_common import RESULTS, Comparison, SB3Agent, compare, header, run_ours, run_sb3
 
 EXPERIMENT = "experiment=social_nav_ppo"
+FAST_EXPERIMENT = "experiment=social_nav_ppo_fast"  # 10 epochs of minibatch 512: more updates per frame
 ENV_CONF = "conf/env/social_nav.yaml"
 TARGET = 0.70  # docs/papers/social_nav.md: "PPO 70% success" on the test episodes
 NOT_MIRRORED = (
@@ -188,8 +192,12 @@ def main(argv=None) -> str:
         "python -m benchmarks.social_nav_vs_sb3 " + " ".join(map(str, shown)),
     )
     stops = args.stop_at_target
+    fast = dataclasses.replace(cmp, train_args=(FAST_EXPERIMENT,))
     runners = {
-        "ours": lambda: run_ours(cmp, args.minutes, args.ours_eval_interval, args.frames, extra, stop_at_target=stops)
+        "ours": lambda: run_ours(cmp, args.minutes, args.ours_eval_interval, args.frames, extra, stop_at_target=stops),
+        "ours_fast": lambda: run_ours(
+            fast, args.minutes, args.ours_eval_interval, args.frames, extra, stop_at_target=stops
+        ),
     }
     for name, agent in sb3_agents(cfg).items():
         runners[name] = lambda name=name, agent=agent: run_sb3(

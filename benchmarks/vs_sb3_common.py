@@ -93,6 +93,35 @@ class SB3Agent:
         return {k: (v if isinstance(v, (int, float, str, bool, type(None), list)) else str(v)) for k, v in raw.items()}
 
 
+def sb3_dqn_oursettings(algo, n_envs: int, **policy_kwargs) -> SB3Agent:
+    """SB3 DQN with our DQN's numbers (``algo``: the composed config's algo section) on ``n_envs`` envs;
+    ``policy_kwargs`` go to SB3's policy beside the MLP's (a features extractor, for images)."""
+    from stable_baselines3 import DQN
+
+    from torchrl_nav.models.mlp import ACTIVATIONS
+
+    frames_per_update = round(1 / algo.utd_ratio)  # env steps per gradient step
+    kwargs = dict(
+        batch_size=algo.batch_size,
+        learning_rate=algo.lr,
+        gamma=algo.gamma,
+        tau=algo.tau,
+        # SB3 soft-updates every target_update_interval // n_envs vector steps: once per gradient step
+        target_update_interval=frames_per_update,
+        train_freq=max(1, frames_per_update // n_envs),
+        gradient_steps=max(1, n_envs // frames_per_update),
+        learning_starts=algo.warmup_frames,
+        buffer_size=algo.buffer_size,
+        exploration_initial_eps=algo.eps_start,
+        exploration_final_eps=algo.eps_end,
+        exploration_fraction=algo.eps_annealing_frames / SB3_FRAMES,  # of SB3's total_timesteps
+        n_steps=algo.get("n_step", 1),
+        max_grad_norm=algo.grad_clip,
+        policy_kwargs=dict(net_arch=list(algo.hidden), activation_fn=ACTIVATIONS[algo.activation], **policy_kwargs),
+    )
+    return SB3Agent(DQN, n_envs=n_envs, kwargs=kwargs, reward_scale=float(algo.reward_scale))
+
+
 # ---- scoring -----------------------------------------------------------------
 
 
@@ -167,12 +196,21 @@ def ours_command(cmp: Comparison, run_dir: Path, eval_interval: int, frames: int
     ]
 
 
-def read_eval_rows(metrics: Path, key: str) -> list[dict]:
-    """The metrics.csv rows that carry an evaluation (train.py evaluates every eval.interval iterations)."""
+def read_rows(metrics: Path) -> list[dict]:
     if not metrics.exists():
         return []
     with open(metrics, newline="") as f:
-        return [r for r in csv.DictReader(f) if r.get(key) not in (None, "")]
+        return list(csv.DictReader(f))
+
+
+def eval_scores(cmp: Comparison, rows: list[dict]) -> list[tuple[float, float, Any]]:
+    """(frames, score, 95% CI) of every metrics.csv row that carries an evaluation (train.py evaluates
+    every eval.interval iterations)."""
+    key = cmp.eval_key
+    return [(float(r["frames"]), float(r[key]), r.get(key + "_ci95")) for r in rows if r.get(key) not in (None, "")]
+
+
+Scores = Callable[[Comparison, list[dict]], list[tuple[float, float, Any]]]
 
 
 def stop(proc: subprocess.Popen) -> None:
@@ -196,10 +234,11 @@ def run_ours(
     frames: int | None = None,
     extra: list[str] | None = None,
     stop_at_target: bool = False,
+    scores: Scores = eval_scores,
 ) -> dict:
-    """Train ours for ``minutes`` (or until ``frames``, or with ``stop_at_target`` until an evaluation
-    reaches the target); its curve is the run's periodic evaluations, stamped with the wall time at
-    which this process saw them."""
+    """Train ours for ``minutes`` (or until ``frames``, or with ``stop_at_target`` until a score
+    reaches the target); its curve is the run's scores (``scores`` of its metrics.csv rows: by default
+    its periodic evaluations), stamped with the wall time at which this process saw them."""
     run_dir = Path(tempfile.mkdtemp(prefix=f"{cmp.stem}_ours_")) / "run"
     cmd = ours_command(cmp, run_dir, eval_interval, frames, extra or [])
     print("ours:", " ".join(cmd), flush=True)
@@ -211,9 +250,9 @@ def run_ours(
     while True:
         elapsed = time.perf_counter() - t0
         finished = proc.poll() is not None  # polled before reading: a finished run's last rows are read
-        rows = read_eval_rows(run_dir / "metrics.csv", cmp.eval_key)
-        for r in rows[seen:]:
-            curve.append(point(cmp, elapsed, float(r["frames"]), float(r[cmp.eval_key]), r.get(cmp.eval_key + "_ci95")))
+        rows = scores(cmp, read_rows(run_dir / "metrics.csv"))
+        for frames_then, value, ci95 in rows[seen:]:
+            curve.append(point(cmp, elapsed, frames_then, value, ci95))
             log_point(cmp, "ours", curve[-1])
             if stop_at_target and reached(cmp, curve):
                 break
@@ -340,7 +379,10 @@ def summarize(cmp: Comparison, curve: list[dict]) -> dict:
 
 def fmt(cmp: Comparison, p) -> str:
     d = cmp.digits
-    return "n/a" if p is None else f"{p[cmp.point_key]:.{d}f} ± {p['ci95'] or 0:.{d}f}"
+    if p is None:
+        return "n/a"
+    value = f"{p[cmp.point_key]:.{d}f}"
+    return value if p["ci95"] is None else f"{value} ± {p['ci95']:.{d}f}"  # no CI: a rolling rate, not an evaluation
 
 
 def header(cmp: Comparison, minutes: float, eval_text: str, command: str) -> dict:

@@ -261,6 +261,9 @@ EVALUATE = [
     ["checkpoint={truncated}/checkpoints/checkpoint-000000000002"],
     ["run={run}", "env_overrides={bogus: 1}"],
     ["policy=pid", "env.differential=-1"],
+    ["env=social_nav", "policy=orca", "suite=nowhere"],
+    ["policy=pid", "suite=social_nav"],  # drone2d's policy on social_nav's scenarios
+    ["env=social_nav", "tournament=drone2d", "suite=maze"],
 ]
 EXPORT = [
     ["{run}", "x", "--episodes", "0"],

@@ -34,8 +34,8 @@ HASHES = {
     "kuka_grasp": "90b897c0384ec7c9",
     "maze-follow": "74869d05575218c7",
     "maze-solo": "cd213527ca2659a9",
-    "social_nav": "136ccd4acef9914f",
-    "social_nav-safety_stop": "95451987713aceed",
+    "social_nav": "29c4a55ebb964a78",  # + the encounter metrics' info keys (the old keys hash as before)
+    "social_nav-safety_stop": "7bea440dccebabe4",
     "target_follow-kinematic": "da74950c273caca5",
     "target_follow-wheeled": "cbe64ba5ab985820",
 }

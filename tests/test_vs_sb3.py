@@ -142,3 +142,52 @@ def test_drone2d_vs_sb3_has_both_crossq_agents_and_passes_the_seed_to_each(monke
     crossq = drone2d_vs_sb3.sb3_crossq_oursettings()
     assert crossq.kwargs["policy_kwargs"]["net_arch"] == {"pi": [64, 64], "qf": [256, 256]}
     assert crossq.kwargs["train_freq"] * drone2d_vs_sb3.SB3_N_ENVS == 16  # one update per 16 env steps, as ours
+
+
+def test_rolling_success_counts_whole_batches_until_the_window_holds():
+    from benchmarks.harness import RollingSuccess, rolling_success_rows
+
+    r = RollingSuccess(window=100)
+    assert r.add(60, 30) is None  # 60 episodes: not yet a window
+    assert r.add(60, 60) == 90 / 120  # both batches: the newest alone holds fewer than 100
+    assert r.add(100, 10) == 10 / 100  # the newest batch holds the window: the older ones leave
+    rows = [
+        {"frames": "256", "train/episodes": "", "train/success": ""},  # a batch that ended no episode
+        {"frames": "512", "train/episodes": "50", "train/success": "1.0"},
+        {"frames": "768", "train/episodes": "50", "train/success": "0.0"},
+    ]
+    assert [(row["frames"], rate) for row, rate in rolling_success_rows(rows, 100)] == [("768", 0.5)]
+
+
+def test_kuka_vs_sb3_gives_sb3_our_conv_net_and_our_dqn_numbers():
+    """SB3's Q-network is ours layer for layer (the same ConvTrunk and [128] head), and the schedule is
+    the experiment's: one gradient step per 8 frames on 8 envs, the same batch, lr, tau and epsilon."""
+    import gymnasium as gym
+    import torch
+
+    import torchrl_nav  # noqa: F401  (registers the gym ids)
+    from benchmarks.harness import composed_config
+    from benchmarks.kuka_vs_sb3 import EXPERIMENT, comparison, sb3_agent
+    from torchrl_nav.algos.dqn import q_network
+    from torchrl_nav.envs.builder import make_env
+
+    cfg = composed_config([EXPERIMENT])
+    agent = sb3_agent(cfg.algo)
+    assert (agent.n_envs, agent.kwargs["train_freq"], agent.kwargs["gradient_steps"]) == (8, 1, 1)
+    assert agent.kwargs["batch_size"] == 128 and agent.kwargs["tau"] == cfg.algo.tau == 0.01
+    cmp = comparison(0.5)
+    env = gym.make(cmp.gym_id, **cmp.gym_kwargs)
+    assert env.observation_space.shape == (1, 48, 48) and env.action_space.n == 7
+    model = agent.algo(
+        "CnnPolicy",
+        env,
+        seed=0,
+        device="cpu",
+        buffer_size=64,
+        **{k: v for k, v in agent.kwargs.items() if k != "buffer_size"},
+    )
+    ours = q_network(cfg.algo, make_env(cfg.env, 1, 0, action_mode="discrete"), 7)
+    theirs = model.policy.q_net
+    assert [tuple(p.shape) for p in theirs.parameters()] == [tuple(p.shape) for p in ours.parameters()]
+    image = torch.randint(0, 256, (2, 1, 48, 48), dtype=torch.uint8)
+    assert theirs(image.float()).shape == ours(image).shape == (2, 7)

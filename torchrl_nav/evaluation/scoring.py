@@ -20,7 +20,9 @@ from torchrl_nav.evaluation.evaluate import (
 )
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
+from torchrl_nav.evaluation.suite import check_suite_env, run_suite, suite_record, suite_scenarios, write_suite
 from torchrl_nav.evaluation.tournament import (
+    Entrant,
     entrant_source,
     format_tournament,
     make_entrant,
@@ -43,6 +45,7 @@ EVALUATE_KEYS = {
     "record_envs": Int(ge=0),
     "out": Str(nullable=True, doc="a file named after the time"),
     "tournament": Dict(nullable=True, doc="one policy"),
+    "suite": Str(nullable=True, doc="the env as configured"),
 }
 
 
@@ -115,6 +118,8 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
         label = f"{env_cfg.name}/{cfg.policy}"
         out_dir = Path("outputs") / "eval"
         policy = None if cfg.policy == "random" else experts[cfg.policy](env_cfg)
+    if cfg.get("suite"):
+        return score_suite(cfg, Entrant(label.split("/", 1)[1], policy), env_cfg, out_dir)
     env = make_eval_env(env_cfg, cfg.episodes, cfg.seed, action_mode, explicit=explicit)
     if policy is None:
         policy = RandomPolicy(env.action_spec)
@@ -134,7 +139,36 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
     return result, out, label, evaluation_notes(env, explicit)
 
 
+def score_suite(cfg: DictConfig, entrant: Entrant, env_cfg, out_dir: Path):
+    """One policy on every scenario of ``cfg.suite`` (what score() returns, with the suite's table)."""
+    check_suite_env(cfg.suite, env_cfg)
+    out = Path(cfg.out) if cfg.out else out_dir / f"suite_{cfg.suite}_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
+    results = suite_results(cfg, [entrant], env_cfg, out, cfg.episodes)
+    record = suite_record(results, cfg.episodes, cfg.seed)
+    table = write_suite(record, out)
+    notes = [f"{len(results)} scenarios of scenarios/{cfg.suite}/, each a seeded family: {cfg.episodes} cases each"]
+    return SuiteResult(table), out, f"{env_cfg.name}/{entrant.name} on suite {cfg.suite}", notes
+
+
+class SuiteResult:
+    """A suite's table where score()'s callers expect an EvalResult (format_table prints it as it is)."""
+
+    def __init__(self, table: str):
+        self.table = table
+
+
+def suite_results(cfg: DictConfig, entrants: list, env_cfg, out: Path, episodes: int):
+    out.parent.mkdir(parents=True, exist_ok=True)
+    recorder = SceneRecorder(out, app_id=f"torchrl_nav_{env_cfg.name}_suite", blueprint=None)
+    try:
+        return run_suite(entrants, env_cfg, cfg.suite, episodes, cfg.seed, recorder)
+    finally:
+        recorder.close()
+
+
 def format_table(result: EvalResult, label: str, notes: list[str] = ()) -> str:
+    if isinstance(result, SuiteResult):
+        return "\n".join([f"{label}:", *[f"note: {note}" for note in notes], result.table])
     n = len(next(iter(result.per_episode.values())))
     lines = [
         f"{label}: {n} episodes (mean +- 95% CI)",
@@ -153,7 +187,18 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
     check_evaluate_keys(cfg)
     check_env(cfg.env)
     t = cfg.tournament
+    if cfg.get("suite"):
+        check_suite_env(cfg.suite, cfg.env)
+        suite_scenarios(cfg.suite)
     entrants = [make_entrant(spec, cfg.env) for spec in t.policies]  # every entrant checked before any file
+    if cfg.get("suite"):
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"suite_{cfg.suite}_{stamp}.rrd"
+        results = suite_results(cfg, entrants, cfg.env, out, t.episodes)
+        record = suite_record(results, t.episodes, cfg.seed)
+        record.update(policies=list(t.policies), commit=git_commit(), rrd=str(out))
+        record["sources"] = {spec: entrant_source(spec) for spec in t.policies}
+        return write_suite(record, out), out
     out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
     out.parent.mkdir(parents=True, exist_ok=True)
     blueprint = task_of(cfg.env).scene_blueprint()

@@ -8,6 +8,7 @@ from tensordict.nn import TensorDictModule
 from torch import nn
 
 from torchrl_nav.tasks.drone2d.pid import pid_policy
+from torchrl_nav.tasks.social_nav.planners import PLANNERS, planner_policy
 
 
 def label_policy() -> TensorDictModule:
@@ -20,4 +21,6 @@ EXPERT_POLICIES: dict[str, dict[str, Callable]] = {
     "drone2d": {"pid": lambda env_cfg: pid_policy(differential=env_cfg.differential, px_per_m=env_cfg.px_per_m)},
     # the right-hand expert's walk, pursued by the student's body (the labels imitation learns)
     "maze": {"right_hand": lambda env_cfg: label_policy()},
+    # classical robot policies on the learned policy's observation (tasks/social_nav/planners.py)
+    "social_nav": {name: (lambda env_cfg, name=name: planner_policy(name, env_cfg)) for name in PLANNERS},
 }

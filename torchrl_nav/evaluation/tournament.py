@@ -86,8 +86,11 @@ def discrete_table(run_env, env_cfg) -> torch.Tensor:
     return torch.as_tensor(task.discrete_as_continuous(trained), dtype=torch.float32)
 
 
-def run_tournament(specs: list, env_cfg, games: int, seed: int, recorder=None) -> dict[str, EvalResult]:
-    """Play every entrant (a spec string, or an Entrant already made) on the same ``games``."""
+def run_tournament(
+    specs: list, env_cfg, games: int, seed: int, recorder=None, scene_prefix: str = ""
+) -> dict[str, EvalResult]:
+    """Play every entrant (a spec string, or an Entrant already made) on the same ``games``; the
+    recording names each entrant's scene ``<scene_prefix><name>``."""
     entrants = [s if isinstance(s, Entrant) else make_entrant(s, env_cfg) for s in specs]
     env = make_eval_env(env_cfg, games, seed, "continuous", copies=len(entrants))
     for e in entrants:
@@ -99,7 +102,7 @@ def run_tournament(specs: list, env_cfg, games: int, seed: int, recorder=None) -
         env,
         recorder=recorder,
         record_rows=[k * games for k in range(len(entrants))],
-        agents=[e.name for e in entrants],
+        agents=[scene_prefix + e.name for e in entrants],
     )
     return {
         e.name: EvalResult({m: v[k * games : (k + 1) * games] for m, v in result.per_episode.items()}, result.headline)

@@ -15,10 +15,18 @@ A layout file lets users bring their own scene, no code needed::
     goal: [2.5, 1.5]                     # optional; random if absent
     people:                              # optional: each walks its route in a loop
       - {route: [[-2, 1.5], [2, 1.5]], speed: 0.8}
+
+A scenario family (scenarios/social_nav/) draws its case per episode from ranges, so N episodes are N
+cases: ``start`` as {x: [lo, hi], y: [lo, hi], heading: [lo, hi]} and ``goal`` as {x: [lo, hi], y: [lo, hi]}
+(regions free of obstacles); a person's ``speed: [lo, hi]``, ``jitter`` (m: each waypoint moves within
++-jitter), ``start_along: [lo, hi]`` (where on its first leg it starts, 0 = the first waypoint) and
+``group: [lo, hi]`` (that many people walking side by side, 0.6 m apart); and ``random_people: {count: [lo,
+hi], speed: [lo, hi]}`` for people who walk between random waypoints, as in the random rooms.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,6 +55,29 @@ class Obstacle:
     yaw: float = 0.0
 
 
+GROUP_SPACING = 0.6  # m between people walking side by side
+
+
+@dataclass
+class Route:
+    """People walking a route in a loop; each range is drawn per episode."""
+
+    points: np.ndarray  # (k, 2) waypoints
+    speed: tuple = (0.8, 0.8)  # m/s
+    jitter: float = 0.0  # m: each waypoint moved uniformly within +-jitter in x and y
+    start_along: tuple = (0.0, 0.0)  # fraction of the first leg walked at the start
+    group: tuple = (1, 1)  # people side by side
+
+    @property
+    def fixed(self) -> bool:
+        return (
+            self.speed[0] == self.speed[1]
+            and self.jitter == 0
+            and self.start_along[0] == self.start_along[1]
+            and (self.group[0] == self.group[1])
+        )
+
+
 @dataclass
 class RoomLayout:
     size: tuple = (6.0, 6.0)
@@ -54,11 +85,30 @@ class RoomLayout:
     obstacles: list = field(default_factory=list)  # Obstacle
     start: tuple | None = None
     goal: tuple | None = None
-    routes: list = field(default_factory=list)  # per person: (waypoints (k, 2), speed)
+    routes: list = field(default_factory=list)  # Route
+    start_region: tuple | None = None  # ((x lo, hi), (y lo, hi), (heading lo, hi)) drawn per episode
+    goal_region: tuple | None = None  # ((x lo, hi), (y lo, hi))
+    random_people: tuple | None = None  # ((count lo, hi), (speed lo, hi))
 
     @property
     def fixed_obstacles(self) -> bool:
         return all(o.pos is not None for o in self.obstacles)
+
+    @property
+    def people_slots(self) -> int:
+        """Person slots the layout can fill at most."""
+        return sum(r.group[1] for r in self.routes) + (self.random_people[0][1] if self.random_people else 0)
+
+    @property
+    def fixed_case(self) -> bool:
+        """Nothing is drawn per episode: every episode is the same case."""
+        return (
+            self.start is not None
+            and self.goal is not None
+            and self.fixed_obstacles
+            and all(r.fixed for r in self.routes)
+            and self.random_people is None
+        )
 
 
 def parse_obstacle(entry: dict, key: str, need_pos: bool) -> Obstacle:
@@ -102,6 +152,44 @@ def _point(value, n: int, key: str) -> tuple:
     return out
 
 
+def _range(value, key: str, low: float, integer: bool = False) -> tuple:
+    """A number or [lo, hi] -> (lo, hi), both >= ``low``."""
+    pair = value if isinstance(value, (list, tuple)) else [value, value]
+    try:
+        lo, hi = (int(v) if integer else float(v) for v in pair)
+        ok = low <= lo <= hi and (not integer or all(float(v) == int(v) for v in pair))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        kind = "an integer" if integer else "a number"
+        raise ConfigError(key, value, f"expected {kind} or [lo, hi] with {low:g} <= lo <= hi")
+    return lo, hi
+
+
+def _region(value, axes: tuple[str, ...], key: str) -> tuple:
+    if set(value) - set(axes) or not {"x", "y"} <= set(value):
+        raise ConfigError(key, value, f"a region is a mapping of {', '.join(axes)} to [lo, hi] (x and y required)")
+    return tuple(_range(value.get(a, 0.0), f"{key}.{a}", -math.inf) for a in axes)
+
+
+def _route(person, key: str) -> Route:
+    allowed = {"route", "speed", "jitter", "start_along", "group"}
+    if not isinstance(person, dict) or set(person) - allowed:
+        raise ConfigError(key, person, f"a person is a mapping of {', '.join(sorted(allowed))}")
+    points = np.asarray([_point(p, 2, f"{key}.route") for p in person.get("route", [])])
+    if len(points) < 2:
+        raise ConfigError(key, person, "a person needs a route of >= 2 points and a speed > 0")
+    speed = _range(person.get("speed", 0.8), f"{key}.speed", 1e-9)
+    jitter = _range(person.get("jitter", 0.0), f"{key}.jitter", 0.0)
+    along = _range(person.get("start_along", 0.0), f"{key}.start_along", 0.0)
+    if along[1] > 1:
+        raise ConfigError(f"{key}.start_along", person["start_along"], "expected fractions of the first leg in [0, 1]")
+    group = _range(person.get("group", 1), f"{key}.group", 1, integer=True)
+    if jitter[0] != jitter[1]:
+        raise ConfigError(f"{key}.jitter", person["jitter"], "expected one number of metres")
+    return Route(points, speed, jitter[0], along, group)
+
+
 def load_layout(path: str | Path) -> RoomLayout:
     """Read a layout file; every problem is one sentence naming the file and the entry."""
     key = "env.layout_file"
@@ -116,7 +204,7 @@ def load_layout(path: str | Path) -> RoomLayout:
         raise ConfigError(key, str(path), "the file must be UTF-8 text (a YAML layout); this one is binary") from None
     except yaml.YAMLError as err:
         raise ConfigError(key, str(path), f"the file must be valid YAML ({str(err).splitlines()[0]})") from None
-    allowed = {"room", "walls", "obstacles", "start", "goal", "people"}
+    allowed = {"room", "walls", "obstacles", "start", "goal", "people", "random_people"}
     if not isinstance(data, dict) or "room" not in data:
         raise ConfigError(key, str(path), "a layout is a mapping with at least room: [width, depth]")
     if set(data) - allowed:
@@ -130,21 +218,31 @@ def load_layout(path: str | Path) -> RoomLayout:
     layout.obstacles = [
         parse_obstacle(o, f"{path}:obstacles[{i}]", need_pos=True) for i, o in enumerate(data.get("obstacles") or [])
     ]
-    if data.get("start") is not None:
+    if isinstance(data.get("start"), dict):
+        layout.start_region = _region(data["start"], ("x", "y", "heading"), f"{path}:start")
+    elif data.get("start") is not None:
         layout.start = _point(data["start"], 3, f"{path}:start")
-    if data.get("goal") is not None:
+    if isinstance(data.get("goal"), dict):
+        layout.goal_region = _region(data["goal"], ("x", "y"), f"{path}:goal")
+    elif data.get("goal") is not None:
         layout.goal = _point(data["goal"], 2, f"{path}:goal")
-    for i, person in enumerate(data.get("people") or []):
-        route = np.asarray([_point(p, 2, f"{path}:people[{i}].route") for p in (person or {}).get("route", [])])
-        speed = float((person or {}).get("speed", 0.8))
-        if len(route) < 2 or speed <= 0:
-            raise ConfigError(f"{path}:people[{i}]", person, "a person needs a route of >= 2 points and a speed > 0")
-        layout.routes.append((route, speed))
+    layout.routes = [_route(person, f"{path}:people[{i}]") for i, person in enumerate(data.get("people") or [])]
+    if data.get("random_people") is not None:
+        crowd = data["random_people"]
+        if not isinstance(crowd, dict) or set(crowd) != {"count", "speed"}:
+            raise ConfigError(f"{path}:random_people", crowd, "expected {count: [lo, hi], speed: [lo, hi]}")
+        layout.random_people = (
+            _range(crowd["count"], f"{path}:random_people.count", 0, integer=True),
+            _range(crowd["speed"], f"{path}:random_people.speed", 1e-9),
+        )
     half = np.asarray(layout.size) / 2
     inside = f"it must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})"
     for name, p in (("start", layout.start), ("goal", layout.goal)):
         if p is not None and (np.abs(p[:2]) >= half).any():
             raise ConfigError(f"{path}:{name}", list(p), inside)
+    for name, region in (("start", layout.start_region), ("goal", layout.goal_region)):
+        if region is not None and any(max(abs(lo), abs(hi)) >= h for (lo, hi), h in zip(region[:2], half, strict=True)):
+            raise ConfigError(f"{path}:{name}", data[name], inside)
     for i, o in enumerate(layout.obstacles):
         if (np.abs(o.pos) + obstacle_reach(o) > half).any():
             raise ConfigError(
@@ -153,7 +251,8 @@ def load_layout(path: str | Path) -> RoomLayout:
                 f"its obstacles[{i}] at {list(o.pos)} must lie wholly inside the room "
                 f"(|x| < {half[0]:g}, |y| < {half[1]:g}, its reach {obstacle_reach(o):.2f} m included)",
             )
-    for i, (route, _) in enumerate(layout.routes):
+    for i, r in enumerate(layout.routes):
+        route = r.points
         outside = np.flatnonzero((np.abs(route) >= half).any(axis=1))
         if len(outside):
             raise ConfigError(
@@ -185,6 +284,12 @@ def inside_obstacle(layout: RoomLayout, point, clearance: float) -> int | None:
         if gap < clearance:
             return i
     return None
+
+
+def region_grid(region: tuple, steps: int = 5) -> list[tuple[float, float]]:
+    """A grid of points over a start or goal region's (x, y) box (to check it is free of obstacles)."""
+    (x0, x1), (y0, y1) = region[:2]
+    return [(float(x), float(y)) for x in np.linspace(x0, x1, steps) for y in np.linspace(y0, y1, steps)]
 
 
 def wall_boxes(layout: RoomLayout, thickness: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -153,3 +153,58 @@ def observe_rows(
             out[i, base + 2] = c * vx + sn * vy
             out[i, base + 3] = -sn * vx + c * vy
             out[i, base + 4] = 1.0
+
+
+@numba.njit(cache=True)
+def encounter_rules(
+    pos,
+    robot_vel,
+    people_pos,
+    people_vel,
+    active,
+    contact,
+    intimate_zone,
+    horizon_steps,
+    dt,
+    ttc_cap,
+    out,
+):
+    """Per env, the field's encounter measures of this step: out (n, 3) =
+    robot-attributable intrusion (inside someone's intimate zone while the robot's own velocity closes
+    the distance to that person), CrowdNav++'s intrusion (the robot's position overlaps a person's
+    position predicted at constant velocity over the next ``horizon_steps`` steps), and the time to
+    collision with the nearest-in-time person if both kept their velocities (capped at ``ttc_cap``; 0
+    while touching). ``contact`` = robot radius + person radius."""
+    n = pos.shape[0]
+    for i in range(n):
+        attributable = predicted = False
+        ttc = ttc_cap
+        for a in range(people_pos.shape[1]):
+            if not active[i, a]:
+                continue
+            rx, ry = people_pos[i, a, 0] - pos[i, 0], people_pos[i, a, 1] - pos[i, 1]  # robot -> person
+            d = math.hypot(rx, ry)
+            if d - contact < intimate_zone and robot_vel[i, 0] * rx + robot_vel[i, 1] * ry > 0.0:
+                attributable = True
+            for k in range(1, horizon_steps + 1):
+                px, py = rx + people_vel[i, a, 0] * k * dt, ry + people_vel[i, a, 1] * k * dt
+                if math.hypot(px, py) < contact:
+                    predicted = True
+            # |r + u t| = contact with u the person's velocity relative to the robot's
+            ux, uy = people_vel[i, a, 0] - robot_vel[i, 0], people_vel[i, a, 1] - robot_vel[i, 1]
+            if d <= contact:
+                ttc = 0.0
+                continue
+            uu = ux * ux + uy * uy
+            ru = rx * ux + ry * uy
+            if uu <= 0.0 or ru >= 0.0:  # not closing
+                continue
+            disc = ru * ru - uu * (d * d - contact * contact)
+            if disc < 0.0:  # passes by
+                continue
+            t = (-ru - math.sqrt(disc)) / uu
+            if t < ttc:
+                ttc = t
+        out[i, 0] = attributable
+        out[i, 1] = predicted
+        out[i, 2] = ttc

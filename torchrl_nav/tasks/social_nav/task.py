@@ -54,6 +54,7 @@ from torchrl_nav.sim.planar_base import PlanarBase
 from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams
 from torchrl_nav.tasks.social_nav.pedestrians import CrowdParams, SocialForceCrowd
 from torchrl_nav.tasks.social_nav.rooms import (
+    GROUP_SPACING,
     LIDAR_GROUPS,
     PARK,
     RoomLayout,
@@ -61,9 +62,10 @@ from torchrl_nav.tasks.social_nav.rooms import (
     inside_obstacle,
     load_layout,
     parse_obstacle,
+    region_grid,
     room_shapes,
 )
-from torchrl_nav.tasks.social_nav.rules import observe_rows, step_rules
+from torchrl_nav.tasks.social_nav.rules import encounter_rules, observe_rows, step_rules
 
 TERMS = ("safety", "efficiency", "social")
 REWARD_KEYS = (
@@ -177,7 +179,18 @@ class SocialNavTask(PlanarBase, MujocoTask):
         "personal_steps": int,
         "intimate_steps": int,
         "stopped_steps": int,
+        "robot_intrusion_steps": int,
+        "crowdnav_intrusion_steps": int,
+        "min_ttc": float,
+        "turn_total": float,
+        "turn_needed": float,
+        "jerk_sum": float,
+        "shortest_path": float,
     }
+    # CrowdNav++'s intrusion: people's positions predicted at constant velocity this many steps ahead
+    # (5 x 0.2 s = 1 s); a time to collision beyond TTC_CAP_S counts as TTC_CAP_S
+    PREDICTION_STEPS = 5
+    TTC_CAP_S = 10.0
 
     def __init__(
         self,
@@ -194,13 +207,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.check_params(p)
         self.layout = self._layout(p)
         lay = self.layout
-        if (
-            p.layout_file
-            and lay.start is not None
-            and lay.goal is not None
-            and lay.fixed_obstacles
-            and (lay.routes or p.num_people == 0)
-        ):  # nothing left to draw per episode
+        if p.layout_file and lay.fixed_case and (lay.routes or p.num_people == 0):  # nothing left to draw
             self.fixed_case = f"the layout {p.layout_file}, its start, goal and people fixed"
         load_mjcf(mjcf)  # a clear error for a missing or malformed robot file
         robot_path = mjcf if str(mjcf).startswith("/") else MJCF_DIR / mjcf
@@ -238,6 +245,17 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._room_half = np.asarray(self.layout.size, np.float64) / 2
         self.crowd = SocialForceCrowd(self.crowd_params, n, p.max_people)
         self._route_index = np.zeros((n, p.max_people), np.int64)
+        # the layout's route walkers fill the first slots: route i owns group-max slots, each slot its
+        # own copy of the route's waypoints (jittered and offset per episode)
+        sizes = [r.group[1] for r in self.layout.routes]
+        edges = np.cumsum([0, *sizes])
+        self._route_slot_ranges = [range(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+        self._route_slots = int(edges[-1])
+        longest = max([len(r.points) for r in self.layout.routes], default=1)
+        self._waypoints = np.zeros((n, p.max_people, longest, 2))
+        self._route_length = np.ones(p.max_people, np.int64)
+        for route, slots in zip(self.layout.routes, self._route_slot_ranges, strict=True):
+            self._route_length[list(slots)] = len(route.points)
         self.goal = np.zeros((n, 2))
         self.scan = np.full((n, self.lidar_params.beams), np.inf)
         self.term_on = np.ones((n, len(TERMS)), bool)  # the reward switches each sim's episode started with
@@ -247,6 +265,16 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.personal_steps = np.zeros(n, np.int64)
         self.intimate_steps = np.zeros(n, np.int64)
         self.stopped_steps = np.zeros(n, np.int64)  # steps whose (v, w) the safety stop shortened
+        self.robot_intrusion_steps = np.zeros(n, np.int64)
+        self.crowdnav_intrusion_steps = np.zeros(n, np.int64)
+        self.min_ttc = np.full(n, self.TTC_CAP_S)
+        self.turn_total = np.zeros(n)  # rad turned in the episode
+        self.turn_needed = np.zeros(n)  # rad between the start heading and the goal's bearing
+        self.shortest_path = np.zeros(n)  # m: straight start -> goal region
+        self.jerk_sum = np.zeros(n)
+        self._velocity = np.zeros((n, 2))  # world-frame m/s of the last step, for the jerk
+        self._acceleration = np.zeros((n, 2))
+        self._encounters = np.zeros((n, 3))
         self._stopped = np.zeros(n, bool)  # this step's, set with the command
         self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
         self._hits = np.zeros((n, 5), bool)
@@ -287,21 +315,27 @@ class SocialNavTask(PlanarBase, MujocoTask):
     def _layout(self, p: SocialNavParams) -> RoomLayout:
         if p.layout_file:
             layout = load_layout(p.layout_file)
-            if len(layout.routes) > p.max_people:
+            if layout.people_slots > p.max_people:
                 raise ConfigError(
                     "env.max_people",
                     p.max_people,
-                    f"the layout has {len(layout.routes)} people; raise max_people to at least that",
+                    f"the layout has up to {layout.people_slots} people; raise max_people to at least that",
                 )
-            for name, point, clearance in (("start", layout.start, p.collision_radius), ("goal", layout.goal, 0.0)):
-                hit = None if point is None else inside_obstacle(layout, point, clearance)
-                if hit is not None:  # every episode would end at its first step
-                    raise ConfigError(
-                        "env.layout_file",
-                        p.layout_file,
-                        f"its {name} {list(point)} lies within "
-                        f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]",
-                    )
+            checks = (
+                ("start", layout.start, layout.start_region, p.collision_radius),
+                ("goal", layout.goal, layout.goal_region, 0.0),
+            )
+            for name, point, region, clearance in checks:
+                points = [point] if point is not None else region_grid(region) if region is not None else []
+                for q in points:
+                    hit = inside_obstacle(layout, q, clearance)
+                    if hit is not None:  # every episode would end at its first step
+                        raise ConfigError(
+                            "env.layout_file",
+                            p.layout_file,
+                            f"its {name} {[round(v, 3) for v in q]} lies within "
+                            f"{clearance:g} m (env.collision_radius for the start) of its obstacles[{hit}]",
+                        )
             return layout
         if not (isinstance(p.room, (list, tuple)) and len(p.room) == 2 and min(p.room) > 0):
             raise ConfigError("env.room", p.room, "expected [width, depth] in m, both > 0")
@@ -360,11 +394,16 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if layout.start is not None:
             start = np.broadcast_to(np.asarray(layout.start[:2]), (len(ids), 2)).copy()
             heading = np.full(len(ids), layout.start[2])
+        elif layout.start_region is not None:
+            drawn = self._in_region("start", ids, layout.start_region)
+            start, heading = drawn[:, :2], drawn[:, 2]
         else:
             start = self._place("start", ids, shapes, "robot's start", clearance=robot_clear)[:, 0]
             heading = (self.streams.uniform("start", ids, 1)[:, 0] * 2 - 1) * np.pi
         if layout.goal is not None:
             self.goal[ids] = layout.goal
+        elif layout.goal_region is not None:
+            self.goal[ids] = self._in_region("goal", ids, layout.goal_region)
         else:
             self.goal[ids] = self._place(
                 "goal", ids, shapes, "goal", clearance=robot_clear, anchors=start, anchor_min=p.goal_min_distance
@@ -379,50 +418,101 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.personal_steps[ids] = 0
         self.intimate_steps[ids] = 0
         self.stopped_steps[ids] = 0
+        self.robot_intrusion_steps[ids] = 0
+        self.crowdnav_intrusion_steps[ids] = 0
+        self.min_ttc[ids] = self.TTC_CAP_S
+        to_goal = self.goal[ids] - start
+        bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0]) - heading
+        self.turn_needed[ids] = np.abs(np.arctan2(np.sin(bearing), np.cos(bearing)))
+        self.turn_total[ids] = 0.0
+        self.shortest_path[ids] = np.maximum(self.goal_distance[ids] - p.goal_radius, 0.0)
+        self.jerk_sum[ids] = 0.0
+        self._velocity[ids] = 0.0
+        self._acceleration[ids] = 0.0
         dist, _ = self.lidar.scan(start, heading, ids)
         self.scan[ids] = dist
 
+    def _in_region(self, stream: str, ids: np.ndarray, region: tuple) -> np.ndarray:
+        """(len(ids), len(region)) uniform draws in a box of (lo, hi) ranges."""
+        lo, hi = np.asarray(region, float).T
+        return lo + (hi - lo) * self.streams.uniform(stream, ids, len(region))
+
     def _reset_people(self, ids: np.ndarray, shapes: Shapes, robot: np.ndarray) -> None:
-        p, crowd, routes = self.p, self.crowd, self.layout.routes
-        count = len(routes) if routes else p.num_people
-        crowd.active[ids] = np.arange(p.max_people)[None, :] < count
+        p, crowd, layout = self.p, self.crowd, self.layout
+        crowd.active[ids] = False
         crowd.vel[ids] = 0.0
         crowd.pos[ids] = PARK + np.stack([2.0 * np.arange(p.max_people), np.zeros(p.max_people)], axis=1)
-        if routes:
-            for k, (route, speed) in enumerate(routes):
-                crowd.pos[ids, k] = route[0]
-                crowd.goal[ids, k] = route[1 % len(route)]
-                crowd.speed[ids, k] = speed
-            self._route_index[ids] = 1
-        elif count:
-            clear = crowd.p.radius + p.spawn_clearance
-            lo, hi = p.people_speed
-            crowd.speed[ids] = lo + (hi - lo) * self.streams.uniform("people", ids, p.max_people)
-            # apart from each other and at least 1 m from the robot
-            crowd.pos[ids, :count] = self._place(
-                "people",
-                ids,
-                shapes,
-                "people",
-                count=count,
-                clearance=clear,
-                spacing=clear,
-                anchors=robot,
-                anchor_min=1.0,
-            )
-            crowd.goal[ids, :count] = self._place("waypoints", ids, shapes, "waypoints", count=count, clearance=clear)
+        if layout.routes:
+            self._reset_walkers(ids)
+        random_slots = slice(self._route_slots, p.max_people)
+        if layout.random_people is not None:
+            (c_lo, c_hi), (s_lo, s_hi) = layout.random_people
+            count = c_lo + np.floor(self.streams.uniform("people", ids, 1)[:, 0] * (c_hi - c_lo + 1)).astype(int)
+            crowd.active[ids, random_slots] = np.arange(c_hi)[None, :] < np.minimum(count, c_hi)[:, None]
+            self._place_random_people(ids, shapes, robot, c_hi, (s_lo, s_hi), self._route_slots)
+        elif not layout.routes and p.num_people:
+            crowd.active[ids] = np.arange(p.max_people)[None, :] < p.num_people
+            self._place_random_people(ids, shapes, robot, p.num_people, tuple(p.people_speed), 0)
         self._write_people(ids)
 
+    def _place_random_people(self, ids, shapes: Shapes, robot, count: int, speed: tuple, first: int) -> None:
+        """People ``first``..``first + count`` apart from each other and at least 1 m from the robot,
+        walking towards random waypoints."""
+        crowd, p = self.crowd, self.p
+        clear = crowd.p.radius + p.spawn_clearance
+        lo, hi = speed
+        crowd.speed[ids] = lo + (hi - lo) * self.streams.uniform("people", ids, p.max_people)
+        slots = slice(first, first + count)
+        crowd.pos[ids, slots] = self._place(
+            "people",
+            ids,
+            shapes,
+            "people",
+            count=count,
+            clearance=clear,
+            spacing=clear,
+            anchors=robot,
+            anchor_min=1.0,
+        )
+        crowd.goal[ids, slots] = self._place("waypoints", ids, shapes, "waypoints", count=count, clearance=clear)
+
+    def _reset_walkers(self, ids: np.ndarray) -> None:
+        """The layout's route walkers: per episode each route's speed, waypoint jitter, starting point
+        along its first leg and group size are drawn; a group walks side by side."""
+        crowd, n = self.crowd, len(ids)
+        inner = self._room_half - crowd.p.radius
+        for route, slots in zip(self.layout.routes, self._route_slot_ranges, strict=True):
+            draw = self.streams.uniform("people", ids, 3 + 2 * len(route.points))
+            speed = route.speed[0] + (route.speed[1] - route.speed[0]) * draw[:, 0]
+            along = route.start_along[0] + (route.start_along[1] - route.start_along[0]) * draw[:, 1]
+            g_lo, g_hi = route.group
+            size = g_lo + np.minimum(np.floor(draw[:, 2] * (g_hi - g_lo + 1)), g_hi - g_lo).astype(int)
+            jitter = route.jitter * (2 * draw[:, 3:].reshape(n, -1, 2) - 1)
+            points = route.points[None] + jitter  # (n, k, 2)
+            leg = points[:, 1] - points[:, 0]
+            side = np.stack([-leg[:, 1], leg[:, 0]], 1) / np.maximum(np.linalg.norm(leg, axis=1), 1e-9)[:, None]
+            for j, slot in enumerate(range(slots.start, slots.stop)):
+                offset = (j - (size - 1) / 2)[:, None] * GROUP_SPACING * side  # (n, 2)
+                walk = points + offset[:, None]
+                if route.jitter or g_hi > 1:  # moved off the file's points: keep them inside the walls
+                    walk = np.clip(walk, -inner, inner)
+                self._waypoints[ids, slot, : len(route.points)] = walk
+                crowd.pos[ids, slot] = walk[:, 0] + along[:, None] * (walk[:, 1] - walk[:, 0])
+                crowd.goal[ids, slot] = walk[:, 1 % len(route.points)]
+                crowd.speed[ids, slot] = speed
+                crowd.active[ids, slot] = j < size
+        self._route_index[ids] = 1
+
     def _new_waypoints(self, reached: np.ndarray) -> None:
-        rows, people = np.nonzero(reached)
+        walkers = slice(0, self._route_slots)
+        rows, people = np.nonzero(reached[:, walkers])
+        for r, k in zip(rows, people, strict=True):
+            self._route_index[r, k] = (self._route_index[r, k] + 1) % self._route_length[k]
+            self.crowd.goal[r, k] = self._waypoints[r, k, self._route_index[r, k]]
+        rows, people = np.nonzero(reached[:, self._route_slots :])
         if not len(rows):
             return
-        if self.layout.routes:
-            for r, k in zip(rows, people, strict=True):
-                route = self.layout.routes[k][0]
-                self._route_index[r, k] = (self._route_index[r, k] + 1) % len(route)
-                self.crowd.goal[r, k] = route[self._route_index[r, k]]
-            return
+        people = people + self._route_slots
         envs = np.unique(rows)
         clear = self.crowd.p.radius + self.p.spawn_clearance
         # one draw per person slot of each env concerned keeps the draws a function of (env, episode, event)
@@ -451,10 +541,16 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     def _simulate(self, action: np.ndarray):
         p, rw = self.p, self.rw
-        before, _ = self.robot_pose()
+        before, yaw_before = self.robot_pose()
         self.drive(action)
         pos, yaw = self.robot_pose()
         self.path_length += np.linalg.norm(pos - before, axis=1)
+        turned = yaw - yaw_before
+        self.turn_total += np.abs(np.arctan2(np.sin(turned), np.cos(turned)))
+        velocity = (pos - before) / p.ctrl_dt
+        acceleration = (velocity - self._velocity) / p.ctrl_dt
+        self.jerk_sum += np.linalg.norm(acceleration - self._acceleration, axis=1) / p.ctrl_dt
+        self._velocity, self._acceleration = velocity, acceleration
         reached = self.crowd.step(p.ctrl_dt, self.shapes, pos, p.collision_radius)
         self._new_waypoints(reached)
         self._write_people()
@@ -484,6 +580,22 @@ class SocialNavTask(PlanarBase, MujocoTask):
             self._hits,
             self._values,
         )
+        encounter_rules(
+            pos,
+            velocity,
+            crowd.pos,
+            crowd.vel,
+            crowd.active,
+            p.collision_radius + crowd.p.radius,
+            rw["intimate_zone"],
+            self.PREDICTION_STEPS,
+            p.ctrl_dt,
+            self.TTC_CAP_S,
+            self._encounters,
+        )
+        self.robot_intrusion_steps += self._encounters[:, 0].astype(bool)
+        self.crowdnav_intrusion_steps += self._encounters[:, 1].astype(bool)
+        self.min_ttc = np.minimum(self.min_ttc, self._encounters[:, 2])
         hit_wall, hit_obstacle, hit_person, personal, intimate = self._hits.T
         distance, nearest, social, gap = self._values.T
         collision = hit_wall | hit_obstacle | hit_person
@@ -517,6 +629,13 @@ class SocialNavTask(PlanarBase, MujocoTask):
             "personal_steps": self.personal_steps.copy(),
             "intimate_steps": self.intimate_steps.copy(),
             "stopped_steps": self.stopped_steps.copy(),
+            "robot_intrusion_steps": self.robot_intrusion_steps.copy(),
+            "crowdnav_intrusion_steps": self.crowdnav_intrusion_steps.copy(),
+            "min_ttc": self.min_ttc.copy(),
+            "turn_total": self.turn_total.copy(),
+            "turn_needed": self.turn_needed.copy(),
+            "jerk_sum": self.jerk_sum.copy(),
+            "shortest_path": self.shortest_path.copy(),
         }
         return reward, terminated, info
 
@@ -562,11 +681,23 @@ class SocialNavTask(PlanarBase, MujocoTask):
         length = np.maximum(info["episode_length"], 1)
         for key in ("collision", "collision_wall", "collision_obstacle", "collision_person", "timeout"):
             out[key] = info[key].astype(np.float64)
-        out["time_to_goal_s"] = np.where(info["success"], info["episode_length"] * self.p.ctrl_dt, np.nan)
-        out["path_length_m"] = info["path_length"]
-        out["min_person_gap_m"] = info["min_person_gap"]
-        out["intrusion_ratio"] = info["personal_steps"] / length
-        out["intimate_ratio"] = info["intimate_steps"] / length
+        success, path = info["success"], info["path_length"]
+        out["time_to_goal_s"] = np.where(success, info["episode_length"] * self.p.ctrl_dt, np.nan)
+        out["path_length_m"] = path
+        # success weighted by (straight-line) path length: 1 for a straight drive into the goal region
+        shortest = info["shortest_path"]
+        out["spl"] = np.where(success, shortest / np.maximum(np.maximum(path, shortest), 1e-9), 0.0)
+        # turning beyond what facing the goal at the start needs, per metre driven (nan when it never moved)
+        extra_turn = np.maximum(info["turn_total"] - info["turn_needed"], 0.0)
+        out["path_irregularity_rad_per_m"] = np.where(path > 0.01, extra_turn / np.maximum(path, 0.01), np.nan)
+        out["jerk_m_per_s3"] = info["jerk_sum"] / length  # mean |d(acceleration)/dt| of the robot's position
+        out["min_ttc_s"] = info["min_ttc"]  # constant-velocity time to collision, capped at TTC_CAP_S
+        out["min_person_gap_m"] = np.maximum(info["min_person_gap"], 0.0)  # 0 on contact (nan: nobody around)
+        out["personal_zone_ratio"] = info["personal_steps"] / length  # steps with anyone within 1.2 m
+        out["intimate_zone_ratio"] = info["intimate_steps"] / length  # steps with anyone within 0.45 m
+        # the intimate-zone steps the robot caused: its own velocity closes the distance to that person
+        out["robot_intrusion_ratio"] = info["robot_intrusion_steps"] / length
+        out["crowdnav_intrusion_ratio"] = info["crowdnav_intrusion_steps"] / length  # CrowdNav++'s definition
         out["stopped_ratio"] = info["stopped_steps"] / length  # 0 without env.safety_stop
         return out
 
