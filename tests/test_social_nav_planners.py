@@ -154,3 +154,24 @@ def test_episode_metrics_spl_and_a_contact_gap_of_zero():
     m = task.episode_metrics(info)
     assert np.allclose(m["spl"], [1.0, 0.5, 0.0])
     assert m["min_person_gap_m"][0] == 0.0 and m["min_person_gap_m"][1] == 0.3 and np.isnan(m["min_person_gap_m"][2])
+
+
+def test_the_robot_intrusion_reward_charges_exactly_the_robots_own_intrusions():
+    """env.reward.robot_intrusion is paid on the steps robot_intrusion_ratio counts, and only on those."""
+    rewards, counts = [], []
+    for weight in (0.0, -1.0):
+        cfg = OmegaConf.merge(ENV, {"num_people": 5, "reward": {"robot_intrusion": weight}})
+        task = make_task(cfg, 16, 4, nthread=1)
+        task.reset()
+        per_step, steps = [], []
+        for _ in range(40):
+            r = task.step(np.tile([[1.0, 0.3]], (16, 1)))
+            per_step.append(r.reward.copy())
+            steps.append(r.info["robot_intrusion_steps"].copy())
+        rewards.append(np.array(per_step))
+        counts.append(np.array(steps))
+    assert np.array_equal(counts[0], counts[1])  # the same episodes: the penalty changes no motion
+    new = np.diff(np.concatenate([np.zeros((1, 16)), counts[0]]), axis=0)
+    new = np.where(new < 0, counts[0], new)  # an episode that restarted counts from its own start
+    assert new.sum() > 0
+    assert np.allclose(rewards[1] - rewards[0], -1.0 * new)

@@ -49,9 +49,10 @@ def test_recorded_rollout_verifies(task, tmp_path):
                 task.reset(np.flatnonzero(done))
             rec.set_time(step, episode=int(task.episodes[0]))
             task.log_scene(rec, rows, agents)
-        paths = rec.scratch["social_nav_scene"]["paths"]
-        assert len(paths[0]) == 11 and len(paths[1]) in range(1, 22)  # row a's path restarted at step 10
-        assert list(rec.scratch["social_nav_scene"]["last_episode"]) == list(task.episodes)
+        scratch = rec.scratch["social_nav_scene"]
+        paths = scratch["paths"]
+        assert len(paths["a"]) == 11 and len(paths["b"]) in range(1, 22)  # row a's path restarted at step 10
+        assert [scratch["episode"][n] for n in agents] == list(task.episodes)
         state = task.scene_state()
         state["episode"] = task.episodes.copy()
         log_social_nav_scene(rec, state, static=True)  # a snapshot, default names env0, env1
@@ -73,8 +74,10 @@ def test_recorded_rollout_verifies(task, tmp_path):
         "/envs/a/people/personal",
         "/envs/b/people/intimate",
         "/envs/a/goal",
-        "/rewards/a/safety",
-        "/rewards/b/social",
+        "/rewards/safety/a",
+        "/rewards/social/b",
+        "/encounters/person_gap/a",
+        "/encounters/robot_intrusion/b",
         "/envs/env1/robot",
     ):
         assert entity in text, entity
@@ -113,3 +116,29 @@ def test_lidar_segments_drop_misses_and_subsample():
 def test_blueprint_kinds():
     assert isinstance(social_nav_blueprint(), rrb.Blueprint)
     assert isinstance(social_nav_blueprint(["a", "b"]), rrb.Blueprint)
+    assert isinstance(social_nav_blueprint(["corridor/orca", "corridor/dwa", "door/orca"]), rrb.Blueprint)
+
+
+def test_a_finished_episode_is_cleared_the_step_after_it_ends(tmp_path):
+    """An evaluation keeps stepping a finished sim until every episode is over; its room must not linger."""
+    from torchrl_nav.envs.builder import make_task as build
+
+    task = build({"name": "social_nav", "num_people": 0}, num_envs=1, seed=0, nthread=1)
+    task.reset()
+    with SceneRecorder(tmp_path / "x.rrd") as rec:
+        logged = []
+        original = rec.rec.log
+
+        def spy(entity, *args, **kwargs):
+            logged.append((rec.step, entity if isinstance(entity, str) else "/".join(entity), type(args[0]).__name__))
+            return original(entity, *args, **kwargs)
+
+        rec.rec.log = spy
+        task._ended[:] = False
+        for step in range(3):
+            rec.set_time(step)
+            task._ended[:] = step >= 1  # the episode ends at step 1
+            task.log_scene(rec, np.arange(1), ["a"])
+    clears = [(t, e) for t, e, kind in logged if kind == "Clear" and e == "envs/a"]
+    assert clears == [(2, "envs/a")]  # drawn at its last step (1), cleared once at the next
+    assert not [e for t, e, kind in logged if t == 2 and e.startswith("envs/a/")]

@@ -58,3 +58,5 @@ reward:
   personal_zone: 1.2         # m, footprint to footprint
   intimate_zone: 0.45        # m
   front_angle: 0.5236        # rad (30 deg) either side of a person's walking direction
+  robot_intrusion: 0.0       # social: per step inside someone's intimate zone while the robot's own velocity
+                             # closes the distance to that person (the robot-attributable intrusion)

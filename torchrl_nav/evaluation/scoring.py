@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -196,7 +197,8 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
         out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"suite_{cfg.suite}_{stamp}.rrd"
         results = suite_results(cfg, entrants, cfg.env, out, t.episodes)
         record = suite_record(results, t.episodes, cfg.seed)
-        record.update(policies=list(t.policies), commit=git_commit(), rrd=str(out))
+        command = "python launch/evaluate.py " + " ".join(sys.argv[1:])
+        record.update(policies=list(t.policies), commit=git_commit(), rrd=str(out), command=command)
         record["sources"] = {spec: entrant_source(spec) for spec in t.policies}
         return write_suite(record, out), out
     out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"

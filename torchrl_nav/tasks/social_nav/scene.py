@@ -20,7 +20,15 @@ y down, so every point is logged as (x, -y). Entities, per row ``<name>``:
 * ``envs/<name>/people`` (discs), ``/people/velocity`` (arrows), ``/people/personal`` and
   ``/people/intimate`` -- the circles the robot's centre must stay out of;
 * ``envs/<name>/goal`` -- a red disc of the goal radius, with an outline;
-* ``rewards/<name>/<term>`` -- the safety, efficiency and social terms, time series.
+* ``rewards/<term>/<name>`` -- the safety, efficiency and social terms, one plot per term (the goal bonus
+  is in efficiency's plot only, so it does not flatten the others);
+* ``encounters/<series>/<name>`` -- the gap to the nearest person, the LiDAR clearance (nearest return
+  beyond the footprint) and the robot-attributable intrusion (1 on a step inside someone's intimate zone
+  while the robot's own velocity closes the distance), time series.
+
+Every row gets its own view (a tab per scenario for names ``<scenario>/<policy>``), sent once the row's
+name is known; a row's scene is cleared the step after its episode ends, so a finished episode's room does
+not linger under the next.
 """
 
 from __future__ import annotations
@@ -42,6 +50,8 @@ GOAL_RADIUS = 0.3
 MAX_RAYS = 90  # LiDAR rays drawn per row (all hit points are drawn)
 PATH_POINTS = 2000  # positions kept per path (an episode is 300 steps by default)
 TERMS = ("safety", "efficiency", "social")
+ENCOUNTERS = ("person_gap", "lidar_clearance", "robot_intrusion")  # the series under encounters/
+ENCOUNTER_COLORS = ((236, 64, 122), (255, 160, 0), (244, 67, 54))
 VIEW_RANGE = 3.6  # m either side of the room's centre (6 x 6 m room and walls)
 
 WALL_COLOR = (150, 150, 150)
@@ -167,12 +177,17 @@ def _log_goal(rec, entity, goal, static) -> None:
 
 def _log_series_styles(rec, agents: list[str]) -> None:
     for name in agents:
-        for term, color in zip(TERMS, TERM_COLORS, strict=True):
-            rec.log(
-                ["rewards", name, term],
-                rr.SeriesLines(colors=[color], names=[f"{name} {term}"], widths=[2.0]),
-                static=True,
-            )
+        for group, series, colors in (("rewards", TERMS, TERM_COLORS), ("encounters", ENCOUNTERS, ENCOUNTER_COLORS)):
+            for key, color in zip(series, colors, strict=True):
+                rec.log([group, key, name], rr.SeriesLines(colors=[color], names=[name], widths=[2.0]), static=True)
+
+
+def room_bounds(state: dict, i: int) -> tuple[list[float], list[float]]:
+    """The x and y ranges of row ``i``'s room, outer walls included (a view that fits the room)."""
+    center = np.abs(np.asarray(state["shape_center"], np.float64)[i, :4])
+    half = np.asarray(state["shape_half"], np.float64)[:4]
+    x, y = float((center[:, 0] + half[:, 0]).max()) + 0.2, float((center[:, 1] + half[:, 1]).max()) + 0.2
+    return [-x, x], [-y, y]
 
 
 def log_social_nav_scene(recorder, state: dict, agents: list[str] | None = None, static: bool = False) -> None:
@@ -197,53 +212,80 @@ def log_social_nav_scene(recorder, state: dict, agents: list[str] | None = None,
     people_vel = np.asarray(state["people_vel"], np.float64).reshape(people_pos.shape)
     active = np.asarray(state["people_active"], bool).reshape(people_pos.shape[:2])
     episode = np.asarray(state.get("episode", np.zeros(n, np.int64))).reshape(n)
+    ended = np.asarray(state.get("ended", np.zeros(n, bool)), bool).reshape(n)
     agents = agent_names(agents, n, "log_social_nav_scene")
 
-    scratch = recorder.scratch.setdefault(_SCRATCH, {})
-    if scratch.get("agents") != agents:  # new rows: fresh paths, layouts logged again
-        _log_series_styles(rec, agents)
-        scratch.update(agents=agents, paths=[[] for _ in range(n)], last_episode=None)
-    last, paths = scratch["last_episode"], scratch["paths"]
+    # per row name: its path, its episode, whether its ended episode is drawn / cleared; the names seen
+    scratch = recorder.scratch.setdefault(
+        _SCRATCH, {"paths": {}, "episode": {}, "ended": set(), "cleared": set(), "shown": [], "bounds": {}}
+    )
+    fresh = [a for a in agents if a not in scratch["bounds"]]
+    for name in fresh:
+        scratch["bounds"][name] = room_bounds(state, agents.index(name))
+    if fresh and not static:
+        _log_series_styles(rec, fresh)
+        scratch["shown"] += fresh
+        rec.send_blueprint(social_nav_blueprint(scratch["shown"], bounds=scratch["bounds"]), make_active=True)
     info = state.get("last_info") or {}
     for i, name in enumerate(agents):
         entity = ["envs", name]
-        new_episode = last is None or episode[i] != last[i]
+        new_episode = scratch["episode"].get(name) != episode[i]
         if new_episode:
-            paths[i] = []
+            scratch["paths"][name] = []
+            scratch["ended"].discard(name)
+            scratch["cleared"].discard(name)
+        if ended[i] and not static and name in scratch["ended"]:  # drawn at its last step: now gone
+            if name not in scratch["cleared"]:
+                rec.log(entity, rr.Clear(recursive=True))
+                scratch["cleared"].add(name)
+            continue
+        if ended[i]:
+            scratch["ended"].add(name)
         if new_episode or static:
             _log_layout(rec, entity, state, i, static)
-        paths[i] = (paths[i] + [pos[i].copy()])[-PATH_POINTS:]
-        _log_robot(rec, entity, pos[i], yaw[i], paths[i], static)
+        path = scratch["paths"][name] = (scratch["paths"][name] + [pos[i].copy()])[-PATH_POINTS:]
+        _log_robot(rec, entity, pos[i], yaw[i], path, static)
         _log_lidar(rec, entity, pos[i], yaw[i], scan[i], state["scan_angles"], static)
         _log_people(rec, entity, people_pos[i], people_vel[i], active[i], static)
         _log_goal(rec, entity, goal[i], static)
         if not static:
-            for term in TERMS:
-                if term in info:
-                    rec.log(["rewards", name, term], rr.Scalars(float(np.asarray(info[term]).reshape(n)[i])))
-    scratch["last_episode"] = episode.copy()
+            for key in (*TERMS, *ENCOUNTERS):
+                if key in info:
+                    group = "rewards" if key in TERMS else "encounters"
+                    rec.log([group, key, name], rr.Scalars(float(np.asarray(info[key]).reshape(n)[i])))
+        scratch["episode"][name] = episode[i]
 
 
-def social_nav_blueprint(agents: list[str] | None = None, view_range: float = VIEW_RANGE) -> rrb.Blueprint:
-    """The rooms (2D, x right and y up) beside the reward terms.
+def social_nav_blueprint(
+    agents: list[str] | None = None, view_range: float = VIEW_RANGE, bounds: dict | None = None
+) -> rrb.Blueprint:
+    """The rooms (2D, x right and y up) beside the reward terms and the encounter series.
 
     Rows are unknown until the first frame, so by default one 2D view shows every row under
-    ``envs`` (hide rows in the blueprint panel); pass ``agents`` for a grid of one view per row.
+    ``envs``; with ``agents``, one view per row (``bounds``: name -> (x range, y range) of its room),
+    and names ``<scenario>/<policy>`` get a tab per scenario with its policies side by side.
     """
     r = float(view_range)
-    bounds = rrb.VisualBounds2D(x_range=[-r, r], y_range=[-r, r])
+
+    def room(name: str) -> rrb.Spatial2DView:
+        x, y = (bounds or {}).get(name, ([-r, r], [-r, r]))
+        fit = rrb.VisualBounds2D(x_range=x, y_range=[-y[1], -y[0]])  # the scene is logged as (x, -y)
+        return rrb.Spatial2DView(name=str(name), origin=f"/envs/{name}", visual_bounds=fit, background=(24, 26, 32))
+
     if agents:
-        rooms = rrb.Grid(
-            *[
-                rrb.Spatial2DView(name=str(a), origin=f"/envs/{a}", visual_bounds=bounds, background=(24, 26, 32))
-                for a in agents
-            ]
-        )
+        groups: dict[str, list[str]] = {}
+        for name in agents:
+            groups.setdefault(name.split("/")[0] if "/" in name else "", []).append(name)
+        grids = [rrb.Grid(*[room(a) for a in names], name=group or "envs") for group, names in groups.items()]
+        rooms = grids[0] if len(grids) == 1 else rrb.Tabs(*grids)
     else:
+        fit = rrb.VisualBounds2D(x_range=[-r, r], y_range=[-r, r])
         rooms = rrb.Spatial2DView(
-            name="social_nav (x right, y up)", origin="/envs", visual_bounds=bounds, background=(24, 26, 32)
+            name="social_nav (x right, y up)", origin="/envs", visual_bounds=fit, background=(24, 26, 32)
         )
-    rewards = rrb.TimeSeriesView(
-        name="reward terms", origin="/rewards", plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True)
-    )
-    return scene_layout(rooms, rewards)
+    legend = rrb.PlotLegend(corner="LeftTop", visible=True)
+    series = [
+        rrb.TimeSeriesView(name=f"reward: {term}", origin=f"/rewards/{term}", plot_legend=legend) for term in TERMS
+    ]
+    series += [rrb.TimeSeriesView(name=key, origin=f"/encounters/{key}", plot_legend=legend) for key in ENCOUNTERS]
+    return scene_layout(rooms, rrb.Vertical(*series))

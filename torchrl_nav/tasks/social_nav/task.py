@@ -82,6 +82,8 @@ REWARD_KEYS = (
     "intimate_zone",
     "front_angle",
 )
+# constants added after runs were shipped: a saved config without them reads these values (their effect: none)
+OPTIONAL_REWARDS = {"robot_intrusion": 0.0}
 
 
 def _default_obstacles() -> list:
@@ -135,6 +137,7 @@ class SocialNavParams:
             "personal_zone": 1.2,
             "intimate_zone": 0.45,
             "front_angle": 0.5236,
+            "robot_intrusion": 0.0,
         }
     )
     limits: ClassVar[dict[str, Key]] = {
@@ -275,8 +278,9 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._velocity = np.zeros((n, 2))  # world-frame m/s of the last step, for the jerk
         self._acceleration = np.zeros((n, 2))
         self._encounters = np.zeros((n, 3))
+        self._ended = np.zeros(n, bool)  # the episode ended at the last step and the sim was not reset since
         self._stopped = np.zeros(n, bool)  # this step's, set with the command
-        self.rw = {k: float(p.reward[k]) for k in REWARD_KEYS}
+        self.rw = {k: float(p.reward.get(k, OPTIONAL_REWARDS.get(k))) for k in (*REWARD_KEYS, *OPTIONAL_REWARDS)}
         self._hits = np.zeros((n, 5), bool)
         self._values = np.zeros((n, 4))
         self._diag = float(np.hypot(*self.layout.size))
@@ -294,11 +298,10 @@ class SocialNavTask(PlanarBase, MujocoTask):
                 "env.reward_terms", sorted(set(p.reward_terms) - set(TERMS))[0], f"reward terms are {', '.join(TERMS)}"
             )
         missing = set(REWARD_KEYS) - set(p.reward)
-        unknown = set(p.reward) - set(REWARD_KEYS)
+        unknown = set(p.reward) - set(REWARD_KEYS) - set(OPTIONAL_REWARDS)
         if unknown or missing:
-            raise ConfigError(
-                "env.reward", sorted(unknown or missing)[0], f"reward constants are {', '.join(REWARD_KEYS)}"
-            )
+            names = ", ".join((*REWARD_KEYS, *OPTIONAL_REWARDS))
+            raise ConfigError("env.reward", sorted(unknown or missing)[0], f"reward constants are {names}")
         lo, hi = p.people_speed
         if lo > hi:
             raise ConfigError("env.people_speed", list(p.people_speed), "expected [low, high] with 0 < low <= high")
@@ -420,6 +423,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.stopped_steps[ids] = 0
         self.robot_intrusion_steps[ids] = 0
         self.crowdnav_intrusion_steps[ids] = 0
+        self._ended[ids] = False
         self.min_ttc[ids] = self.TTC_CAP_S
         to_goal = self.goal[ids] - start
         bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0]) - heading
@@ -593,7 +597,8 @@ class SocialNavTask(PlanarBase, MujocoTask):
             self.TTC_CAP_S,
             self._encounters,
         )
-        self.robot_intrusion_steps += self._encounters[:, 0].astype(bool)
+        attributable = self._encounters[:, 0].astype(bool)
+        self.robot_intrusion_steps += attributable
         self.crowdnav_intrusion_steps += self._encounters[:, 1].astype(bool)
         self.min_ttc = np.minimum(self.min_ttc, self._encounters[:, 2])
         hit_wall, hit_obstacle, hit_person, personal, intimate = self._hits.T
@@ -606,13 +611,22 @@ class SocialNavTask(PlanarBase, MujocoTask):
             safety = safety + self.safety_stop.penalty * self._stopped
         efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
         self.goal_distance = distance.copy()
+        social = social + rw["robot_intrusion"] * attributable  # the intrusions the robot's own motion causes
         terms = np.stack([safety, efficiency, social], axis=1) * self.term_on
         reward = terms.sum(axis=1)
         self.min_person_gap = np.fmin(self.min_person_gap, gap)
         self.personal_steps += personal
         self.intimate_steps += intimate
         terminated = success | collision
-        self._last_terms = {"safety": terms[:, 0], "efficiency": terms[:, 1], "social": terms[:, 2]}
+        self._last_terms = {
+            "safety": terms[:, 0],
+            "efficiency": terms[:, 1],
+            "social": terms[:, 2],
+            "person_gap": np.maximum(gap, 0.0),
+            "lidar_clearance": nearest - p.collision_radius,
+            "robot_intrusion": attributable.astype(np.float64),
+        }
+        self._ended = terminated | (self.steps + 1 >= self.max_steps)
         info = {
             "reward/safety": terms[:, 0],
             "reward/efficiency": terms[:, 1],
@@ -745,6 +759,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         )
         state = {k: (v[rows] if k in per_env else v) for k, v in self.scene_state().items()}
         state["episode"] = self.episodes[rows]
+        state["ended"] = self._ended[rows]
         state["last_info"] = self.last_info_rows(rows)
         log_social_nav_scene(recorder, state, agents)
 
