@@ -36,8 +36,8 @@ HASHES = {
     "maze-solo": "cd213527ca2659a9",
     "social_nav": "29c4a55ebb964a78",  # + the encounter metrics' info keys (the old keys hash as before)
     "social_nav-safety_stop": "7bea440dccebabe4",
-    "target_follow-kinematic": "da74950c273caca5",
-    "target_follow-wheeled": "cbe64ba5ab985820",
+    "target_follow-kinematic": "bf083f6b8171e881",  # + tracking metrics' info keys (old keys hash as before)
+    "target_follow-wheeled": "4d343ba975423498",
 }
 # every algorithm's networks as built for a task (init order and shapes): a moved builder must build the same
 AGENTS = {

@@ -8,6 +8,7 @@ mjcf: null                   # null: envs_mjcf/diffdrive_<robot>.xml; or a file 
 robot: kinematic             # kinematic: the paper's "mathematical model" (pre-training, cheap);
                              # wheeled: its "physics simulator" (two driven wheels, a caster, friction)
 pattern: mixed               # noisy_circle | circle | segment | mixed (one of the three per episode) | csv
+                             # | spline | varying_speed | evasive | hard (one of these three per episode)
 path_file: null              # CSV of timed waypoints, header t,x,y (s, m, m), for pattern=csv: linear
                              # between waypoints, held at the last one after the end
 circle_radius: 3.0           # m (paper: 3)
@@ -29,6 +30,19 @@ observation: egocentric      # paper: its 15 world-frame values (position, quate
                              # egocentric: 9 values in the robot's frame (target offset, distance, heading
                              # error, speed, yaw rate, target velocity), what the 15 imply, ready for the policy
 success_radius: 0.5          # m: reaching the target region ends the episode as a success
+end_on_reach: true           # paper: reaching ends the episode; false: chase on to the time limit (success =
+                             # reached once), and the evaluation reports the tracking share after the first reach
+spline_waypoints: 8          # spline / varying_speed: a smooth curve through this many random waypoints
+                             # (uniform in segment_range^2), walked back and forth
+spline_speed: 0.3            # m/s along the spline
+speed_range: [0.5, 1.3]      # varying_speed: its speed swings between these fractions of max_linear (a sine)
+speed_period: 20.0           # s: one swing
+wander_speed: 0.6            # evasive: x max_linear while the robot is farther than evade_radius
+evade_speed: 0.9             # evasive: x max_linear while fleeing (below 1: catchable)
+evade_radius: 2.0            # m: the evasive target turns away from a robot nearer than this
+evade_turn: 1.0              # rad/s: its turn rate (it stays in the 12 x 12 m arena from (0, 0))
+path_noise: 0.0              # m: pattern=csv's uniform deviation per axis and step
+path_time_offset: 0.0        # s: pattern=csv starts each episode at a uniform time in [0, this] of the file
 reward:
   distance_max: 17.0         # distance term: +17 when the distance shrinks by >= 0.08 m in a step,
                              # -17 when it grows by >= 1.28 m (the thresholds make the ramp continuous)

@@ -9,6 +9,7 @@ from torch import nn
 
 from torchrl_nav.tasks.drone2d.pid import pid_policy
 from torchrl_nav.tasks.social_nav.planners import PLANNERS, planner_policy
+from torchrl_nav.tasks.target_follow.pursuers import PURSUERS, pursuer_policy
 
 
 def label_policy() -> TensorDictModule:
@@ -23,4 +24,6 @@ EXPERT_POLICIES: dict[str, dict[str, Callable]] = {
     "maze": {"right_hand": lambda env_cfg: label_policy()},
     # classical robot policies on the learned policy's observation (tasks/social_nav/planners.py)
     "social_nav": {name: (lambda env_cfg, name=name: planner_policy(name, env_cfg)) for name in PLANNERS},
+    # classical pursuers on the egocentric observation (tasks/target_follow/pursuers.py)
+    "target_follow": {name: (lambda env_cfg, name=name: pursuer_policy(name, env_cfg)) for name in PURSUERS},
 }

@@ -10,7 +10,14 @@ Patterns (docs/papers/target_follow.md):
   segment       back and forth along one axis between lo and hi at a constant speed
                 (a triangle wave), the other coordinate fixed
   csv           timed waypoints t, x, y from a file, linearly interpolated, held at the last
-                point after the end (and at the first before it)
+                point after the end (and at the first before it); optionally jittered each step and
+                shifted by a random time offset per episode
+  spline        a smooth curve (Catmull-Rom) through random waypoints, walked at a constant speed, back
+                and forth along it
+  varying_speed the spline walked at a speed that swings between two fractions of the robot's top speed
+                (a sine of random phase): the distance along it is the speed's integral, in closed form
+  evasive       a target that wanders and, when the robot comes near, turns away and speeds up: it
+                depends on the robot, so the task integrates it step by step (task.py)
 """
 
 from __future__ import annotations
@@ -26,9 +33,12 @@ from torchrl_nav.errors import ConfigError
 from torchrl_nav.paths import REPO_ROOT
 
 REPO = REPO_ROOT
-PATTERNS = ("noisy_circle", "circle", "segment", "csv")  # a pattern's id is its index here
+# a pattern's id is its index here (new ones go at the end: recorded ids keep their meaning)
+PATTERNS = ("noisy_circle", "circle", "segment", "csv", "spline", "varying_speed", "evasive")
 PATTERN_IDS = {name: i for i, name in enumerate(PATTERNS)}
 MIXED = ("noisy_circle", "circle", "segment")  # pattern=mixed: one of these per episode, uniformly
+HARD = ("spline", "varying_speed", "evasive")  # pattern=hard: one of these per episode, uniformly
+SPLINE_SAMPLES = 16  # points per waypoint-to-waypoint piece of a spline's polyline
 
 
 def circle_points(
@@ -70,6 +80,40 @@ def segment_points(
     ``speed``, from ``start`` in ``direction`` at t = 0; the other coordinate is ``offset``."""
     along = bounce(start, direction, lo, hi, speed * t)
     return np.where(axis[:, None] == 0, np.stack([along, offset], axis=1), np.stack([offset, along], axis=1))
+
+
+def spline_polyline(waypoints: np.ndarray, samples: int = SPLINE_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
+    """Catmull-Rom curves through ``waypoints`` (m, K, 2), K >= 2, as polylines (m, (K - 1) samples + 1, 2)
+    and the arc length at each of their points (m, same)."""
+    w = np.concatenate([waypoints[:, :1], waypoints, waypoints[:, -1:]], axis=1)  # end tangents: the ends
+    u = np.linspace(0.0, 1.0, samples, endpoint=False)[:, None]
+    u2, u3 = u * u, u * u * u
+    pieces = []
+    for k in range(1, w.shape[1] - 2):
+        p0, p1, p2, p3 = (w[:, k + j, None] for j in (-1, 0, 1, 2))
+        pieces.append(
+            0.5 * (2 * p1 + (p2 - p0) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u2 + (3 * p1 - p0 - 3 * p2 + p3) * u3)
+        )
+    points = np.concatenate([*pieces, waypoints[:, -1:]], axis=1)
+    steps = np.linalg.norm(np.diff(points, axis=1), axis=-1)
+    return points, np.concatenate([np.zeros((len(points), 1)), np.cumsum(steps, axis=1)], axis=1)
+
+
+def along_polyline(points: np.ndarray, arc: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """(m, 2): the point ``distance`` (m,) along each polyline, walking it back and forth."""
+    total = np.maximum(arc[:, -1], 1e-9)
+    s = bounce(np.zeros_like(total), np.ones_like(total), np.zeros_like(total), total, distance)
+    rows = np.arange(len(points))
+    k = np.clip((arc <= s[:, None]).sum(axis=1) - 1, 0, arc.shape[1] - 2)  # the piece s falls on
+    a0, a1 = arc[rows, k], arc[rows, k + 1]
+    f = np.clip((s - a0) / np.maximum(a1 - a0, 1e-12), 0.0, 1.0)
+    return points[rows, k] + f[:, None] * (points[rows, k + 1] - points[rows, k])
+
+
+def varying_distance(t: np.ndarray, mean: np.ndarray, swing: np.ndarray, period: float, phase: np.ndarray):
+    """Distance walked by time ``t`` at speed mean + swing sin(2 pi t / period + phase) (the integral)."""
+    omega = 2 * math.pi / period
+    return mean * t - swing / omega * (np.cos(omega * t + phase) - np.cos(phase))
 
 
 @dataclass(frozen=True)

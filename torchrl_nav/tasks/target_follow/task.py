@@ -51,22 +51,36 @@ import numpy as np
 
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import Float, Key, List, non_negative, positive
+from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
 from torchrl_nav.sim.planar_base import UnicycleCommands
 from torchrl_nav.tasks.target_follow.paths import (
+    HARD,
     MIXED,
     PATTERN_IDS,
     PATTERNS,
     WaypointPath,
+    along_polyline,
     circle_points,
     load_waypoints,
     segment_points,
+    spline_polyline,
+    varying_distance,
 )
 
 ROBOTS = ("kinematic", "wheeled")
 OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
 FAR = 10.0  # m: the egocentric observation's distance scale
-PATTERN_CHOICES = ("noisy_circle", "circle", "segment", "mixed", "csv")
+PATTERN_CHOICES = ("noisy_circle", "circle", "segment", "mixed", "csv", "spline", "varying_speed", "evasive", "hard")
+# what each family's speed profile makes of it, against the robot's top speed (the benchmark's "catchable")
+CATCHABLE = {
+    "noisy_circle": "yes: 0.3 m/s on the circle",
+    "circle": "yes: 0.3 m/s",
+    "segment": "yes: target_speed",
+    "spline": "yes: spline_speed < max_linear",
+    "varying_speed": "yes on average: its mean speed is below the robot's, its peak above",
+    "evasive": "yes: evade_speed < 1 (a fraction of max_linear)",
+    "csv": "as the file's speeds allow",
+}
 DEFAULT_REWARD = {
     "distance_max": 17.0,  # the distance term's plateaus, +-17
     "distance_offset": 15.0,  # the ramp's value when the distance does not change
@@ -101,14 +115,40 @@ class TargetFollowParams:
     reverse: bool = False  # the action's V spans [0, max_linear]; true: [-max_linear, max_linear]
     success_radius: float = 0.5  # m: reaching the target region
     observation: str = "egocentric"  # paper: its 15 world-frame values; egocentric: 9 values in the robot's frame
+    spline_waypoints: int = 8  # random waypoints (uniform in segment_range^2) a spline passes through
+    spline_speed: float = 0.3  # m/s along the spline
+    speed_range: list = field(default_factory=lambda: [0.5, 1.3])  # varying_speed: x max_linear, low and high
+    speed_period: float = 20.0  # s: varying_speed's swing
+    wander_speed: float = 0.6  # evasive: x max_linear while the robot is far
+    evade_speed: float = 0.9  # evasive: x max_linear while fleeing
+    evade_radius: float = 2.0  # m: the evasive target flees a robot nearer than this
+    evade_turn: float = 1.0  # rad/s: the evasive target's turn rate
+    path_noise: float = 0.0  # m: pattern=csv's uniform deviation per axis and step
+    path_time_offset: float = 0.0  # s: pattern=csv starts at a uniform time in [0, this] of the file
+    end_on_reach: bool = True  # paper: reaching the target ends the episode; false: chase on to the time
+    # limit (success = reached once), so the tracking share can be measured
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
     limits: ClassVar[dict[str, Key]] = {
         "center_range": List(Float(ge=0), length=2),
         "segment_range": List(Float(gt=0), length=2),
+        "speed_range": List(Float(gt=0), length=2),
+        "spline_waypoints": Int(ge=2),
         **positive(
-            "circle_radius", "target_speed", "ctrl_dt", "episode_seconds", "max_linear", "max_angular", "success_radius"
+            "circle_radius",
+            "target_speed",
+            "ctrl_dt",
+            "episode_seconds",
+            "max_linear",
+            "max_angular",
+            "success_radius",
+            "spline_speed",
+            "speed_period",
+            "wander_speed",
+            "evade_speed",
+            "evade_radius",
+            "evade_turn",
         ),
-        **non_negative("noise", "angle_step"),
+        **non_negative("noise", "angle_step", "path_noise", "path_time_offset"),
     }
 
 
@@ -120,6 +160,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
     forward_on_reset = False  # observations read qpos, qvel and the task's own arrays
     # all read when an episode starts: a curriculum can start with a slow, clean circle
     stage_params = ("pattern", "target_speed", "angle_step", "noise", "circle_radius", "center_range", "segment_range")
+    ARENA = (0.0, 12.0)  # m: the evasive target stays in this square (the paper's patterns live in [2, 10])
     info_keys = {
         "reward/distance": float,
         "reward/heading": float,
@@ -128,6 +169,10 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         "success": bool,
         "distance": float,
         "pattern": int,
+        "tracking_steps": int,  # steps within success_radius since the first reach
+        "after_reach_steps": int,  # steps since the first reach
+        "distance_sum": float,
+        "path_length": float,
     }
 
     def __init__(
@@ -180,6 +225,17 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.target = np.zeros((n, 2))
         self.target_before = np.zeros((n, 2))  # a step earlier: its motion, for the egocentric observation
         self.distance = np.zeros(n)
+        m = (p.spline_waypoints - 1) * 16 + 1  # paths.SPLINE_SAMPLES per piece
+        self.spline = np.zeros((n, m, 2))  # spline and varying_speed: the polyline and its arc length
+        self.spline_arc = np.zeros((n, m))
+        self.speed_phase = np.zeros(n)
+        self.evade_heading = np.zeros(n)  # evasive: the target's walking direction
+        self.time_offset = np.zeros(n)  # csv: where in the file the episode starts (s)
+        self.reached = np.zeros(n, bool)
+        self.tracking_steps = np.zeros(n, np.int64)
+        self.after_reach_steps = np.zeros(n, np.int64)
+        self.distance_sum = np.zeros(n)
+        self.path_length = np.zeros(n)
         self._obs = np.zeros((n, self.obs_dim), np.float32)
 
     # ---- configuration -------------------------------------------------------
@@ -190,13 +246,16 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             raise ConfigError(
                 "env.path_file", p.path_file, "pattern=csv needs a CSV file of timed waypoints (header t,x,y)"
             )
-        self.fixed_case = f"the CSV path {p.path_file}" if p.pattern == "csv" else ""
+        fixed_csv = p.pattern == "csv" and p.path_noise == 0 and p.path_time_offset == 0
+        self.fixed_case = f"the CSV path {p.path_file} (no path_noise, no path_time_offset)" if fixed_csv else ""
         if p.path_file and getattr(self, "_path_source", None) != p.path_file:
             self.path: WaypointPath | None = load_waypoints(p.path_file)
             self._path_source = p.path_file
         elif not p.path_file:
             self.path = None
         # (each number's range is declared in TargetFollowParams.limits; here, what relates two of them)
+        if p.speed_range[0] > p.speed_range[1]:
+            raise ConfigError("env.speed_range", list(p.speed_range), "expected [low, high] with low <= high")
         for key, value, strict in (("center_range", p.center_range, False), ("segment_range", p.segment_range, True)):
             if value[0] >= value[1] if strict else value[0] > value[1]:
                 relation = "<" if strict else "<="
@@ -270,8 +329,9 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         for stream in ("pattern", "target", "target_noise"):
             self.streams.restart(stream, ids, self.episodes[ids])
         choice = self.streams.uniform("pattern", ids, 1)[:, 0]
-        if p.pattern == "mixed":
-            names = np.array(MIXED)[np.minimum((choice * len(MIXED)).astype(np.int64), len(MIXED) - 1)]
+        if p.pattern in ("mixed", "hard"):
+            family = MIXED if p.pattern == "mixed" else HARD
+            names = np.array(family)[np.minimum((choice * len(family)).astype(np.int64), len(family) - 1)]
             self.pattern[ids] = [PATTERN_IDS[s] for s in names]
         else:
             self.pattern[ids] = PATTERN_IDS[p.pattern]
@@ -282,6 +342,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.phase[ids] = 2 * np.pi * u[:, 2]
         self.angular_speed[ids] = p.angle_step
         self.noise[ids] = np.where(self.pattern[ids] == PATTERN_IDS["noisy_circle"], p.noise, 0.0)
+        self.noise[ids] = np.where(self.pattern[ids] == PATTERN_IDS["csv"], p.path_noise, self.noise[ids])
         slo, shi = p.segment_range
         self.seg_lo[ids], self.seg_hi[ids] = slo, shi
         self.seg_axis[ids] = (u[:, 3] >= 0.5).astype(np.int64)
@@ -289,7 +350,31 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.seg_direction[ids] = np.where(u[:, 5] < 0.5, -1.0, 1.0)
         self.seg_offset[ids] = slo + (shi - slo) * u[:, 6]
         self.seg_speed[ids] = p.target_speed
+        self._reset_hard_families(ids)
         self._move_targets(ids, np.zeros(len(ids)))
+
+    def _reset_hard_families(self, ids: np.ndarray) -> None:
+        """The spline (and varying_speed) waypoints and speed phase, the evasive target's start, the CSV's
+        time offset: drawn from their own streams, so the paper's patterns draw exactly as before."""
+        p = self.p
+        for stream in ("spline", "evade"):
+            self.streams.restart(stream, ids, self.episodes[ids])
+        u = self.streams.uniform("spline", ids, 2 * p.spline_waypoints + 2)
+        lo, hi = p.segment_range
+        waypoints = lo + (hi - lo) * u[:, : 2 * p.spline_waypoints].reshape(len(ids), -1, 2)
+        self.spline[ids], self.spline_arc[ids] = spline_polyline(waypoints)
+        self.speed_phase[ids] = 2 * np.pi * u[:, -2]
+        self.time_offset[ids] = p.path_time_offset * u[:, -1]
+        e = self.streams.uniform("evade", ids, 3)
+        evasive = self.pattern[ids] == PATTERN_IDS["evasive"]
+        self.evade_heading[ids] = 2 * np.pi * e[:, 2]
+        start = lo + (hi - lo) * e[:, :2]
+        self.target[ids] = np.where(evasive[:, None], start, self.target[ids])
+        self.reached[ids] = False
+        self.tracking_steps[ids] = 0
+        self.after_reach_steps[ids] = 0
+        self.distance_sum[ids] = 0.0
+        self.path_length[ids] = 0.0
 
     def clean_target(self, ids: np.ndarray, t: np.ndarray) -> np.ndarray:
         """(m, 2): where the targets of envs ``ids`` are at episode times ``t``, without the noise."""
@@ -316,11 +401,56 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             )
         waypoints = np.flatnonzero(pattern == PATTERN_IDS["csv"])
         if len(waypoints):
-            out[waypoints] = self.path.at(t[waypoints])
+            out[waypoints] = self.path.at(t[waypoints] + self.time_offset[ids[waypoints]])
+        p = self.p
+        spline = np.flatnonzero(pattern == PATTERN_IDS["spline"])
+        if len(spline):
+            rows = ids[spline]
+            out[spline] = along_polyline(self.spline[rows], self.spline_arc[rows], p.spline_speed * t[spline])
+        varying = np.flatnonzero(pattern == PATTERN_IDS["varying_speed"])
+        if len(varying):
+            rows = ids[varying]
+            lo, hi = (f * p.max_linear for f in p.speed_range)
+            walked = varying_distance(t[varying], (lo + hi) / 2, (hi - lo) / 2, p.speed_period, self.speed_phase[rows])
+            out[varying] = along_polyline(self.spline[rows], self.spline_arc[rows], walked)
+        evasive = np.flatnonzero(pattern == PATTERN_IDS["evasive"])
+        if len(evasive):
+            out[evasive] = self.target[ids[evasive]]  # integrated step by step in _evade
         return out
 
-    def _move_targets(self, ids: np.ndarray, t: np.ndarray) -> None:
+    def _evade(self, ids: np.ndarray) -> None:
+        """One control step of the evasive targets among ``ids``: wander (a random turn rate), flee a
+        robot within evade_radius (turn away from it at evade_turn and speed up), turn back into the arena
+        near its edge."""
+        p = self.p
+        rows = ids[self.pattern[ids] == PATTERN_IDS["evasive"]]
+        if not len(rows):
+            return
+        pos, _ = self.robot_pose()
+        away = self.target[rows] - pos[rows]
+        fleeing = np.hypot(away[:, 0], away[:, 1]) < p.evade_radius
+        lo, hi = self.ARENA
+        margin = 1.0
+        outside = ((self.target[rows] < lo + margin) | (self.target[rows] > hi - margin)).any(axis=1)
+        centre = (lo + hi) / 2 - self.target[rows]
+        wanted = np.where(outside, np.arctan2(centre[:, 1], centre[:, 0]), np.arctan2(away[:, 1], away[:, 0]))
+        error = np.mod(wanted - self.evade_heading[rows] + np.pi, 2 * np.pi) - np.pi
+        steer = np.clip(error / self.dt, -p.evade_turn, p.evade_turn)
+        wander = (self.streams.uniform("evade", rows, 1)[:, 0] * 2 - 1) * p.evade_turn
+        turn = np.where(fleeing | outside, steer, wander)
+        self.evade_heading[rows] += turn * self.dt
+        speed = np.where(fleeing, p.evade_speed, p.wander_speed) * p.max_linear
+        step = (
+            speed[:, None] * self.dt * np.stack([np.cos(self.evade_heading[rows]), np.sin(self.evade_heading[rows])], 1)
+        )
+        self.target[rows] = np.clip(self.target[rows] + step, lo, hi)
+
+    def _move_targets(self, ids: np.ndarray, t: np.ndarray, advance: bool = False) -> None:
+        """Put the targets of ``ids`` where they are at episode times ``t``; ``advance``: a control step
+        passed (the evasive targets take theirs)."""
         self.target_before[ids] = self.target[ids]
+        if advance:
+            self._evade(ids)
         jitter = (self.streams.uniform("target_noise", ids, 2) * 2.0 - 1.0) * self.noise[ids, None]
         self.target[ids] = self.clean_target(ids, t) + jitter
         self.mocap_pos[ids, self._target_mocap, :2] = self.target[ids]
@@ -348,16 +478,24 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             self.ctrl[:, turn] = cmd[:, 1]
         else:
             self.ctrl[:, self._act] = self.wheel_speeds(cmd)
+        before, _ = self.robot_pose()
         self.physics_step(self.frame_skip)
-        self._move_targets(self._all, (self.steps + 1) * self.dt)
+        self._move_targets(self._all, (self.steps + 1) * self.dt, advance=True)
         pos, yaw = self.robot_pose()
+        self.path_length += np.hypot(*(pos - before).T)
         offset = self.target - pos
         distance = np.hypot(offset[:, 0], offset[:, 1])
         r_distance = self.distance_reward(distance - self.distance)
         gamma = np.mod(np.arctan2(offset[:, 1], offset[:, 0]) - yaw + np.pi, 2 * np.pi) - np.pi
         r_heading = self.heading_reward(gamma)
-        success = distance < self.p.success_radius
-        r_reach = rw["reach"] * success
+        inside = distance < self.p.success_radius
+        first = inside & ~self.reached
+        self.after_reach_steps += self.reached
+        self.tracking_steps += self.reached & inside
+        self.reached |= inside
+        self.distance_sum += distance
+        success = inside if self.p.end_on_reach else self.reached.copy()
+        r_reach = rw["reach"] * first
         self.distance = distance
         r_step = np.full(self.num_envs, rw["step_offset"])
         reward = r_distance + r_heading + r_reach + r_step
@@ -369,8 +507,13 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             "success": success,
             "distance": distance.copy(),
             "pattern": self.pattern.copy(),
+            "tracking_steps": self.tracking_steps.copy(),
+            "after_reach_steps": self.after_reach_steps.copy(),
+            "distance_sum": self.distance_sum.copy(),
+            "path_length": self.path_length.copy(),
         }
-        return reward, success.copy(), info
+        terminated = inside.copy() if self.p.end_on_reach else np.zeros(self.num_envs, bool)
+        return reward, terminated, info
 
     def distance_reward(self, growth: np.ndarray) -> np.ndarray:
         """The distance term for the change d_new - d_old (m, > 0 when the target gets farther)."""
@@ -427,7 +570,17 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
     def episode_metrics(self, info):
         out = super().episode_metrics(info)
         out["final_distance_m"] = np.asarray(info["distance"], np.float64)
-        out["time_to_target_s"] = np.where(info["success"], info["episode_length"] * self.dt, np.nan)
+        length = np.maximum(info["episode_length"], 1)
+        if self.p.end_on_reach:
+            out["time_to_target_s"] = np.where(info["success"], info["episode_length"] * self.dt, np.nan)
+        else:  # the first reach happened after_reach_steps before the end
+            first = info["episode_length"] - info["after_reach_steps"]
+            out["time_to_target_s"] = np.where(info["success"], first * self.dt, np.nan)
+            # the share of the steps after the first reach spent within the target region
+            after = info["after_reach_steps"]
+            out["tracking_share"] = np.where(after > 0, info["tracking_steps"] / np.maximum(after, 1), np.nan)
+        out["mean_distance_m"] = info["distance_sum"] / length
+        out["path_length_m"] = info["path_length"]
         return out
 
     # ---- scene -----------------------------------------------------------
