@@ -302,6 +302,76 @@ def social_nav_vs_sb3(d: dict) -> Part:
     return Part(md_table(header, rows, "lrrrl"), how, d["command"])
 
 
+KUKA_SB3_AGENTS = {
+    "ours": "ours (`experiment=kuka_dqn`, 32 batched envs)",
+    "ours_multiasync": "ours, collection beside the updates (`collector=multiasync collector.num_workers=1`)",
+    "sb3_oursettings": "SB3 DQN, our ConvTrunk and numbers (DummyVecEnv of 8 envs)",
+}
+
+
+def kuka_vs_sb3(d: dict) -> Part:
+    rows = []
+    for name, agent in d["agents"].items():
+        s = agent["summary"]
+        wall, frames_then = s["wall_s_to_target"], s["frames_to_target"]
+        reached = "no" if wall is None else f"after {wall:.0f} s ({frames_then:,} frames)"
+        best = "n/a" if s["best"] is None else f"{s['best']['success']:.2f}"
+        frames = "-" if s["frames_total"] is None else f"{s['frames_total']:,}"
+        rows.append([KUKA_SB3_AGENTS.get(name, name), frames, best, reached])
+    header = ["agent", "frames run", "best rolling success", f"{d['target']:.2f} reached"]
+    how = (
+        f"up to {d['minutes']:g} minutes of wall clock per agent, one after the other, each stopped at its "
+        f"first rolling success of the target, start-up included; {d['eval']}; {d['machine']}"
+    )
+    return Part(md_table(header, rows, "lrrl"), how, d["command"])
+
+
+def social_nav_suite(d: dict) -> Part:
+    from torchrl_nav.evaluation.suite import TABLE_METRICS
+
+    header = ["scenario", "policy", *(label for _, label, _ in TABLE_METRICS)]
+    rows = []
+    for scenario, by_policy in d["scenarios"].items():
+        for name, metrics in by_policy.items():
+            cells = [scenario, name.removeprefix("pretrained/")]
+            for key, _, digits in TABLE_METRICS:
+                mean, half = metrics.get(key, (float("nan"), float("nan")))
+                cells.append("-" if mean != mean else f"{mean:.{digits}f}")
+            rows.append(cells)
+    how = (
+        f"{d['episodes']} episodes per scenario and policy on identical cases (evaluation seed {d['seed']}, "
+        f"never used in training), each scenario a seeded family of scenarios/social_nav/; means (the JSON "
+        f"holds every 95% CI); commit {str(d.get('commit'))[:7]}"
+    )
+    return Part(md_table(header, rows, "ll" + "r" * len(TABLE_METRICS)), how, d.get("command", ""))
+
+
+def target_follow_families(d: dict) -> Part:
+    header = ["family", "policy", "success", "time to target s", "tracking", "mean distance m", "path m"]
+    rows = []
+    for family, f in d["families"].items():
+        bound = f.get("interception_bound_s")
+        for name, m in f["policies"].items():
+            rows.append(
+                [
+                    family,
+                    name.removeprefix("pretrained/"),
+                    f"{m['success'][0]:.3f}",
+                    f"{m['time_to_target_s'][0]:.1f}",
+                    f"{m['tracking_share'][0]:.3f}",
+                    f"{m['mean_distance_m'][0]:.2f}",
+                    f"{m['path_length_m'][0]:.1f}",
+                ]
+            )
+        if bound is not None:
+            rows.append([family, "lower bound (instant turns, known future)", "-", f"{bound[0]:.1f}", "-", "-", "-"])
+    how = (
+        f"{d['episodes']} episodes per family and policy on identical cases (evaluation seed {d['seed']}), the "
+        "wheeled robot, chasing on to the 120-s limit after the first reach; means (the JSON holds the 95% CIs)"
+    )
+    return Part(md_table(header, rows, "llrrrrr"), how, d["command"])
+
+
 SOCIAL_NAV_ARMS = {
     "ppo": "PPO (`experiment=social_nav_ppo`)",
     "ppo_cl": "PPO + four_stage (`experiment=social_nav_ppo_cl`)",
@@ -835,6 +905,11 @@ BLOCKS: dict[str, Block] = {
     "maze_student": Block("maze_student", maze_student),
     "maze_tabular_q": Block("maze_tabular_q", maze_tabular_q),
     "kuka_agents": Block("kuka_agents", kuka_agents),
+    "kuka_vs_sb3": Block(
+        "kuka_vs_sb3",
+        kuka_vs_sb3,
+        (("kuka_vs_sb3.png", "kuka_grasp: rolling success against wall-clock minutes, our DQN and SB3's on one net"),),
+    ),
     "kuka_throughput": Block(
         "kuka_throughput",
         kuka_throughput,

@@ -124,3 +124,27 @@ def test_both_pursuers_catch_every_catchable_family(pattern):
         policy = EXPERT_POLICIES["target_follow"][name](cfg)
         s = evaluate(policy, make_eval_env(cfg, 16, 1000, "continuous")).summary()
         assert s["success"][0] >= 0.9, (name, pattern, s["success"])
+
+
+def test_the_families_benchmark_writes_every_family_and_policy_and_a_valid_lower_bound(tmp_path):
+    from benchmarks.target_follow_families import main
+
+    d = main(
+        ["--episodes", "6", "--families", "spline", "evasive", "--policies", "pure_pursuit", "--out", str(tmp_path)]
+    )
+    assert set(d["families"]) == {"spline", "evasive"}
+    spline = d["families"]["spline"]
+    assert set(spline["policies"]) == {"pure_pursuit"}
+    # no robot reaches the target before the bound that ignores turning and acceleration
+    assert spline["interception_bound_s"][0] <= spline["policies"]["pure_pursuit"]["time_to_target_s"][0]
+    assert d["families"]["evasive"]["interception_bound_s"] is None
+    assert (tmp_path / "target_follow_families.md").read_text().count("| spline |") == 1
+
+
+def test_all_draws_the_paper_patterns_and_the_hard_families():
+    task = task_of(n=120, pattern="all")
+    task.reset()
+    counts = np.bincount(task.pattern, minlength=len(PATTERN_IDS))
+    for name in ("noisy_circle", "circle", "segment", "spline", "varying_speed", "evasive"):
+        assert counts[PATTERN_IDS[name]] >= 8, (name, counts)
+    assert counts[PATTERN_IDS["csv"]] == 0

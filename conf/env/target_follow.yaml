@@ -9,6 +9,7 @@ robot: kinematic             # kinematic: the paper's "mathematical model" (pre-
                              # wheeled: its "physics simulator" (two driven wheels, a caster, friction)
 pattern: mixed               # noisy_circle | circle | segment | mixed (one of the three per episode) | csv
                              # | spline | varying_speed | evasive | hard (one of these three per episode)
+                             # | all (one of the paper's three or the hard three per episode)
 path_file: null              # CSV of timed waypoints, header t,x,y (s, m, m), for pattern=csv: linear
                              # between waypoints, held at the last one after the end
 circle_radius: 3.0           # m (paper: 3)

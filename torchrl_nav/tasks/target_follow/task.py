@@ -70,7 +70,10 @@ from torchrl_nav.tasks.target_follow.paths import (
 ROBOTS = ("kinematic", "wheeled")
 OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
 FAR = 10.0  # m: the egocentric observation's distance scale
-PATTERN_CHOICES = ("noisy_circle", "circle", "segment", "mixed", "csv", "spline", "varying_speed", "evasive", "hard")
+PATTERN_CHOICES = (
+    *("noisy_circle", "circle", "segment", "mixed", "csv"),
+    *("spline", "varying_speed", "evasive", "hard", "all"),  # all: the paper's three and the hard three
+)
 # what each family's speed profile makes of it, against the robot's top speed (the benchmark's "catchable")
 CATCHABLE = {
     "noisy_circle": "yes: 0.3 m/s on the circle",
@@ -329,8 +332,8 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         for stream in ("pattern", "target", "target_noise"):
             self.streams.restart(stream, ids, self.episodes[ids])
         choice = self.streams.uniform("pattern", ids, 1)[:, 0]
-        if p.pattern in ("mixed", "hard"):
-            family = MIXED if p.pattern == "mixed" else HARD
+        if p.pattern in ("mixed", "hard", "all"):
+            family = {"mixed": MIXED, "hard": HARD, "all": MIXED + HARD}[p.pattern]
             names = np.array(family)[np.minimum((choice * len(family)).astype(np.int64), len(family) - 1)]
             self.pattern[ids] = [PATTERN_IDS[s] for s in names]
         else:
