@@ -906,6 +906,7 @@ BLOCKS: dict[str, Block] = {
     "maze_tabular_q": Block("maze_tabular_q", maze_tabular_q),
     "kuka_agents": Block("kuka_agents", kuka_agents),
     "target_follow_families": Block("target_follow_families", target_follow_families),
+    "social_nav_suite": Block("social_nav_suite", social_nav_suite),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",
         kuka_vs_sb3,

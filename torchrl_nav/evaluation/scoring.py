@@ -192,13 +192,14 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
         check_suite_env(cfg.suite, cfg.env)
         suite_scenarios(cfg.suite)
     entrants = [make_entrant(spec, cfg.env) for spec in t.policies]  # every entrant checked before any file
+    commit = git_commit()  # the code that plays, read before the (long) run
     if cfg.get("suite"):
         stamp = time.strftime("%Y%m%d-%H%M%S")
         out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"suite_{cfg.suite}_{stamp}.rrd"
         results = suite_results(cfg, entrants, cfg.env, out, t.episodes)
         record = suite_record(results, t.episodes, cfg.seed)
         command = "python launch/evaluate.py " + " ".join(sys.argv[1:])
-        record.update(policies=list(t.policies), commit=git_commit(), rrd=str(out), command=command)
+        record.update(policies=list(t.policies), commit=commit, rrd=str(out), command=command)
         record["sources"] = {spec: entrant_source(spec) for spec in t.policies}
         return write_suite(record, out), out
     out = Path(cfg.out) if cfg.out else Path("outputs") / "eval" / f"tournament_{time.strftime('%Y%m%d-%H%M%S')}.rrd"
@@ -214,7 +215,7 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
     record.update(
         policies=list(t.policies),
         env=OmegaConf.to_container(cfg.env),
-        commit=git_commit(),
+        commit=commit,
         rrd=str(out),
         sources={spec: entrant_source(spec) for spec in t.policies},
     )
