@@ -175,3 +175,12 @@ def test_the_robot_intrusion_reward_charges_exactly_the_robots_own_intrusions():
     new = np.where(new < 0, counts[0], new)  # an episode that restarted counts from its own start
     assert new.sum() > 0
     assert np.allclose(rewards[1] - rewards[0], -1.0 * new)
+
+
+def test_a_social_nav_tournament_prints_success_with_three_decimals():
+    from torchrl_nav.evaluation.tournament import format_tournament, run_tournament
+
+    results = run_tournament(["stand_still", "orca"], OmegaConf.merge(ENV, {"episode_seconds": 4.0}), 3, 1000)
+    table = format_tournament(results)
+    assert "success" in table.splitlines()[0]
+    assert any(line.startswith("stand_still") and "0.000 +- " in line for line in table.splitlines())

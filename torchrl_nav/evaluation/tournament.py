@@ -150,11 +150,12 @@ def tournament_record(
 
 def format_tournament(results: dict[str, EvalResult], reference: dict[str, float] | None = None) -> str:
     headline = next(iter(results.values())).headline
+    d = 3 if headline == "success" else 1  # a rate needs its third decimal (0.93 is not 0.9)
     lines = [f"{'agent':<28}{headline + ' (mean +- 95% CI)':>36}{'return':>12}{'games':>7}"]
     for name, r in sorted(results.items(), key=lambda kv: -kv[1].per_episode[headline].mean()):
         mean, half = mean_ci95(r.per_episode[headline])
         ret, _ = mean_ci95(r.per_episode["return"])
-        lines.append(f"{name:<28}{mean:>28.1f} +- {half:<4.1f}{ret:>12.0f}{len(r.per_episode[headline]):>7}")
+        lines.append(f"{name:<28}{mean:>28.{d}f} +- {half:<6.{d}f}{ret:>12.0f}{len(r.per_episode[headline]):>7}")
     if reference:
         lines.append("paper: " + ", ".join(f"{k} {v:g}" for k, v in reference.items()))
     return "\n".join(lines)
