@@ -21,7 +21,7 @@ from torchrl_nav.evaluation.evaluate import (
 )
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
-from torchrl_nav.evaluation.suite import check_suite_env, run_suite, suite_record, suite_scenarios, write_suite
+from torchrl_nav.evaluation.suite import check_suite_env, run_suite, suite_record, write_suite
 from torchrl_nav.evaluation.tournament import (
     Entrant,
     entrant_source,
@@ -190,7 +190,6 @@ def tournament(cfg: DictConfig) -> tuple[str, Path]:
     t = cfg.tournament
     if cfg.get("suite"):
         check_suite_env(cfg.suite, cfg.env)
-        suite_scenarios(cfg.suite)
     entrants = [make_entrant(spec, cfg.env) for spec in t.policies]  # every entrant checked before any file
     commit = git_commit()  # the code that plays, read before the (long) run
     if cfg.get("suite"):

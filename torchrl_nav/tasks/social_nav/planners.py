@@ -234,13 +234,18 @@ class DWA(Planner):
         w = torch.linspace(-layout.max_angular, layout.max_angular, w_samples)
         self.register_buffer("pairs", torch.cartesian_prod(v, w))  # (C, 2): every (v, w) the limits allow
         self.rollout_s, self.rollout_steps = rollout_s, rollout_steps
+        # the arcs depend only on the pairs: rolled out once, not at every step
+        self.register_buffer("times", torch.linspace(rollout_s / rollout_steps, rollout_s, rollout_steps))
+        path, final_heading = self.arcs()
+        self.register_buffer("path", path)
+        self.register_buffer("final_heading", final_heading)
         self.weights = (heading_weight, clearance_weight, speed_weight)
         self.clearance_cap, self.social_margin, self.obstacle_margin = clearance_cap, social_margin, obstacle_margin
 
     def arcs(self) -> tuple[torch.Tensor, torch.Tensor]:
         """(C, T, 2) footprint-centre positions and (C,) final headings of each (v, w) held for
         rollout_s, robot frame: the axle follows the unicycle's arc, the centre trails it."""
-        t = torch.linspace(self.rollout_s / self.rollout_steps, self.rollout_s, self.rollout_steps)
+        t = self.times
         v, w = self.pairs[:, :1], self.pairs[:, 1:]
         theta = w * t  # (C, T)
         straight = w.abs() < 1e-6
@@ -253,8 +258,7 @@ class DWA(Planner):
 
     def act(self, d: Decoded) -> torch.Tensor:
         lay = self.layout
-        path, final_heading = self.arcs()  # (C, T, 2), (C,)
-        t = torch.linspace(self.rollout_s / self.rollout_steps, self.rollout_s, self.rollout_steps)
+        path, final_heading, t = self.path, self.final_heading, self.times  # (C, T, 2), (C,), (T,)
         # clearance to LiDAR points (static) and to people walking on at their velocity, over the arc
         to_points = (path[None, :, :, None] - d.points[:, None, None]).norm(dim=-1)  # (n, C, T, P)
         to_points = to_points - lay.robot_radius - self.obstacle_margin
