@@ -244,7 +244,10 @@ def run_ours(
     print("ours:", " ".join(cmd), flush=True)
     budget = minutes * 60.0
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    # stderr to a file: a pipe nobody reads fills (64 KB) and blocks the run on its next write
+    log = run_dir.parent / "stderr.log"
+    with open(log, "wb") as err_file:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=err_file, start_new_session=True)
     curve: list[dict] = []
     seen = 0
     while True:
@@ -263,7 +266,7 @@ def run_ours(
     if proc.poll() is None:
         stop(proc)
     elif proc.returncode != 0:
-        err = proc.stderr.read().decode(errors="replace")[-3000:]
+        err = log.read_text(errors="replace")[-3000:]
         raise RuntimeError(f"train.py failed ({proc.returncode}):\n{err}")
     return {"curve": curve, "run_dir": str(run_dir), "command": " ".join(cmd)}
 

@@ -1,5 +1,5 @@
 """The command-line catalogue of bad inputs, run through the real entry points (launch/train.py,
-launch/evaluate.py, launch/export.py) in this process: every case exits with code 2 and one line
+launch/evaluate.py, launch/ship.py, launch/export.py) in this process: every case exits with code 2 and one line
 ``error: <key the user typed>=... is not allowed: ...``, prints no traceback, starts no work (the
 training loop, the evaluation and the export's scoring are replaced by functions that fail the
 test), and creates or changes nothing on disk (the working folder, the shared run and pretrained/
@@ -265,13 +265,23 @@ EVALUATE = [
     ["policy=pid", "suite=social_nav"],  # drone2d's policy on social_nav's scenarios
     ["env=social_nav", "tournament=drone2d", "suite=maze"],
 ]
-EXPORT = [
+SHIP = [
     ["{run}", "x", "--episodes", "0"],
     ["{run}", "x", "--seed", "-1"],
     ["{truncated}", "x"],
     ["{run}", "../escape"],
     ["/nonexistent", "x"],
     ["{run}", "x", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
+]
+EXPORT = [  # {a_dir}/out would be written; {binary} is a file, {run} a folder that is not an export
+    ["{run}", "--out", "{a_dir}/out", "--format", "tflite"],
+    ["{run}", "--out", "{a_dir}/out", "--episodes", "0"],
+    ["{run}", "--out", "{a_dir}/out", "--seed", "-1"],
+    ["{run}", "--out", "{binary}"],
+    ["{run}", "--out", "{run}"],
+    ["{truncated}", "--out", "{a_dir}/out"],
+    ["/nonexistent", "--out", "{a_dir}/out"],
+    ["{run}", "--out", "{a_dir}/out", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
 ]
 # the key a message must start with, where it is not the key of the case's last key=value
 KEY = {
@@ -283,6 +293,14 @@ KEY = {
     "{run} x --episodes 0": "--episodes",
     "{run} x --seed -1": "--seed",
     "{run} x --checkpoint {flipped}/checkpoints/checkpoint-000000000002": "checkpoint",
+    "--format tflite": "--format",
+    "--out {a_dir}/out --episodes 0": "--episodes",
+    "--out {a_dir}/out --seed -1": "--seed",
+    "--out {binary}": "--out",
+    "--out {run}": "--out",
+    "{truncated} --out {a_dir}/out": "run",
+    "/nonexistent --out {a_dir}/out": "run",
+    "--out {a_dir}/out --checkpoint {flipped}/checkpoints/checkpoint-000000000002": "--checkpoint",
 }
 
 
@@ -309,14 +327,21 @@ def _no_work(*_, **__):
     raise AssertionError("work started before the bad input was refused")
 
 
-SCRIPTS = {"train": "launch/train.py", "evaluate": "launch/evaluate.py", "export": "launch/export.py"}
-CASES = [("train", a) for a in TRAIN] + [("evaluate", a) for a in EVALUATE] + [("export", a) for a in EXPORT]
+SCRIPTS = {
+    "train": "launch/train.py",
+    "evaluate": "launch/evaluate.py",
+    "ship": "launch/ship.py",
+    "export": "launch/export.py",
+}
+CASES = [("train", a) for a in TRAIN] + [("evaluate", a) for a in EVALUATE]
+CASES += [("ship", a) for a in SHIP] + [("export", a) for a in EXPORT]
 
 
 @pytest.mark.parametrize("entry, args", CASES, ids=[f"{e}:{' '.join(a)}" for e, a in CASES])
 def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, shared, tmp_path, monkeypatch, capsys):
     import torchrl_nav.evaluation.export
     import torchrl_nav.evaluation.scoring
+    import torchrl_nav.evaluation.ship
     import torchrl_nav.evaluation.tournament
     import torchrl_nav.train
 
@@ -330,6 +355,7 @@ def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, share
     for module, name in (
         (torchrl_nav.train, "run_training"),
         (torchrl_nav.evaluation.scoring, "evaluate"),
+        (torchrl_nav.evaluation.ship, "evaluate"),
         (torchrl_nav.evaluation.export, "evaluate"),
         (torchrl_nav.evaluation.tournament, "evaluate"),
     ):

@@ -289,6 +289,47 @@ class MujocoTask:
             raise ConfigError("env.action_mode", "discrete", f"task {self.name} has no discrete action set")
         return self.discrete_actions
 
+    # ---- what an exported policy's policy.json says (launch/export.py) ----------------------------
+    def policy_interface(self) -> dict:
+        """The observation one sim gives and what an action does, for a robot computer without this code:
+        shape and dtype, the named fields in order (``observation_fields``), the action's bounds (or, in
+        discrete mode, the continuous action each index stands for), what it commands (``command_layout``),
+        the control period, and the settings ``torchrl_nav.deploy``'s adapter for this task reads."""
+        discrete = self.action_mode == "discrete"
+        action: dict = {
+            "kind": "discrete" if discrete else "continuous",
+            "dim": self.action_dim,
+            "low": -1.0,
+            "high": 1.0,
+            "clip": "the env clips every action to [low, high] before it acts",
+            **self.command_layout(),
+        }
+        if discrete:
+            action["table"] = self.action_set().tolist()
+            action["index"] = "the model outputs a one-hot vector; its argmax indexes the table's rows"
+        return {
+            "observation": {
+                "shape": list(self.observation_shape),
+                "dtype": np.dtype(self.obs_dtype).name,
+                "fields": self.observation_fields(),
+            },
+            "action": action,
+            "control_period_s": self.frame_skip * float(self.model.opt.timestep),
+            "adapter": self.adapter_params(),
+        }
+
+    def observation_fields(self) -> list[dict]:
+        """One sim's observation as named fields in order: name, size, unit and the scaling applied."""
+        return [{"name": "observation", "size": self.obs_dim}]
+
+    def command_layout(self) -> dict:
+        """What a continuous action in [-1, 1] commands (keys merged into policy.json's action)."""
+        return {}
+
+    def adapter_params(self) -> dict:
+        """The settings torchrl_nav.deploy's adapter for this task needs (empty: no adapter)."""
+        return {}
+
     # ---- evaluation ------------------------------------------------------
     eval_params: dict = {}  # parameter overrides for evaluation episodes (e.g. drone2d's 100-s game)
     fixed_case: str = ""  # what makes every episode the same case (a text maze, a CSV path), or "" when they vary

@@ -156,6 +156,14 @@ def clearance(points: np.ndarray, shapes: Shapes) -> np.ndarray:
     return out
 
 
+def to_frame(vectors: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """World-frame vectors (n, ..., 2) in the frames of headings ``yaw`` (n,): x ahead, y left."""
+    c = np.cos(yaw).reshape(-1, *([1] * (vectors.ndim - 2)))
+    s = np.sin(yaw).reshape(c.shape)
+    x, y = vectors[..., 0], vectors[..., 1]
+    return np.stack([c * x + s * y, -s * x + c * y], axis=-1)
+
+
 def wrap_angle(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 

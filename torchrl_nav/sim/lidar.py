@@ -120,6 +120,37 @@ class Lidar:
         _out_of_range(dist, geom, self.p.range_max)
         return dist, geom
 
+    def interface(self) -> dict:
+        """How a robot's scan becomes the policy's sectors (policy.json; torchrl_nav.deploy.lidar applies it):
+        each sector covers [low, high) of bearing from the heading (rad, counter-clockwise), the beams cast
+        here lie inside, and a sector reads the nearest return among the beams that fall in it."""
+        per = self.p.beams // self.p.policy_beams
+        step = float(self.angles[1] - self.angles[0]) if self.p.beams > 1 else float(self.p.fov)
+        first, last = self.angles[::per], self.angles[per - 1 :: per]
+        return {
+            "sectors": self.p.policy_beams,
+            "sector_low_rad": (first - step / 2).tolist(),
+            "sector_high_rad": (last + step / 2).tolist(),
+            "range_min": self.p.range_min,
+            "range_max": self.p.range_max,
+            "scale": self.p.scale,
+            "trained_beams": self.p.beams,
+            "fov_rad": float(self.p.fov),
+        }
+
+    def field(self) -> dict:
+        """The sectors as one field of policy.json's observation."""
+        if self.p.scale == "log":
+            scaling = "log(clip(d, range_min, range_max) / range_min) / log(range_max / range_min)"
+        else:
+            scaling = "clip(d, range_min, range_max) / range_max"
+        return {
+            "name": "lidar_sectors",
+            "size": self.p.policy_beams,
+            "unit": "m before scaling",
+            "scaling": f"{scaling}; d is the nearest return in the sector (none: range_max)",
+        }
+
     def observe(self, dist: np.ndarray) -> np.ndarray:
         """(n, policy_beams) in [0, 1]: each sector's nearest return, scaled by ``scale``."""
         sectors = dist.reshape(dist.shape[0], self.p.policy_beams, -1).min(axis=2)

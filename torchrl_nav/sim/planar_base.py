@@ -23,6 +23,18 @@ class UnicycleCommands:
         v = action[:, 0] if self.p.reverse else (action[:, 0] + 1.0) / 2.0
         return np.stack([v * self.p.max_linear, action[:, 1] * self.p.max_angular], axis=1)
 
+    def command_layout(self) -> dict:
+        """What ``commands`` does, as data (policy.json; torchrl_nav.deploy.Policy.command applies it)."""
+        return {
+            "command": "unicycle",
+            "command_names": ["v_m_per_s", "w_rad_per_s"],
+            "max_linear": float(self.p.max_linear),
+            "max_angular": float(self.p.max_angular),
+            "reverse": bool(self.p.reverse),
+            "mapping": ("v = a0 * max_linear" if self.p.reverse else "v = (a0 + 1) / 2 * max_linear")
+            + ", w = a1 * max_angular (w > 0 turns left), held for one control period",
+        }
+
 
 class PlanarBase(UnicycleCommands):
     """Pose, velocity and drive helpers for a MujocoTask whose first three joints are the planar base

@@ -48,8 +48,12 @@ def register_task(name: str, target: str, gym_id: str | None = None) -> None:
 
 def register_gym_ids() -> None:
     """Every task as a Gymnasium id (``gymnasium.make("torchrl_nav/Drone2D-v0")``); the task itself is
-    built only when an env is made."""
-    import gymnasium as gym
+    built only when an env is made.  Without Gymnasium (a robot computer with only what torchrl_nav.deploy
+    needs) there is nothing to register."""
+    try:
+        import gymnasium as gym
+    except ImportError:
+        return
 
     for name, entry in TASKS.items():
         if entry.gym_id not in gym.registry:

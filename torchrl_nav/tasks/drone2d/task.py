@@ -225,6 +225,28 @@ class Drone2DTask(MujocoTask):
         observe(self.qpos, self.qvel, self.balloon, self.obs_scale, obs)
         return obs
 
+    # ---- policy.json -------------------------------------------------------
+    def observation_fields(self) -> list[dict]:
+        scale = f"/ {self.obs_scale} m (the balloon area's half extent)"
+        return [
+            {"name": "balloon_offset_world", "size": 2, "unit": "m", "scaling": f"(dx, dz) world frame {scale}"},
+            {"name": "balloon_offset_body", "size": 2, "unit": "m", "scaling": f"(dx, dz) body frame {scale}"},
+            {"name": "velocity", "size": 2, "unit": "m/s", "scaling": "(vx, vz) world frame / 5"},
+            {"name": "pitch_sin", "size": 1, "unit": "", "scaling": "sin of the pitch angle"},
+            {"name": "pitch_cos", "size": 1, "unit": "", "scaling": "cos of the pitch angle"},
+            {"name": "pitch_rate", "size": 1, "unit": "rad/s", "scaling": "/ 5"},
+        ]
+
+    def command_layout(self) -> dict:
+        return {
+            "command": "thrusts",
+            "command_names": ["left_N", "right_N"],
+            "hover_force_N": float(self.hover_force),
+            "diff_force_N": float(self.diff_force),
+            "mapping": "left = hover (1 + a0) + diff a1 * side_left, right = hover (1 + a0) + diff a1 * side_right",
+            "sides": [float(x) for x in np.ravel(self._left_right)],
+        }
+
     # ---- evaluation --------------------------------------------------------
     eval_params = {"mode": "game"}
     headline_metric = "balloons_per_100s"

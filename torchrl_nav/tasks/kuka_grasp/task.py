@@ -388,6 +388,28 @@ class KukaGraspTask(MujocoTask):
         else:
             self._image[ids] = rgb
 
+    def observation_fields(self) -> list[dict]:
+        channels = "gray (ITU-R 601 luma of RGB, rounded)" if self.p.grayscale else "RGB"
+        return [
+            {
+                "name": "image",
+                "size": self.obs_dim,
+                "unit": "uint8",
+                "scaling": f"the wrist camera's {channels} image, channels first; the model scales it itself",
+            }
+        ]
+
+    def command_layout(self) -> dict:
+        p = self.p
+        return {
+            "command": "end_effector_step",
+            "command_names": ["dx_m", "dy_m", "d_angle_rad"],
+            "scale": [p.move_step, p.move_step, p.rotate_step],
+            "mapping": f"dx = {p.move_step} a0, dy = {p.move_step} a1 (m, the tray's frame), d_angle = "
+            f"{p.rotate_step} a2 (rad, wrist); the gripper descends {p.descent} m a step by itself and closes "
+            f"at {p.grasp_height} m above the tray",
+        }
+
     def _observe(self) -> np.ndarray:
         self._render(self._all)
         self._obs = self._image.copy()  # a fresh array per call: torch tensors made from it share its memory

@@ -528,6 +528,39 @@ class MazeTask(PlanarBase, MujocoTask):
         feats = np.stack([v, w, np.sin(v), np.cos(v), np.sin(w), np.cos(w), dv, dw], axis=1)
         return np.concatenate([ranges, feats], axis=1).astype(np.float32)
 
+    # ---- policy.json -------------------------------------------------------
+    def observation_fields(self) -> list[dict]:
+        n, a = "/ max_linear", "/ max_angular"
+        return [
+            self.lidar.field(),
+            {"name": "v", "size": 1, "unit": "m/s", "scaling": f"{n} (forward speed, odometry)"},
+            {"name": "w", "size": 1, "unit": "rad/s", "scaling": f"{a} (yaw rate, odometry)"},
+            {"name": "sin_v", "size": 1, "unit": "", "scaling": f"sin(v {n})"},
+            {"name": "cos_v", "size": 1, "unit": "", "scaling": f"cos(v {n})"},
+            {"name": "sin_w", "size": 1, "unit": "", "scaling": f"sin(w {a})"},
+            {"name": "cos_w", "size": 1, "unit": "", "scaling": f"cos(w {a})"},
+            {"name": "dv", "size": 1, "unit": "m/s", "scaling": f"(v - v one control period before) {n}"},
+            {"name": "dw", "size": 1, "unit": "rad/s", "scaling": f"(w - w one control period before) {a}"},
+        ]
+
+    def adapter_params(self) -> dict:
+        return {
+            "task": "maze",
+            "lidar": self.lidar.interface(),
+            "max_linear": float(self.p.max_linear),
+            "max_angular": float(self.p.max_angular),
+        }
+
+    def robot_sensors(self) -> list[dict]:
+        """What each sim's robot senses, as torchrl_nav.deploy's MazeAdapter takes it: the raw fan (inf: no
+        return) with its beam angles and odometry."""
+        angles = self.lidar.angles
+        step = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
+        return [
+            {"ranges": self.scan[i], "angle_min": float(angles[0]), "angle_increment": step, "velocity": self.vel[i]}
+            for i in range(self.num_envs)
+        ]
+
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"
 

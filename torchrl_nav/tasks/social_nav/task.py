@@ -31,7 +31,7 @@ effect at each sim's next reset, so a curriculum can change them between episode
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import ClassVar
 
 import numpy as np
@@ -48,7 +48,7 @@ from torchrl_nav.schema import (
     non_negative,
     positive,
 )
-from torchrl_nav.sim.geometry2d import Shapes, place_points
+from torchrl_nav.sim.geometry2d import Shapes, place_points, to_frame
 from torchrl_nav.sim.lidar import Lidar, LidarParams
 from torchrl_nav.sim.planar_base import PlanarBase
 from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams
@@ -686,6 +686,65 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     def _observe_after_reset(self, ids: np.ndarray) -> np.ndarray:
         return self._observe(None if len(ids) == self.num_envs else ids)
+
+    # ---- policy.json -------------------------------------------------------
+    def observation_fields(self) -> list[dict]:
+        frame = "in the LiDAR's frame (x ahead, y left; the footprint centre)"
+        return [
+            self.lidar.field(),
+            {"name": "v", "size": 1, "unit": "m/s", "scaling": "/ max_linear (forward speed, odometry)"},
+            {"name": "w", "size": 1, "unit": "rad/s", "scaling": "/ max_angular (yaw rate, odometry)"},
+            {"name": "goal_distance", "size": 1, "unit": "m", "scaling": "/ goal_scale_m"},
+            {"name": "goal_bearing_sin", "size": 1, "unit": "", "scaling": f"sin of the goal's bearing {frame}"},
+            {"name": "goal_bearing_cos", "size": 1, "unit": "", "scaling": "cos of the goal's bearing"},
+            {
+                "name": "people",
+                "size": 5 * self.observed_people,
+                "unit": "m, m/s",
+                "scaling": f"the {self.observed_people} nearest people, nearest first, each x / range_max, "
+                f"y / range_max, vx, vy (m/s) {frame} and 1; empty slots are 0",
+            },
+        ]
+
+    def command_layout(self) -> dict:
+        out = super().command_layout()
+        stop = self.safety_stop_params
+        out["safety_stop"] = asdict(stop) if stop.enabled else None
+        return out
+
+    def adapter_params(self) -> dict:
+        return {
+            "task": "social_nav",
+            "lidar": self.lidar.interface(),
+            "max_linear": float(self.p.max_linear),
+            "max_angular": float(self.p.max_angular),
+            "goal_scale_m": self._diag,
+            "people_slots": int(self.observed_people),
+            "people_scale_m": float(self.lidar_params.range_max),
+        }
+
+    def robot_sensors(self) -> list[dict]:
+        """What each sim's robot senses, as torchrl_nav.deploy's SocialNavAdapter takes it: the raw scan
+        (inf: no return) with its beam angles, odometry, the goal and the tracked people in the LiDAR's
+        frame (the observation is computed from the same quantities)."""
+        pos, yaw = self.robot_pose()
+        goal = to_frame(self.goal - pos, yaw)
+        people = to_frame(self.crowd.pos - pos[:, None], yaw)
+        people_vel = to_frame(self.crowd.vel, yaw)
+        velocity = self.robot_velocity()
+        angles = self.lidar.angles
+        return [
+            {
+                "ranges": self.scan[i],
+                "angle_min": float(angles[0]),
+                "angle_increment": float(angles[1] - angles[0]),
+                "velocity": velocity[i],
+                "goal": goal[i],
+                "people": people[i][self.crowd.active[i]],
+                "people_velocity": people_vel[i][self.crowd.active[i]],
+            }
+            for i in range(self.num_envs)
+        ]
 
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"

@@ -52,6 +52,7 @@ import numpy as np
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
+from torchrl_nav.sim.geometry2d import to_frame
 from torchrl_nav.sim.planar_base import UnicycleCommands
 from torchrl_nav.tasks.target_follow.paths import (
     HARD,
@@ -566,6 +567,53 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         obs[:, 8] = -s * vel[:, 0] + c * vel[:, 1]
         self._obs = obs
         return obs
+
+    # ---- policy.json -------------------------------------------------------
+    def observation_fields(self) -> list[dict]:
+        if self.p.observation != "egocentric":
+            world = "in the world frame (x, y; z up)"
+            return [
+                {"name": "position", "size": 3, "unit": "m", "scaling": f"the robot's base {world}"},
+                {"name": "orientation", "size": 4, "unit": "", "scaling": "the base's quaternion (w, x, y, z)"},
+                {"name": "linear_velocity", "size": 3, "unit": "m/s", "scaling": world},
+                {"name": "angular_velocity", "size": 3, "unit": "rad/s", "scaling": world},
+                {"name": "target", "size": 2, "unit": "m", "scaling": f"the target's position {world}"},
+            ]
+        frame = "in the robot's frame (x ahead, y left)"
+        return [
+            {"name": "target_x", "size": 1, "unit": "m", "scaling": f"/ target_scale_m, {frame}"},
+            {"name": "target_y", "size": 1, "unit": "m", "scaling": f"/ target_scale_m, {frame}"},
+            {"name": "target_distance", "size": 1, "unit": "m", "scaling": "/ target_scale_m"},
+            {"name": "heading_error_sin", "size": 1, "unit": "", "scaling": "sin of the target's bearing"},
+            {"name": "heading_error_cos", "size": 1, "unit": "", "scaling": "cos of the target's bearing"},
+            {"name": "v", "size": 1, "unit": "m/s", "scaling": "/ max_linear (forward speed, odometry)"},
+            {"name": "w", "size": 1, "unit": "rad/s", "scaling": "/ max_angular (yaw rate, odometry)"},
+            {"name": "target_vx", "size": 1, "unit": "m/s", "scaling": f"the target's velocity {frame}"},
+            {"name": "target_vy", "size": 1, "unit": "m/s", "scaling": f"the target's velocity {frame}"},
+        ]
+
+    def adapter_params(self) -> dict:
+        if self.p.observation != "egocentric":
+            return {}  # the paper's world-frame observation: nothing to adapt, the robot gives it as is
+        return {
+            "task": "target_follow",
+            "target_scale_m": FAR,
+            "max_linear": float(self.p.max_linear),
+            "max_angular": float(self.p.max_angular),
+        }
+
+    def robot_sensors(self) -> list[dict]:
+        """What each sim's robot senses, as torchrl_nav.deploy's TargetFollowAdapter takes it: the target's
+        position and velocity in the robot's frame (a tracker's output) and odometry."""
+        pos, yaw = self.robot_pose()
+        _, _, lin, ang = self.robot_state()
+        target = to_frame(self.target - pos, yaw)
+        target_vel = to_frame((self.target - self.target_before) / self.dt, yaw)
+        v = to_frame(lin[:, :2], yaw)[:, 0]
+        return [
+            {"target": target[i], "target_velocity": target_vel[i], "velocity": (v[i], ang[i, 2])}
+            for i in range(self.num_envs)
+        ]
 
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"

@@ -9,7 +9,7 @@ import pytest
 
 from torchrl_nav.config import plan_run
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.evaluation import export
+from torchrl_nav.evaluation import ship
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.tournament import entrant_source, run_tournament
 from torchrl_nav.train import run_training
@@ -17,7 +17,7 @@ from torchrl_nav.train import run_training
 from conftest import TINY, make_cfg
 
 # one worker runs the whole module, so its module fixture (the slow part) is built once under pytest -n
-pytestmark = pytest.mark.xdist_group("export")
+pytestmark = pytest.mark.xdist_group("ship")
 
 SAC = [
     "algo=sac",
@@ -33,21 +33,21 @@ SAC = [
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     # one tiny run for the module (tests that change it work on a copy)
-    plan = plan_run(make_cfg(TINY + [f"run_dir={tmp_path_factory.mktemp('export') / 'run'}", *SAC]))
+    plan = plan_run(make_cfg(TINY + [f"run_dir={tmp_path_factory.mktemp('ship') / 'run'}", *SAC]))
     run_training(plan)
     return plan
 
 
-def test_export_of_the_best_checkpoint_records_which_evaluation_it_was(trained, tmp_path, monkeypatch):
-    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
-    manifest = export.export_run(trained.run_dir, "best_sac", episodes=4, seed=2000, checkpoint="best")
+def test_shipping_the_best_checkpoint_records_which_evaluation_it_was(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(ship, "PRETRAINED", tmp_path / "pretrained")
+    manifest = ship.ship_run(trained.run_dir, "best_sac", episodes=4, seed=2000, checkpoint="best")
     best = json.loads((trained.run_dir / "checkpoints" / "best.json").read_text())
     assert manifest["checkpoint_metadata"]["best"] == best
     assert manifest["checkpoint"] == f"checkpoint-{best['iteration']:012d}"
     assert manifest["evaluation"]["seed"] == 2000 and manifest["produced_by"][0]["seed"] == trained.cfg.seed
     cfg, _, _, path = load_trained_agent(tmp_path / "pretrained" / "best_sac")
     assert path.name == manifest["checkpoint"] and cfg.algo.name == "sac"
-    newest = export.export_run(trained.run_dir, "newest_sac", episodes=4)
+    newest = ship.ship_run(trained.run_dir, "newest_sac", episodes=4)
     assert newest["checkpoint"].startswith("checkpoint-")
     # a tournament names how each trained entrant was made
     shipped = entrant_source(str(tmp_path / "pretrained" / "best_sac"))
@@ -56,12 +56,12 @@ def test_export_of_the_best_checkpoint_records_which_evaluation_it_was(trained, 
     assert entrant_source("pid") is None
 
 
-def test_export_of_best_without_one_is_one_sentence(trained, tmp_path, monkeypatch):
-    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
+def test_shipping_best_without_one_is_one_sentence(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(ship, "PRETRAINED", tmp_path / "pretrained")
     run = shutil.copytree(trained.run_dir, tmp_path / "run")
     shutil.rmtree(run / "checkpoints" / "best")
     with pytest.raises(ConfigError, match="checkpoints/best"):
-        export.export_run(run, "x", episodes=4, checkpoint="best")
+        ship.ship_run(run, "x", episodes=4, checkpoint="best")
     assert not (tmp_path / "pretrained").exists()  # nothing was written
 
 
@@ -71,21 +71,21 @@ def test_a_tournament_entrant_can_be_one_checkpoint_of_a_run(trained):
     assert set(results) == {f"{trained.run_dir.name}/best", trained.run_dir.name}
 
 
-def test_a_failed_export_leaves_the_shipped_policy_as_it_was(trained, tmp_path, monkeypatch):
-    monkeypatch.setattr(export, "PRETRAINED", tmp_path / "pretrained")
-    first = export.export_run(trained.run_dir, "sac", episodes=4)
+def test_a_failed_ship_leaves_the_shipped_policy_as_it_was(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(ship, "PRETRAINED", tmp_path / "pretrained")
+    first = ship.ship_run(trained.run_dir, "sac", episodes=4)
     shipped = sorted(p.relative_to(tmp_path) for p in (tmp_path / "pretrained").rglob("*"))
 
     def broken_save(self, path):
         raise OSError("disk full")
 
     with monkeypatch.context() as patched, pytest.raises(OSError, match="disk full"):
-        patched.setattr(export.Checkpoint, "save", broken_save)
-        export.export_run(trained.run_dir, "sac", episodes=4, seed=2000)
+        patched.setattr(ship.Checkpoint, "save", broken_save)
+        ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000)
     manifest = json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text())
     assert manifest == first  # the old manifest and weights are still what loads
     assert load_trained_agent(tmp_path / "pretrained" / "sac")[3].name == first["checkpoint"]
-    # a later export that succeeds replaces it whole
-    again = export.export_run(trained.run_dir, "sac", episodes=4, seed=2000)
+    # a later ship that succeeds replaces it whole
+    again = ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000)
     assert json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text()) == again
     assert [p.name for p in (tmp_path / "pretrained").iterdir()] == ["sac"], shipped

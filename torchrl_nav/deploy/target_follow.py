@@ -1,0 +1,36 @@
+"""target_follow's egocentric observation from what a robot has: the target's position and velocity in
+the robot's frame (a tracker's output) and odometry.  The arithmetic is the task's own
+(``TargetFollowTask._observe_egocentric``); tests/test_deploy.py checks the two agree."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from torchrl_nav.deploy.policy import Policy
+
+
+class TargetFollowAdapter:
+    def __init__(self, policy: Policy):
+        params = policy.spec.get("adapter", {})
+        if params.get("task") != "target_follow":
+            raise ValueError(f"a target_follow adapter for a {policy.task} policy (or its world-frame observation)")
+        self.policy = policy
+        self.p = params
+
+    def observation(self, target, target_velocity, velocity) -> np.ndarray:
+        """``target``: (x, y) m in the robot's frame (x ahead, y left); ``target_velocity``: the target's own
+        velocity over the ground (m/s) in that frame; ``velocity``: odometry (v m/s, w rad/s)."""
+        p, far = self.p, self.p["target_scale_m"]
+        x, y = (float(c) for c in target)
+        bearing = math.atan2(y, x)
+        v, w = (float(c) for c in velocity)
+        vx, vy = (float(c) for c in target_velocity)
+        values = [x / far, y / far, math.hypot(x, y) / far, math.sin(bearing), math.cos(bearing)]
+        values += [v / p["max_linear"], w / p["max_angular"], vx, vy]
+        return np.asarray(values, np.float32)
+
+    def act(self, *args, **kwargs) -> np.ndarray:
+        """(v m/s, w rad/s) for the robot's velocity controller, held for one control period."""
+        return self.policy.command(self.policy.act(self.observation(*args, **kwargs)))

@@ -1,0 +1,84 @@
+"""Ship a trained policy: pretrained/<name>/ with its config, its network weights (no
+optimiser, no replay buffer) and a manifest of the exact command, commit, seed and score."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+from torchrl.checkpoint import Checkpoint
+
+from torchrl_nav.checkpoints import VerifiedCheckpoint
+from torchrl_nav.config import SEED
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.evaluation.best_policy import BEST, best_info
+from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+from torchrl_nav.evaluation.loading import load_trained_agent
+from torchrl_nav.paths import PRETRAINED_DIR
+from torchrl_nav.schema import Int
+
+PRETRAINED = PRETRAINED_DIR
+
+
+def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, checkpoint: str | None = None) -> dict:
+    """Copy ``run``'s newest checkpoint (or ``checkpoint``: a path, or "best" for the run's best periodic
+    evaluation, checkpoints/best) to pretrained/``name``, scored over ``episodes`` from ``seed``.  The
+    best checkpoint was picked on the training run's own evaluation episodes: score it from another
+    seed for an unbiased number."""
+    if not name or Path(name).name != name or name in (".", ".."):
+        raise ConfigError("name", name, "it must be a plain folder name under pretrained/")
+    Int(ge=1).check("--episodes", episodes)
+    SEED.check("--seed", seed)
+    run = Path(run)
+    if not (run / "run.json").is_file():
+        raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
+    if checkpoint == BEST:
+        checkpoint = run / "checkpoints" / BEST
+        if not checkpoint.is_dir():
+            raise ConfigError("checkpoint", "best", f"{run} has no checkpoints/best (runs with checkpoint.keep_best)")
+    cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint)
+    result = evaluate(agent.eval_policy, make_eval_env(cfg.env, episodes, seed, action_mode))
+
+    # written into a staging folder and swapped in at the end: a failed export leaves the shipped policy as it was
+    final, out = PRETRAINED / name, PRETRAINED / f".{name}.partial"
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "checkpoints").mkdir(parents=True)
+    shutil.copy(run / "config.yaml", out / "config.yaml")
+    progress = Checkpoint.manifest(ckpt).get("metadata", {})
+    saved_as = ckpt.name
+    best = best_info(ckpt)
+    if best is not None:  # which evaluation it was: iteration, frames, score
+        progress = {**progress, "best": best}
+        # named like a rotated checkpoint of that iteration, so the folder resolves as any run's does
+        saved_as = f"checkpoint-{progress['best']['iteration']:012d}"
+    VerifiedCheckpoint(loss=agent.loss).save(out / "checkpoints" / saved_as)
+    summary = {k: {"mean": m, "ci95": h} for k, (m, h) in result.summary().items()}
+    manifest = {
+        "name": name,
+        "env": cfg.env.name,
+        "algo": cfg.algo.name,
+        "produced_by": json.loads((run / "run.json").read_text()),
+        "checkpoint": saved_as,
+        "checkpoint_metadata": progress,
+        "evaluation": {
+            "episodes": episodes,
+            "seed": seed,
+            "metrics": summary,
+            "command": f"python launch/evaluate.py run=pretrained/{name} episodes={episodes} seed={seed}",
+        },
+        "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    if final.exists():
+        replaced = PRETRAINED / f".{name}.replaced"
+        if replaced.exists():
+            shutil.rmtree(replaced)
+        final.rename(replaced)
+        out.rename(final)
+        shutil.rmtree(replaced)
+    else:
+        out.rename(final)
+    return manifest
