@@ -46,6 +46,10 @@ SUITE: dict[str, tuple[list[str] | None, list[str]]] = {
     "target_follow_transfer": (None, []),
     "kuka_agents": (None, []),
     "drone2d_agents": (None, []),
+    "deploy": (
+        ["--policies", "target_follow_wheeled", "--observations", "200", "--repeats", "300", "--episodes", "0"],
+        [],
+    ),
 }
 TAKES_OUT = set(SUITE) - {"drone2d_vs_sb3"}
 

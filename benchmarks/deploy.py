@@ -30,18 +30,22 @@ from benchmarks.harness import REPO, machine_info, markdown_table
 POLICIES = sorted(p.name for p in (REPO / "pretrained").iterdir() if (p / "manifest.json").is_file())
 
 
-def recorded_observations(agent, env, count: int):
-    """``count`` observations from ``env`` while ``agent``'s deterministic actor drives (episodes restart)."""
+def recorded_observations(agent, env, graph, count: int):
+    """``count`` (observations, the model's inputs for them) from ``env`` while ``agent``'s deterministic
+    actor drives (episodes restart); the inputs are the camera frames of an image task."""
     import torch
     from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-    rows, td = [], env.reset()
+    from torchrl_nav.evaluation.export import model_inputs
+
+    rows, inputs, td = [], [], env.reset()
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
         while sum(len(r) for r in rows) < count:
             rows.append(td.select(*agent.eval_policy.in_keys).clone())
+            inputs.append(model_inputs(graph, env, td).clone())
             td = agent.eval_policy(td)
             _, td = env.step_and_maybe_reset(td)
-    return torch.cat(rows)[:count]
+    return torch.cat(rows)[:count], torch.cat(inputs)[:count]
 
 
 def latency(call, repeats: int) -> dict:
@@ -63,13 +67,15 @@ def one_policy(name: str, observations: int, repeats: int, episodes: int, workdi
     from torchrl_nav.deploy import Policy
     from torchrl_nav.evaluation.deployed import DeployedPolicy
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-    from torchrl_nav.evaluation.export import export_policy, model_actions, torchrl_actions
+    from torchrl_nav.evaluation.export import export_policy, exported_graph, model_actions, torchrl_actions
     from torchrl_nav.evaluation.loading import load_trained_agent
 
     run = REPO / "pretrained" / name
     cfg, mode, agent, _ = load_trained_agent(run)
     actor = agent.eval_policy.eval()
-    recorded = recorded_observations(agent, make_eval_env(cfg.env, 50, 3000, mode), observations)
+    env = make_eval_env(cfg.env, 50, 3000, mode)
+    graph = exported_graph(actor, env.task.policy_interface()["observation"]["camera"])
+    recorded, inputs = recorded_observations(agent, env, graph, observations)
     reference = torchrl_actions(actor, recorded)
     out: dict = {"observations": int(recorded.shape[0]), "formats": {}}
     for fmt in ("onnx", "torchscript"):
@@ -78,15 +84,15 @@ def one_policy(name: str, observations: int, repeats: int, episodes: int, workdi
         export_policy(run, folder, fmt, episodes=4, seed=1000)
         seconds = time.perf_counter() - start
         model = folder / ("policy.onnx" if fmt == "onnx" else "policy.pt")
-        actions = model_actions(fmt, model, list(actor.in_keys), recorded)
+        actions = model_actions(fmt, model, list(graph.in_keys), inputs)
         diff = np.abs(actions.astype(np.float64) - reference.astype(np.float64)).max()
         out["formats"][fmt] = {"max_abs_difference": float(diff), "export_s": seconds}
         print(name, fmt, f"max |diff| {diff:.2e}", f"export {seconds:.1f} s")
 
-    one = recorded[0]
     key = actor.in_keys[0]
+    obs = recorded[0][key].numpy()  # what the actor reads
+    frame = inputs[0][graph.in_keys[0]].numpy()  # what the model reads (the same, or the camera frame)
     policy = Policy.load(workdir / f"{name}_onnx")
-    obs = one[key].numpy()
     scripted = torch.jit.load(str(workdir / f"{name}_torchscript" / "policy.pt"))
 
     def torchrl_call():
@@ -95,12 +101,12 @@ def one_policy(name: str, observations: int, repeats: int, episodes: int, workdi
 
     def script_call():
         with torch.no_grad():
-            scripted(torch.as_tensor(obs))
+            scripted(torch.as_tensor(frame))
 
-    feed = {policy.input_name: obs}
+    feed = {policy.input_name: frame}
     out["latency"] = {
         "torchrl_actor": latency(torchrl_call, repeats),
-        "deploy_policy_act": latency(lambda: policy.act(obs), repeats),
+        "deploy_policy_act": latency(lambda: policy.act(frame), repeats),
         "onnxruntime_run": latency(lambda: policy.session.run(None, feed), repeats),
         "torchscript": latency(script_call, repeats),
     }

@@ -372,6 +372,45 @@ def target_follow_families(d: dict) -> Part:
     return Part(md_table(header, rows, "llrrrrr"), how, d["command"])
 
 
+def deploy(d: dict) -> Part:
+    header = ["policy", "ONNX max abs diff", "TorchScript max abs diff", "TorchRL actor us"]
+    header += ["deploy Policy.act us", "onnxruntime run us", "TorchScript us"]
+    rows = []
+    for name, p in d["policies"].items():
+        lat = p["latency"]
+        cells = [name, f"{p['formats']['onnx']['max_abs_difference']:.1e}"]
+        cells.append(f"{p['formats']['torchscript']['max_abs_difference']:.1e}")
+        for k in ("torchrl_actor", "deploy_policy_act", "onnxruntime_run", "torchscript"):
+            cells.append(f"{lat[k]['median_us']:.0f} (p99 {lat[k]['p99_us']:.0f})")
+        rows.append(cells)
+    lines = md_table(header, rows, "lrrrrrr")
+    adapted = [(n, p["adapter_evaluation"]) for n, p in d["policies"].items() if "adapter_evaluation" in p]
+    if adapted:
+        sub = [
+            [
+                n,
+                str(a["episodes"]),
+                ci(*a["torchrl_success"]),
+                ci(*a["deployed_success"]),
+                f"{a['same_outcome_share']:.3f}",
+            ]
+            for n, a in adapted
+        ]
+        lines += [""]
+        lines += md_table(
+            ["social_nav policy", "episodes", "TorchRL actor success", "through the adapter", "same outcome"],
+            sub,
+            "lrrrr",
+        )
+    how = (
+        f"{d['observations']} observations per policy recorded from its env while the TorchRL actor drives (max abs "
+        f"difference of the actions); one decision at batch 1, {d['repeats']} calls, one thread, median (p99) in "
+        "microseconds; social_nav: the same evaluation cases (seed 2000) scored by the actor on the task's "
+        "observation and by the ONNX model fed by SocialNavAdapter from the simulated scan, odometry, goal and people"
+    )
+    return Part(lines, how, d["command"])
+
+
 SOCIAL_NAV_ARMS = {
     "ppo": "PPO (`experiment=social_nav_ppo`)",
     "ppo_cl": "PPO + four_stage (`experiment=social_nav_ppo_cl`)",
@@ -907,6 +946,7 @@ BLOCKS: dict[str, Block] = {
     "kuka_agents": Block("kuka_agents", kuka_agents),
     "target_follow_families": Block("target_follow_families", target_follow_families),
     "social_nav_suite": Block("social_nav_suite", social_nav_suite),
+    "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",
         kuka_vs_sb3,

@@ -18,7 +18,15 @@ from torchrl_nav.deploy import ADAPTERS, Policy, ScanSectors
 from torchrl_nav.evaluation import export
 from torchrl_nav.evaluation.deployed import DeployedPolicy
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-from torchrl_nav.evaluation.export import export_policy, model_actions, torchrl_actions
+from torchrl_nav.evaluation.export import (
+    CAMERA_KEY,
+    CameraImage,
+    export_policy,
+    exported_graph,
+    model_actions,
+    model_inputs,
+    torchrl_actions,
+)
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.paths import PRETRAINED_DIR, REPO_ROOT
 
@@ -30,6 +38,7 @@ EXPORTS = {  # shipped policies of the three adapted tasks and an image policy
     "maze_student": "onnx",
     "target_follow_wheeled": "torchscript",
     "kuka_dqn": "onnx",
+    "drone2d_sac_d003": "torchscript",  # a tanh-squashed Gaussian: its custom autograd tanh must export too
 }
 
 
@@ -46,42 +55,49 @@ def exported(tmp_path_factory):
 
 
 def recorded(name: str, rows: int = 8, steps: int = 6):
-    """(actor, observations seen while the actor drives its env, the env): ``rows * steps`` observations."""
+    """(actor, its observations, the model's inputs for them: the same or, for an image task, the camera
+    frames) seen while the actor drives its env: ``rows * steps`` of each."""
     cfg, mode, agent, _ = load_trained_agent(PRETRAINED_DIR / name)
     actor = agent.eval_policy.eval()
     env = make_eval_env(cfg.env, rows, 3000, mode)
-    td, seen = env.reset(), []
+    graph = exported_graph(actor, env.task.policy_interface()["observation"]["camera"])
+    td, seen, inputs = env.reset(), [], []
     for _ in range(steps):
         seen.append(td.select(*actor.in_keys).clone())
+        inputs.append(model_inputs(graph, env, td).clone())
         with torch.no_grad():
             td = actor(td)
         _, td = env.step_and_maybe_reset(td)
-    return actor, torch.cat(seen), env
+    return actor, torch.cat(seen), torch.cat(inputs)
 
 
 @pytest.mark.parametrize("name", list(EXPORTS))
 def test_the_exported_model_acts_as_the_torchrl_actor(exported, name):
-    actor, observations, _ = recorded(name)
+    actor, observations, inputs = recorded(name)
     formats = ("onnx", "torchscript") if EXPORTS[name] == "torchscript" else ("onnx",)
     for fmt in formats:
         folder = exported[name] / f"{name}_{fmt}"
         spec = json.loads((folder / "policy.json").read_text())
-        got = model_actions(fmt, folder / spec["model"], list(actor.in_keys), observations)
+        got = model_actions(fmt, folder / spec["model"], [i["name"] for i in spec["inputs"]], inputs)
         want = torchrl_actions(actor, observations)
         assert np.abs(got.astype(np.float64) - want).max() <= 1e-5, (name, fmt)
         assert spec["export"]["max_abs_difference"] <= 1e-5
         manifest = json.loads((PRETRAINED_DIR / name / "manifest.json").read_text())
         assert spec["produced_by"] == manifest["produced_by"] and "seed" in spec["produced_by"][0]
-        assert spec["evaluation"]["episodes"] == 1 and "success" in spec["evaluation"]["metrics"]
+        assert spec["evaluation"]["episodes"] == 1 and "return" in spec["evaluation"]["metrics"]
         assert sum(f["size"] for f in spec["observation"]["fields"]) == int(np.prod(spec["observation"]["shape"]))
 
 
-def test_an_image_policy_takes_the_camera_bytes_as_they_come(exported):
+def test_an_image_policy_takes_the_camera_frame_as_it_comes(exported):
     policy = Policy.load(exported["kuka_dqn"] / "kuka_dqn_onnx")
-    assert policy.spec["inputs"][0]["dtype"] == "uint8" and policy.discrete
-    _, observations, _ = recorded("kuka_dqn", rows=2, steps=1)
-    index = policy.act(observations["observation"].numpy())
-    assert index.shape == (2,) and policy.command(index).shape == (2, 3)
+    assert policy.spec["inputs"] == [{"name": CAMERA_KEY, "shape": [48, 48, 3], "dtype": "uint8"}]
+    actor, observations, frames = recorded("kuka_dqn", rows=4, steps=2)
+    camera = policy.spec["observation"]["camera"]
+    gray = CameraImage(camera["gray"], camera["luma"])(frames[CAMERA_KEY])
+    assert torch.equal(gray, observations["observation"])  # the graph's preprocessing is the task's, bit for bit
+    index = policy.act(frames[CAMERA_KEY].numpy())
+    assert np.array_equal(index, torchrl_actions(actor, observations).argmax(-1))
+    assert policy.discrete and policy.command(index).shape == (8, 3)
 
 
 def _sensed_observations(task, adapters):
@@ -124,7 +140,7 @@ BLOCKED = ("torch", "torchrl", "tensordict", "hydra", "omegaconf", "mujoco", "nu
 
 def test_the_runtime_needs_no_torch_nor_the_training_stack(exported, tmp_path):
     folder = exported["social_nav_ppo_cl"] / "social_nav_ppo_cl_onnx"
-    actor, observations, _ = recorded("social_nav_ppo_cl", rows=4, steps=3)
+    actor, observations, _ = recorded("social_nav_ppo_cl", rows=4, steps=3)  # no camera: inputs = observations
     np.save(tmp_path / "obs.npy", observations["observation"].numpy())
     script = textwrap.dedent(
         f"""
@@ -196,7 +212,7 @@ def test_a_failed_export_leaves_the_earlier_export(exported, tmp_path, monkeypat
     folder = shutil.copytree(exported["target_follow_wheeled"] / "target_follow_wheeled_onnx", tmp_path / "out")
     before = (folder / "policy.json").read_text()
     monkeypatch.setattr(export, "TOLERANCE", -1.0)  # no model can pass: the check must stop the swap
-    with pytest.raises(RuntimeError, match="differ"):
+    with pytest.raises(RuntimeError, match="from the actor"):
         export_policy(PRETRAINED_DIR / "target_follow_wheeled", folder, "onnx", episodes=1)
     assert (folder / "policy.json").read_text() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left behind

@@ -312,6 +312,7 @@ class MujocoTask:
                 "shape": list(self.observation_shape),
                 "dtype": np.dtype(self.obs_dtype).name,
                 "fields": self.observation_fields(),
+                "camera": self.camera_input(),
             },
             "action": action,
             "control_period_s": self.frame_skip * float(self.model.opt.timestep),
@@ -325,6 +326,11 @@ class MujocoTask:
     def command_layout(self) -> dict:
         """What a continuous action in [-1, 1] commands (keys merged into policy.json's action)."""
         return {}
+
+    def camera_input(self) -> dict | None:
+        """For an image task: the camera frame an exported model takes instead of the observation (shape,
+        whether it is turned to gray, the luma weights); tasks with ``camera_frames()`` say it."""
+        return None
 
     def adapter_params(self) -> dict:
         """The settings torchrl_nav.deploy's adapter for this task needs (empty: no adapter)."""

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDict
-from tensordict.nn import TensorDictSequential
+from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import export_onnx_policy
 
@@ -55,27 +55,66 @@ def check_out(out: Path) -> None:
         raise ConfigError("--out", str(out), "it must be a new or empty folder, or an earlier export (policy.json)")
 
 
-class TorchScriptPolicy(torch.nn.Module):
-    """The policy as a function of its observation tensors (what torch.jit.trace needs)."""
+CAMERA_KEY = "camera_rgb"  # an image policy's model input: the camera frame as it comes
 
-    def __init__(self, policy):
+
+class CameraImage(torch.nn.Module):
+    """A camera frame as it comes (rows, columns, RGB; uint8) -> the task's image observation: channels first,
+    gray by the task's luma weights and rounded (as the task computes it, in float64) when ``gray``."""
+
+    def __init__(self, gray: bool, luma: list[float]):
         super().__init__()
-        self.graph = TensorDictSequential(policy, selected_out_keys=["action"])
-        self.in_keys = list(self.graph.in_keys)
+        self.gray = gray
+        self.register_buffer("luma", torch.tensor(luma, dtype=torch.float64).view(3, 1, 1))
+
+    def forward(self, rgb: torch.Tensor) -> torch.Tensor:
+        chw = rgb.movedim(-1, -3)
+        if not self.gray:
+            return chw
+        return (chw.double() * self.luma).sum(-3, keepdim=True).round().to(torch.uint8)
+
+
+def exported_graph(policy, camera: dict | None):
+    """What the model holds: the policy, behind the camera's preprocessing for an image task."""
+    if camera is None:
+        return policy
+    image = TensorDictModule(
+        CameraImage(camera["gray"], camera["luma"]), in_keys=[CAMERA_KEY], out_keys=["observation"]
+    )
+    return TensorDictSequential(image, policy)
+
+
+def model_inputs(graph, env, td: TensorDict) -> TensorDict:
+    """The model's inputs in ``env``'s current state: the camera frames (image tasks) or the observation."""
+    if CAMERA_KEY in graph.in_keys:
+        return TensorDict({CAMERA_KEY: torch.as_tensor(env.task.camera_frames())}, batch_size=td.batch_size)
+    return td.select(*graph.in_keys)
+
+
+class Positional(torch.nn.Module):
+    """An exported graph (which takes its observations by key) as a function of positional tensors, the
+    signature torch.jit.trace records."""
+
+    def __init__(self, graph: torch.nn.Module, in_keys: list[str]):
+        super().__init__()
+        self.graph = graph
+        self.in_keys = in_keys
 
     def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
-        td = TensorDict(dict(zip(self.in_keys, inputs, strict=True)), batch_size=[])  # one unbatched step
-        return self.graph(td)["action"]
+        return self.graph(**dict(zip(self.in_keys, inputs, strict=True)))
 
 
 def write_model(policy, fmt: str, example: TensorDict, path: Path) -> None:
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
         if fmt == "onnx":
             export_onnx_policy(policy, path, example)
-        else:
-            module = TorchScriptPolicy(policy)
-            traced = torch.jit.trace(module, tuple(example[k] for k in module.in_keys), check_trace=False)
-            torch.jit.save(traced, str(path))
+            return
+        # torch.export first: it inlines what jit.trace cannot record (TanhNormal's custom autograd tanh)
+        graph = TensorDictSequential(policy, selected_out_keys=["action"])
+        keys = [str(k) for k in graph.in_keys]
+        program = torch.export.export(graph, (), kwargs={k: example[k] for k in keys}, strict=False)
+        traced = torch.jit.trace(Positional(program.module(), keys), tuple(example[k] for k in keys), check_trace=False)
+        torch.jit.save(traced, str(path))
 
 
 def torchrl_actions(policy, observations: TensorDict) -> np.ndarray:
@@ -132,21 +171,23 @@ def export_policy(
     interface = env.task.policy_interface()
     probe = make_eval_env(cfg.env, CHECK_ROWS, seed + 1, action_mode)
     observations = probe.reset()
+    graph = exported_graph(policy, interface["observation"]["camera"])
+    inputs = model_inputs(graph, probe, observations)
 
     staging = out.with_name(f".{out.name}.partial")
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
     model = staging / FORMATS[fmt]
-    write_model(policy, fmt, observations[0].select(*policy.in_keys), model)
-    difference = float(
-        np.abs(model_actions(fmt, model, list(policy.in_keys), observations) - torchrl_actions(policy, observations))
-        .astype(np.float64)
-        .max()
-    )
-    if not difference <= TOLERANCE:
+    try:
+        write_model(graph, fmt, inputs[0], model)
+        exported = model_actions(fmt, model, list(graph.in_keys), inputs)
+        difference = float(np.abs(exported.astype(np.float64) - torchrl_actions(policy, observations)).max())
+        if not difference <= TOLERANCE:
+            raise RuntimeError(f"the exported model's actions are {difference:.3g} from the actor's (> {TOLERANCE})")
+    except BaseException:  # nothing half-written stays behind; ``out`` is untouched
         shutil.rmtree(staging)
-        raise RuntimeError(f"the exported model's actions differ from the actor's by {difference:.3g} > {TOLERANCE}")
+        raise
     spec = {
         "format": fmt,
         "model": model.name,
@@ -154,8 +195,8 @@ def export_policy(
         "task": cfg.env.name,
         "algo": cfg.algo.name,
         "inputs": [
-            {"name": str(k), "shape": list(observations[0][k].shape), "dtype": str(observations[0][k].dtype)[6:]}
-            for k in policy.in_keys
+            {"name": str(k), "shape": list(inputs[0][k].shape), "dtype": str(inputs[0][k].dtype)[6:]}
+            for k in graph.in_keys
         ],
         **interface,
         "env": OmegaConf.to_container(cfg.env, resolve=True),  # the settings it was trained under

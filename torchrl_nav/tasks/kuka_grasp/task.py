@@ -399,6 +399,18 @@ class KukaGraspTask(MujocoTask):
             }
         ]
 
+    def camera_input(self) -> dict:
+        """The camera frame as it comes (rows, columns, RGB uint8): an exported model takes this and turns it
+        into the observation itself (the luma weights below, rounded; channels first)."""
+        size = self.p.image_size
+        return {"shape": [size, size, 3], "gray": bool(self.p.grayscale), "luma": GRAY.tolist()}
+
+    def camera_frames(self) -> np.ndarray:
+        """(n, H, W, 3) uint8: every sim's camera frame now, as a robot's camera gives it (rendered afresh:
+        the observation's buffer may hold a partial reset's rows)."""
+        self._render(self._all)
+        return np.ascontiguousarray(self._rgb.transpose(0, 2, 3, 1))
+
     def command_layout(self) -> dict:
         p = self.p
         return {
