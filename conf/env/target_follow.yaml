@@ -30,6 +30,7 @@ reverse: false               # the action's V covers [0, max_linear]; true: [-ma
 observation: egocentric      # paper: its 15 world-frame values (position, quaternion, velocities, target);
                              # egocentric: 9 values in the robot's frame (target offset, distance, heading
                              # error, speed, yaw rate, target velocity), what the 15 imply, ready for the policy
+                             # egocentric_lidar: those 9, then the LiDAR fan's sectors (env.lidar; needed to see obstacles)
 success_radius: 0.5          # m: reaching the target region ends the episode as a success
 end_on_reach: true           # paper: reaching ends the episode; false: chase on to the time limit (success =
                              # reached once), and the evaluation reports the tracking share after the first reach
@@ -44,6 +45,14 @@ evade_radius: 2.0            # m: the evasive target turns away from a robot nea
 evade_turn: 1.0              # rad/s: its turn rate (it stays in the 12 x 12 m arena from (0, 0))
 path_noise: 0.0              # m: pattern=csv's uniform deviation per axis and step
 path_time_offset: 0.0        # s: pattern=csv starts each episode at a uniform time in [0, this] of the file
+obstacles: 0                 # static round obstacles per episode, each where the target walks behind it
+                             # (between a point of its path and the start); touching one ends the episode
+                             # as a collision (a failure). 0: the paper's empty floor. Not with evasive/hard/all
+obstacle_radius: 0.4         # m
+obstacle_gap: [0.3, 1.0]     # m between the target's path and an obstacle's edge, uniform
+robot_radius: 0.12           # m: the footprint's radius, for the obstacle collisions
+lidar: {}                    # observation=egocentric_lidar's fan: beams, policy_beams, range_min, range_max,
+                             # fov, scale (default 360 beams pooled into 40 log-scaled sectors, 0.12-3.5 m)
 reward:
   distance_max: 17.0         # distance term: +17 when the distance shrinks by >= 0.08 m in a step,
                              # -17 when it grows by >= 1.28 m (the thresholds make the ramp continuous)

@@ -51,9 +51,19 @@ import numpy as np
 
 from torchrl_nav.envs.task import MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
-from torchrl_nav.schema import Float, Int, Key, List, non_negative, positive
+from torchrl_nav.paths import MJCF_DIR
+from torchrl_nav.schema import Float, Int, Key, List, check_section, dataclass_keys, non_negative, positive
 from torchrl_nav.sim.geometry2d import to_frame
+from torchrl_nav.sim.lidar import Lidar, LidarParams
 from torchrl_nav.sim.planar_base import UnicycleCommands
+from torchrl_nav.tasks.target_follow.obstacles import (
+    LIDAR_HEIGHT,
+    OBSTACLE_GROUP,
+    PARKED,
+    obstacle_gaps,
+    place_obstacles,
+    with_obstacles,
+)
 from torchrl_nav.tasks.target_follow.paths import (
     HARD,
     MIXED,
@@ -69,7 +79,8 @@ from torchrl_nav.tasks.target_follow.paths import (
 )
 
 ROBOTS = ("kinematic", "wheeled")
-OBSERVATIONS = {"paper": 15, "egocentric": 9}  # name -> size
+OBSERVATIONS = {"paper": 15, "egocentric": 9, "egocentric_lidar": 9}  # name -> size (the LiDAR's sectors come after)
+PATH_FREE = ("evasive", "hard", "all")  # patterns whose path depends on the robot: no obstacle can be placed ahead
 FAR = 10.0  # m: the egocentric observation's distance scale
 PATTERN_CHOICES = (
     *("noisy_circle", "circle", "segment", "mixed", "csv"),
@@ -132,7 +143,15 @@ class TargetFollowParams:
     end_on_reach: bool = True  # paper: reaching the target ends the episode; false: chase on to the time
     # limit (success = reached once), so the tracking share can be measured
     reward: dict = field(default_factory=lambda: dict(DEFAULT_REWARD))  # overrides of DEFAULT_REWARD
+    obstacles: int = 0  # static round obstacles per episode, placed where the target passes behind them
+    # (obstacles.py); touching one ends the episode as a collision. 0: the paper's empty floor
+    obstacle_radius: float = 0.4  # m
+    obstacle_gap: list = field(default_factory=lambda: [0.3, 1.0])  # m between the target's path and an obstacle
+    robot_radius: float = 0.12  # m: the footprint's radius, for collisions with obstacles
+    lidar: dict = field(default_factory=dict)  # observation=egocentric_lidar's fan (LidarParams' keys)
     limits: ClassVar[dict[str, Key]] = {
+        "obstacles": Int(ge=0),
+        "obstacle_gap": List(Float(ge=0), length=2),
         "center_range": List(Float(ge=0), length=2),
         "segment_range": List(Float(gt=0), length=2),
         "speed_range": List(Float(gt=0), length=2),
@@ -151,6 +170,8 @@ class TargetFollowParams:
             "evade_speed",
             "evade_radius",
             "evade_turn",
+            "obstacle_radius",
+            "robot_radius",
         ),
         **non_negative("noise", "angle_step", "path_noise", "path_time_offset"),
     }
@@ -177,6 +198,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         "after_reach_steps": int,  # steps since the first reach
         "distance_sum": float,
         "path_length": float,
+        "collision": bool,  # touched an obstacle (env.obstacles > 0): the episode ends, a failure
     }
 
     def __init__(
@@ -202,9 +224,13 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.rw = {k: float(v) for k, v in {**DEFAULT_REWARD, **p.reward}.items()}
         if p.observation not in OBSERVATIONS:
             raise ConfigError("env.observation", p.observation, f"choose {' or '.join(OBSERVATIONS)}")
-        self.obs_dim = OBSERVATIONS[p.observation]
+        self.lidar_params = self._lidar_params(p)
+        self.obs_dim = OBSERVATIONS[p.observation] + (self.lidar_params.policy_beams if self.lidar_params else 0)
         self.mjcf = mjcf or f"diffdrive_{p.robot}.xml"
-        model = load_mjcf(self.mjcf)
+        model = load_mjcf(self.mjcf)  # checked first: a missing or broken file is one sentence
+        if self.lidar_params is not None or p.obstacles:
+            path = self.mjcf if str(self.mjcf).startswith("/") else MJCF_DIR / self.mjcf
+            model = with_obstacles(path, p.obstacles, p.obstacle_radius)
         self._bind_model(model)
         self.frame_skip = max(1, round(p.ctrl_dt / model.opt.timestep))
         self.dt = self.frame_skip * model.opt.timestep  # the control step as simulated
@@ -241,6 +267,28 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.distance_sum = np.zeros(n)
         self.path_length = np.zeros(n)
         self._obs = np.zeros((n, self.obs_dim), np.float32)
+        self._obstacle_mocap = np.array(
+            [int(model.body_mocapid[model.body(f"obstacle_{k}").id]) for k in range(p.obstacles)], np.int64
+        )
+        self.obstacle_center = np.full((n, p.obstacles, 2), PARKED)
+        self.collided = np.zeros(n, bool)
+        self.lidar = None
+        self.scan = np.zeros((n, 0))
+        if self.lidar_params is not None:
+            groups = np.zeros(6, np.uint8)
+            groups[OBSTACLE_GROUP] = 1
+            robot = int(model.body("robot").id)
+            self.lidar = Lidar(self.lidar_params, self.batch, LIDAR_HEIGHT, groups, robot, key="env.lidar")
+            self.scan = np.full((n, self.lidar_params.beams), np.inf)
+
+    @staticmethod
+    def _lidar_params(p: TargetFollowParams) -> LidarParams | None:
+        if p.observation != "egocentric_lidar":
+            if p.lidar:
+                raise ConfigError("env.lidar", dict(p.lidar), "only observation=egocentric_lidar has a LiDAR")
+            return None
+        check_section("env.lidar.", p.lidar, dataclass_keys(LidarParams), owner="env.lidar")
+        return LidarParams(**p.lidar)
 
     # ---- configuration -------------------------------------------------------
     def check_params(self, p: TargetFollowParams) -> None:
@@ -258,6 +306,15 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         elif not p.path_file:
             self.path = None
         # (each number's range is declared in TargetFollowParams.limits; here, what relates two of them)
+        if p.obstacles and p.pattern in PATH_FREE:
+            raise ConfigError(
+                "env.obstacles",
+                p.obstacles,
+                f"obstacles are placed along the target's path; pattern={p.pattern} "
+                f"has none known ahead (choose a pattern other than {', '.join(PATH_FREE)}, or obstacles=0)",
+            )
+        if p.obstacle_gap[0] > p.obstacle_gap[1]:
+            raise ConfigError("env.obstacle_gap", list(p.obstacle_gap), "expected [low, high] in m with low <= high")
         if p.speed_range[0] > p.speed_range[1]:
             raise ConfigError("env.speed_range", list(p.speed_range), "expected [low, high] with low <= high")
         for key, value, strict in (("center_range", p.center_range, False), ("segment_range", p.segment_range, True)):
@@ -464,8 +521,28 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         # the robot starts at (0, 0) facing +x at rest: MuJoCo's reset state of both models
         self._reset_targets(ids)
         self.target_before[ids] = self.target[ids]
-        pos, _ = self.robot_pose()
+        pos, yaw = self.robot_pose()
         self.distance[ids] = np.linalg.norm(self.target[ids] - pos[ids], axis=1)
+        self.collided[ids] = False
+        if self.p.obstacles:
+            self._place_obstacles(ids, pos[ids])
+        if self.lidar is not None:
+            self.batch.forward(ids=ids)  # the obstacles moved: the rays must find them where they now stand
+            self.scan[ids] = self.lidar.scan(pos[ids], yaw[ids], ids)[0]
+
+    def _place_obstacles(self, ids: np.ndarray, start: np.ndarray) -> None:
+        """Each obstacle where the target will pass behind it: at a moment drawn in [5 s, 60 s] of its path
+        (their own stream: the other draws stay as they were)."""
+        p, k = self.p, self.p.obstacles
+        self.streams.restart("obstacles", ids, self.episodes[ids])
+        u = self.streams.uniform("obstacles", ids, 2 * k)
+        times = 5.0 + (min(60.0, p.episode_seconds) - 5.0) * u[:, :k]
+        points = self.clean_target(np.repeat(ids, k), times.ravel()).reshape(len(ids), k, 2)
+        lo, hi = p.obstacle_gap
+        gap = lo + (hi - lo) * u[:, k:]
+        centres = place_obstacles(points, start, p.obstacle_radius, gap, start_clearance=p.robot_radius + 0.5)
+        self.obstacle_center[ids] = centres
+        self.mocap_pos[ids[:, None], self._obstacle_mocap[None, :], :2] = centres
 
     def wheel_speeds(self, cmd: np.ndarray) -> np.ndarray:
         """(n, 2) wheel speeds (left, right) in rad/s for (V, W): the diff-drive kinematics."""
@@ -498,7 +575,13 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.tracking_steps += self.reached & inside
         self.reached |= inside
         self.distance_sum += distance
-        success = inside if self.p.end_on_reach else self.reached.copy()
+        hit = np.zeros(self.num_envs, bool)
+        if self.p.obstacles:
+            hit = obstacle_gaps(self.obstacle_center, pos, self.p.obstacle_radius) < self.p.robot_radius
+            self.collided |= hit
+        if self.lidar is not None:
+            self.scan = self.lidar.scan(pos, yaw)[0]
+        success = (inside if self.p.end_on_reach else self.reached.copy()) & ~self.collided
         r_reach = rw["reach"] * first
         self.distance = distance
         r_step = np.full(self.num_envs, rw["step_offset"])
@@ -515,9 +598,10 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             "after_reach_steps": self.after_reach_steps.copy(),
             "distance_sum": self.distance_sum.copy(),
             "path_length": self.path_length.copy(),
+            "collision": hit,
         }
         terminated = inside.copy() if self.p.end_on_reach else np.zeros(self.num_envs, bool)
-        return reward, terminated, info
+        return reward, terminated | hit, info
 
     def distance_reward(self, growth: np.ndarray) -> np.ndarray:
         """The distance term for the change d_new - d_old (m, > 0 when the target gets farther)."""
@@ -534,7 +618,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         return np.where(g <= rw["heading_tolerance"], rw["heading_max"], out)
 
     def _observe(self) -> np.ndarray:
-        if self.p.observation == "egocentric":
+        if self.p.observation.startswith("egocentric"):
             return self._observe_egocentric()
         pos, quat, lin, ang = self.robot_state()
         obs = np.empty((self.num_envs, self.obs_dim), np.float32)  # fresh: the last one may live on in a TensorDict
@@ -565,12 +649,14 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         obs[:, 6] = ang[:, 2] / self.p.max_angular
         obs[:, 7] = c * vel[:, 0] + s * vel[:, 1]
         obs[:, 8] = -s * vel[:, 0] + c * vel[:, 1]
+        if self.lidar is not None:
+            obs[:, 9:] = self.lidar.observe(self.scan)
         self._obs = obs
         return obs
 
     # ---- policy.json -------------------------------------------------------
     def observation_fields(self) -> list[dict]:
-        if self.p.observation != "egocentric":
+        if not self.p.observation.startswith("egocentric"):
             world = "in the world frame (x, y; z up)"
             return [
                 {"name": "position", "size": 3, "unit": "m", "scaling": f"the robot's base {world}"},
@@ -588,18 +674,20 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             {"name": "heading_error_cos", "size": 1, "unit": "", "scaling": "cos of the target's bearing"},
             {"name": "v", "size": 1, "unit": "m/s", "scaling": "/ max_linear (forward speed, odometry)"},
             {"name": "w", "size": 1, "unit": "rad/s", "scaling": "/ max_angular (yaw rate, odometry)"},
-            {"name": "target_vx", "size": 1, "unit": "m/s", "scaling": f"the target's velocity {frame}"},
-            {"name": "target_vy", "size": 1, "unit": "m/s", "scaling": f"the target's velocity {frame}"},
+            {"name": "target_vx", "size": 1, "unit": "m/s", "scaling": f"the target's own velocity {frame}"},
+            {"name": "target_vy", "size": 1, "unit": "m/s", "scaling": f"the target's own velocity {frame}"},
+            *([self.lidar.field()] if self.lidar is not None else []),
         ]
 
     def adapter_params(self) -> dict:
-        if self.p.observation != "egocentric":
+        if not self.p.observation.startswith("egocentric"):
             return {}  # the paper's world-frame observation: nothing to adapt, the robot gives it as is
         return {
             "task": "target_follow",
             "target_scale_m": FAR,
             "max_linear": float(self.p.max_linear),
             "max_angular": float(self.p.max_angular),
+            **({"lidar": self.lidar.interface()} if self.lidar is not None else {}),
         }
 
     def robot_sensors(self) -> list[dict]:
@@ -610,10 +698,17 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         target = to_frame(self.target - pos, yaw)
         target_vel = to_frame((self.target - self.target_before) / self.dt, yaw)
         v = to_frame(lin[:, :2], yaw)[:, 0]
-        return [
+        rows = [
             {"target": target[i], "target_velocity": target_vel[i], "velocity": (v[i], ang[i, 2])}
             for i in range(self.num_envs)
         ]
+        if self.lidar is not None:
+            angles = self.lidar.angles
+            for i, row in enumerate(rows):
+                row.update(
+                    ranges=self.scan[i], angle_min=float(angles[0]), angle_increment=float(angles[1] - angles[0])
+                )
+        return rows
 
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"
@@ -632,6 +727,8 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             out["tracking_share"] = np.where(after > 0, info["tracking_steps"] / np.maximum(after, 1), np.nan)
         out["mean_distance_m"] = info["distance_sum"] / length
         out["path_length_m"] = info["path_length"]
+        if self.p.obstacles:
+            out["collision"] = np.asarray(info["collision"], np.float64)
         return out
 
     # ---- scene -----------------------------------------------------------
