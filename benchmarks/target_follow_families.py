@@ -20,7 +20,9 @@ from pathlib import Path
 
 from benchmarks.harness import REPO, machine_info, markdown_table
 
-FAMILIES = ["mixed", "spline", "varying_speed", "evasive"]
+FAMILIES = ["mixed", "spline", "varying_speed", "evasive", "obstacles"]
+# a family that is not a pattern of its own: the env settings it adds
+FAMILY_ENV = {"obstacles": {"pattern": "spline", "obstacles": 4}}  # spline targets walking behind 4 obstacles
 POLICIES = ["pretrained/target_follow_wheeled", "pure_pursuit", "proportional_navigation"]
 METRICS = (
     ("success", "success", 3),
@@ -29,6 +31,7 @@ METRICS = (
     ("mean_distance_m", "mean distance m", 2),
     ("final_distance_m", "final distance m", 2),
     ("path_length_m", "path m", 1),
+    ("collision", "collisions", 3),  # the obstacle family's
 )
 
 
@@ -36,7 +39,42 @@ def family_env(family: str):
     from omegaconf import OmegaConf
 
     env = OmegaConf.load(REPO / "conf/env/target_follow.yaml")
-    return OmegaConf.merge(env, {"robot": "wheeled", "pattern": family, "end_on_reach": False})
+    family_settings = FAMILY_ENV.get(family, {"pattern": family})
+    return OmegaConf.merge(env, {"robot": "wheeled", "end_on_reach": False, **family_settings})
+
+
+def observation_of(policy: str) -> dict:
+    """The observation settings a trained entrant needs (its run's), {} for a classical pursuer (any of
+    the egocentric observations: it reads their first 9 values)."""
+    from omegaconf import OmegaConf
+
+    config = Path(policy) / "config.yaml"
+    if not config.is_file():
+        return {}
+    env = OmegaConf.load(config).env
+    return {"observation": env.get("observation", "egocentric"), "lidar": dict(env.get("lidar", {}))}
+
+
+def family_tournament(family: str, policies, episodes: int, seed: int) -> dict:
+    """Every policy on the same cases: one tournament per observation the entrants need (the cases do not
+    depend on it: the targets and obstacles draw from their own streams), the classical pursuers with the
+    first group."""
+    from omegaconf import OmegaConf
+
+    from torchrl_nav.evaluation.tournament import run_tournament
+
+    groups: dict[str, tuple[dict, list]] = {}
+    for policy in policies:
+        needs = observation_of(policy)
+        key = repr(sorted(needs.items())) if needs else ""
+        groups.setdefault(key, (needs, []))[1].append(policy)
+    if "" in groups and len(groups) > 1:  # the pursuers play beside the first trained group
+        first = next(k for k in groups if k)
+        groups[first][1].extend(groups.pop("")[1])
+    results = {}
+    for needs, members in groups.values():
+        results.update(run_tournament(members, OmegaConf.merge(family_env(family), needs), episodes, seed))
+    return results
 
 
 def interception_bound(family: str, episodes: int, seed: int) -> list[float] | None:
@@ -66,21 +104,20 @@ def interception_bound(family: str, episodes: int, seed: int) -> list[float] | N
 def run(families, policies, episodes: int, seed: int) -> dict:
     import torch
 
-    from torchrl_nav.evaluation.tournament import run_tournament
     from torchrl_nav.logging.metrics import mean_ci95
     from torchrl_nav.tasks.target_follow.task import CATCHABLE
 
     torch.set_num_threads(1)
     out = {"episodes": episodes, "seed": seed, "machine": machine_info(), "families": {}}
     for family in families:
-        results = run_tournament(list(policies), family_env(family), episodes, seed)
-        parts = ("noisy_circle", "circle", "segment") if family == "mixed" else (family,)
+        results = family_tournament(family, policies, episodes, seed)
+        parts = {"mixed": ("noisy_circle", "circle", "segment"), "obstacles": ("spline",)}.get(family, (family,))
         bound = interception_bound(family, episodes, seed)
         out["families"][family] = {
             "catchable": "; ".join(f"{p}: {CATCHABLE[p]}" for p in parts),
             "interception_bound_s": None if bound is None else [float(v) for v in mean_ci95(bound)],
             "policies": {
-                name: {m: [float(v) for v in mean_ci95(r.per_episode[m])] for m, _, _ in METRICS}
+                name: {m: [float(v) for v in mean_ci95(r.per_episode[m])] for m, _, _ in METRICS if m in r.per_episode}
                 for name, r in results.items()
             },
         }
@@ -95,7 +132,7 @@ def table(d: dict) -> str:
         for name, m in f["policies"].items():
             cells = [family, name.removeprefix("pretrained/")]
             for key, _, digits in METRICS:
-                mean, half = m[key]
+                mean, half = m.get(key, (float("nan"), float("nan")))
                 cells.append("-" if mean != mean else f"{mean:.{digits}f} +- {half:.{digits}f}")
             rows.append(cells)
     lines = markdown_table(header, rows)

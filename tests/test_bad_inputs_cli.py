@@ -212,6 +212,10 @@ TRAIN = [
     [*TF, "env.pattern=csv", "env.path_file={binary}"],
     [*TF, "env.pattern=csv", "env.path_file={far}"],
     [*TF, "env.target_speed=0"],
+    [*TF, "env.pattern=evasive", "env.obstacles=2"],  # an evasive path is not known ahead: nowhere to place them
+    [*TF, "env.obstacles=-1"],
+    [*TF, "env.lidar={beams: 90}"],  # a LiDAR only beside observation=egocentric_lidar
+    [*TF, "env.observation=egocentric_lidar", "env.lidar={policy_beams: 7}"],  # 7 does not divide 360 beams
     [*TF, "env.success_radius=-1"],
     [*MZ, "env.cells=[1,5]"],
     [*MZ, "env.loops=2"],

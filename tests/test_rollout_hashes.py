@@ -36,10 +36,10 @@ HASHES = {
     "maze-solo": "cd213527ca2659a9",
     "social_nav": "29c4a55ebb964a78",  # + the encounter metrics' info keys (the old keys hash as before)
     "social_nav-safety_stop": "7bea440dccebabe4",
-    # + the tracking metrics' and the obstacle collision's info keys (without the collision key both hash as
+    # + tracking and obstacle-collision info keys (without collision and reward/collision both hash as
     # before it: bf083f6b8171e881 and 4d343ba975423498)
-    "target_follow-kinematic": "a8f0a56cb19f38d2",
-    "target_follow-wheeled": "461e3525477eaeb9",
+    "target_follow-kinematic": "03941f8336f738cc",
+    "target_follow-wheeled": "11b34b9c8880e8fa",
 }
 # every algorithm's networks as built for a task (init order and shapes): a moved builder must build the same
 AGENTS = {

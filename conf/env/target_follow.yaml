@@ -67,3 +67,5 @@ reward:
   step_offset: -34.0         # per step. The two terms earn up to +34 a step, so hovering next to the target
                              # out-earns the +400 for reaching it (at gamma 0.99: ~3400 vs 400); -34 makes
                              # every step cost and reaching the best outcome. 0 = the paper's exact values
+  collision: -2000.0         # on touching an obstacle (env.obstacles > 0; it ends the episode): more than
+                             # the -34 a step it would save, so crashing never pays

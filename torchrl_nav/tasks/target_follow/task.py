@@ -109,6 +109,8 @@ DEFAULT_REWARD = {
     # per step: the paper's two terms are up to +34 a step, so an agent that hovers next to the
     # target out-earns the +400 for reaching it; -34 makes every step cost (0 = the paper's values)
     "step_offset": -34.0,
+    # on touching an obstacle (env.obstacles > 0), which ends the episode: more than the steps it saves cost
+    "collision": -2000.0,
 }
 
 
@@ -191,6 +193,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         "reward/heading": float,
         "reward/reach": float,
         "reward/step": float,
+        "reward/collision": float,  # 0 without obstacles
         "success": bool,
         "distance": float,
         "pattern": int,
@@ -306,6 +309,7 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         elif not p.path_file:
             self.path = None
         # (each number's range is declared in TargetFollowParams.limits; here, what relates two of them)
+        self._lidar_params(p)  # env.lidar's keys, and only beside observation=egocentric_lidar
         if p.obstacles and p.pattern in PATH_FREE:
             raise ConfigError(
                 "env.obstacles",
@@ -586,11 +590,15 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
         self.distance = distance
         r_step = np.full(self.num_envs, rw["step_offset"])
         reward = r_distance + r_heading + r_reach + r_step
+        r_collision = rw["collision"] * hit
+        if self.p.obstacles:  # (without them the sum stays the paper's, bit for bit)
+            reward = reward + r_collision
         info = {
             "reward/distance": r_distance,
             "reward/heading": r_heading,
             "reward/reach": r_reach,
             "reward/step": r_step,
+            "reward/collision": r_collision,
             "success": success,
             "distance": distance.copy(),
             "pattern": self.pattern.copy(),
