@@ -348,28 +348,30 @@ def social_nav_suite(d: dict) -> Part:
 
 def target_follow_families(d: dict) -> Part:
     header = ["family", "policy", "success", "time to target s", "tracking", "mean distance m", "path m"]
+    collisions = any("collision" in m for f in d["families"].values() for m in f["policies"].values())
+    header += ["collisions"] if collisions else []
     rows = []
     for family, f in d["families"].items():
         bound = f.get("interception_bound_s")
         for name, m in f["policies"].items():
-            rows.append(
-                [
-                    family,
-                    name.removeprefix("pretrained/"),
-                    f"{m['success'][0]:.3f}",
-                    f"{m['time_to_target_s'][0]:.1f}",
-                    f"{m['tracking_share'][0]:.3f}",
-                    f"{m['mean_distance_m'][0]:.2f}",
-                    f"{m['path_length_m'][0]:.1f}",
-                ]
-            )
+            cells = [
+                family,
+                name.removeprefix("pretrained/"),
+                f"{m['success'][0]:.3f}",
+                "-" if m["time_to_target_s"][0] != m["time_to_target_s"][0] else f"{m['time_to_target_s'][0]:.1f}",
+                f"{m['tracking_share'][0]:.3f}",
+                f"{m['mean_distance_m'][0]:.2f}",
+                f"{m['path_length_m'][0]:.1f}",
+            ]
+            rows.append(cells + ([f"{m['collision'][0]:.3f}"] if collisions else []))
         if bound is not None:
-            rows.append([family, "lower bound (instant turns, known future)", "-", f"{bound[0]:.1f}", "-", "-", "-"])
+            cells = [family, "lower bound (instant turns, known future)", "-", f"{bound[0]:.1f}", "-", "-", "-"]
+            rows.append(cells + (["-"] if collisions else []))
     how = (
         f"{d['episodes']} episodes per family and policy on identical cases (evaluation seed {d['seed']}), the "
         "wheeled robot, chasing on to the 120-s limit after the first reach; means (the JSON holds the 95% CIs)"
     )
-    return Part(md_table(header, rows, "llrrrrr"), how, d["command"])
+    return Part(md_table(header, rows, "ll" + "r" * (len(header) - 2)), how, d["command"])
 
 
 def deploy(d: dict) -> Part:
@@ -945,6 +947,7 @@ BLOCKS: dict[str, Block] = {
     "maze_tabular_q": Block("maze_tabular_q", maze_tabular_q),
     "kuka_agents": Block("kuka_agents", kuka_agents),
     "target_follow_families": Block("target_follow_families", target_follow_families),
+    "target_follow_obstacles": Block("target_follow_obstacles", target_follow_families),
     "social_nav_suite": Block("social_nav_suite", social_nav_suite),
     "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(

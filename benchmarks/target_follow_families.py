@@ -158,14 +158,16 @@ def main(argv=None) -> dict:
     ap.add_argument("--families", nargs="+", default=FAMILIES)
     ap.add_argument("--policies", nargs="+", default=POLICIES)
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
+    ap.add_argument("--stem", default="target_follow_families", help="the output files' name (<stem>.json, .md)")
     args = ap.parse_args(argv)
     d = run(args.families, args.policies, args.episodes, args.seed)
     d["command"] = "python -m benchmarks.target_follow_families " + " ".join(
         ["--episodes", str(args.episodes), "--families", *args.families, "--policies", *args.policies]
+        + ([] if args.stem == "target_follow_families" else ["--stem", args.stem])
     )
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "target_follow_families.json").write_text(json.dumps(d, indent=1))
-    (args.out / "target_follow_families.md").write_text(table(d))
+    (args.out / f"{args.stem}.json").write_text(json.dumps(d, indent=1))
+    (args.out / f"{args.stem}.md").write_text(table(d))
     print(table(d))
     return d
 
