@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.harness import REPO, machine_info, markdown_table
+from benchmarks.harness import REPO, machine_info
 
 POLICIES = sorted(p.name for p in (REPO / "pretrained").iterdir() if (p / "manifest.json").is_file())
 
@@ -141,36 +141,10 @@ def run(policies, observations: int, repeats: int, episodes: int) -> dict:
 
 
 def table(d: dict) -> str:
-    header = ["policy", "onnx max diff", "torchscript max diff", "TorchRL actor us", "deploy act us"]
-    header += ["onnxruntime run us", "torchscript us", "speed-up (actor / act)"]
-    rows = []
-    for name, p in d["policies"].items():
-        lat = p["latency"]
-        cells = [name, f"{p['formats']['onnx']['max_abs_difference']:.1e}"]
-        cells.append(f"{p['formats']['torchscript']['max_abs_difference']:.1e}")
-        for k in ("torchrl_actor", "deploy_policy_act", "onnxruntime_run", "torchscript"):
-            cells.append(f"{lat[k]['median_us']:.0f} (p99 {lat[k]['p99_us']:.0f})")
-        cells.append(f"{lat['torchrl_actor']['median_us'] / lat['deploy_policy_act']['median_us']:.1f}x")
-        rows.append(cells)
-    lines = markdown_table(header, rows)
-    adapted = {n: p["adapter_evaluation"] for n, p in d["policies"].items() if "adapter_evaluation" in p}
-    if adapted:
-        lines += ["", "social_nav through the deploy adapter (sim scan + odometry + goal + people -> observation):", ""]
-        sub = []
-        for name, a in adapted.items():
-            t, s = a["torchrl_success"], a["deployed_success"]
-            sub.append(
-                [
-                    name,
-                    str(a["episodes"]),
-                    f"{t[0]:.3f} +- {t[1]:.3f}",
-                    f"{s[0]:.3f} +- {s[1]:.3f}",
-                    f"{a['same_outcome_share']:.3f}",
-                ]
-            )
-        header = ["policy", "episodes", "TorchRL actor success", "deployed success", "same outcome"]
-        lines += markdown_table(header, sub)
-    return "\n".join(lines) + "\n"
+    """The tables docs/results.md shows (benchmarks/readme_results.py renders them from the same JSON)."""
+    from benchmarks.readme_results import deploy as rendered
+
+    return "\n".join(rendered(d).lines) + "\n"
 
 
 def main(argv=None) -> dict:

@@ -242,3 +242,18 @@ def test_a_scan_of_any_resolution_pools_into_the_trained_sectors():
     assert got[0] == 1.0 and got[2] == 2.0 and got[4] == 3.0 and got[6] == 0.5
     assert sectors.observe(sparse, 0.0, np.pi / 2)[0] == pytest.approx(1.0 / 3.5)
     assert sectors.ranges(np.full(8, 0.01), 0.0, np.pi / 4).min() == 0.12  # too near reads range_min
+
+
+def test_the_deploy_benchmark_writes_equality_latency_and_its_table(tmp_path):
+    from benchmarks.deploy import main
+
+    d = main(
+        ["--policies", "target_follow_wheeled", "--observations", "20", "--repeats", "20", "--episodes", "0"]
+        + ["--out", str(tmp_path)]
+    )
+    row = d["policies"]["target_follow_wheeled"]
+    assert row["observations"] == 20
+    assert all(f["max_abs_difference"] <= 1e-5 for f in row["formats"].values())
+    assert set(row["latency"]) == {"torchrl_actor", "deploy_policy_act", "onnxruntime_run", "torchscript"}
+    assert "| target_follow_wheeled |" in (tmp_path / "deploy.md").read_text()
+    assert json.loads((tmp_path / "deploy.json").read_text())["command"].startswith("python -m benchmarks.deploy")

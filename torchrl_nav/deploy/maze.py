@@ -10,14 +10,12 @@ import math
 import numpy as np
 
 from torchrl_nav.deploy.lidar import ScanSectors
-from torchrl_nav.deploy.policy import Policy
+from torchrl_nav.deploy.policy import Policy, adapter_settings
 
 
 class MazeAdapter:
     def __init__(self, policy: Policy):
-        params = policy.spec.get("adapter", {})
-        if params.get("task") != "maze":
-            raise ValueError(f"a maze adapter for a {policy.task} policy")
+        params = adapter_settings(policy, "maze")
         self.policy = policy
         self.p = params
         self.sectors = ScanSectors(params["lidar"])

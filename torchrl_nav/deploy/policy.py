@@ -102,3 +102,14 @@ class Policy:
             scale = np.asarray(spec["scale"])
             return a * scale
         raise ValueError(f"policy.json's action has no command mapping ({kind!r})")
+
+
+def adapter_settings(policy: Policy, task: str) -> dict:
+    """policy.json's settings for ``task``'s adapter, or one sentence on why this policy has none."""
+    params = policy.spec.get("adapter", {})
+    if params.get("task") != task:
+        raise ValueError(
+            f"a {task} adapter needs a {task} policy whose policy.json has adapter settings; this one is a "
+            f"{policy.task} policy{' without them (its observation is not egocentric)' if policy.task == task else ''}"
+        )
+    return params

@@ -12,14 +12,12 @@ import math
 import numpy as np
 
 from torchrl_nav.deploy.lidar import ScanSectors
-from torchrl_nav.deploy.policy import Policy
+from torchrl_nav.deploy.policy import Policy, adapter_settings
 
 
 class SocialNavAdapter:
     def __init__(self, policy: Policy):
-        params = policy.spec.get("adapter", {})
-        if params.get("task") != "social_nav":
-            raise ValueError(f"a social_nav adapter for a {policy.task} policy")
+        params = adapter_settings(policy, "social_nav")
         self.policy = policy
         self.p = params
         self.sectors = ScanSectors(params["lidar"])

@@ -9,14 +9,12 @@ import math
 import numpy as np
 
 from torchrl_nav.deploy.lidar import ScanSectors
-from torchrl_nav.deploy.policy import Policy
+from torchrl_nav.deploy.policy import Policy, adapter_settings
 
 
 class TargetFollowAdapter:
     def __init__(self, policy: Policy):
-        params = policy.spec.get("adapter", {})
-        if params.get("task") != "target_follow":
-            raise ValueError(f"a target_follow adapter for a {policy.task} policy (or its world-frame observation)")
+        params = adapter_settings(policy, "target_follow")
         self.policy = policy
         self.p = params
         self.sectors = ScanSectors(params["lidar"]) if "lidar" in params else None

@@ -27,6 +27,7 @@ from torchrl_nav.config import SEED
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.loading import load_trained_agent, run_and_checkpoint
+from torchrl_nav.evaluation.ship import swap_in
 from torchrl_nav.provenance import command_line, git_commit
 from torchrl_nav.schema import Choice, Int
 
@@ -217,13 +218,5 @@ def export_policy(
         },
     }
     (staging / "policy.json").write_text(json.dumps(spec, indent=2))
-    if out.exists():  # swapped, not overwritten: a crash here leaves the old export or the new one
-        replaced = out.with_name(f".{out.name}.replaced")
-        if replaced.exists():
-            shutil.rmtree(replaced)
-        out.rename(replaced)
-        staging.rename(out)
-        shutil.rmtree(replaced)
-    else:
-        staging.rename(out)
+    swap_in(staging, out)
     return spec

@@ -72,13 +72,19 @@ def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, c
         "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
-    if final.exists():
-        replaced = PRETRAINED / f".{name}.replaced"
-        if replaced.exists():
-            shutil.rmtree(replaced)
-        final.rename(replaced)
-        out.rename(final)
-        shutil.rmtree(replaced)
-    else:
-        out.rename(final)
+    swap_in(out, final)
     return manifest
+
+
+def swap_in(staging: Path, final: Path) -> None:
+    """Put the finished ``staging`` folder at ``final``, moving an existing one aside first and removing
+    it last: a crash at any point leaves the old folder or the new one, never a mix."""
+    if not final.exists():
+        staging.rename(final)
+        return
+    replaced = final.with_name(f".{final.name}.replaced")
+    if replaced.exists():
+        shutil.rmtree(replaced)
+    final.rename(replaced)
+    staging.rename(final)
+    shutil.rmtree(replaced)
