@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
+from torchrl_nav.paths import PRETRAINED_DIR
 from torchrl_nav.tasks.target_follow.paths import PATTERN_IDS, along_polyline, spline_polyline, varying_distance
 
 DT = 0.1
@@ -148,3 +149,17 @@ def test_all_draws_the_paper_patterns_and_the_hard_families():
     for name in ("noisy_circle", "circle", "segment", "spline", "varying_speed", "evasive"):
         assert counts[PATTERN_IDS[name]] >= 8, (name, counts)
     assert counts[PATTERN_IDS["csv"]] == 0
+
+
+def test_the_obstacle_family_scores_blind_and_lidar_entrants_on_the_same_cases(tmp_path):
+    from benchmarks.target_follow_families import main
+
+    shipped = str(PRETRAINED_DIR / "target_follow_obstacles")
+    d = main(
+        ["--episodes", "4", "--families", "obstacles", "--policies", "pure_pursuit", shipped]
+        + ["--out", str(tmp_path), "--stem", "obstacles"]
+    )
+    scores = d["families"]["obstacles"]["policies"]
+    assert set(scores) == {"pure_pursuit", "target_follow_obstacles"}  # two tournaments, one table
+    assert all("collision" in s for s in scores.values())
+    assert (tmp_path / "obstacles.md").is_file() and "--stem obstacles" in d["command"]

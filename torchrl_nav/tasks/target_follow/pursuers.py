@@ -76,9 +76,11 @@ PURSUERS = {"pure_pursuit": PurePursuit, "proportional_navigation": Proportional
 
 def pursuer_policy(name: str, env_cfg) -> TensorDictModule:
     """The named pursuer for ``env_cfg``'s robot limits, as a TensorDict policy."""
-    if env_cfg.get("observation", "egocentric") != "egocentric":
+    if not str(env_cfg.get("observation", "egocentric")).startswith("egocentric"):  # its first 9 values
         raise ConfigError(
-            "env.observation", env_cfg.observation, f"the {name} pursuer reads the egocentric observation"
+            "env.observation",
+            env_cfg.observation,
+            f"the {name} pursuer reads egocentric or egocentric_lidar",
         )
     module = PURSUERS[name](float(env_cfg.max_linear), float(env_cfg.max_angular), bool(env_cfg.reverse))
     return TensorDictModule(module, in_keys=["observation"], out_keys=["action"])
