@@ -54,11 +54,12 @@ class ScanSectors:
         range_min: float = 0.0,
         range_max: float = math.inf,
     ) -> np.ndarray:
-        """(sectors,) metres: each sector's nearest return, clipped to the policy's [range_min, range_max]."""
+        """(sectors,) metres: each sector's nearest return, clipped to the policy's [range_min, range_max].
+        ``range_min`` is the scanner's and is taken for a LaserScan's sake only: a return nearer than it is
+        still an obstacle there (it reads as the policy's range_min)."""
         r = np.asarray(ranges, np.float64).ravel()
         bad = ~np.isfinite(r) | (r <= 0.0) | (r > range_max)
         r = np.where(bad, math.inf, r)
-        del range_min  # a return nearer than the scanner's minimum is still an obstacle there
         inside = self.members(len(r), angle_min, angle_increment)
         nearest = np.where(inside, r[None, :], math.inf).min(axis=1)
         return np.clip(nearest, self.range_min, self.range_max)

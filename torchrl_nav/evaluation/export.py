@@ -22,7 +22,6 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import export_onnx_policy
 
-from torchrl_nav.checkpoints import resolve_verified
 from torchrl_nav.config import SEED
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
@@ -163,9 +162,7 @@ def export_policy(
     run, inside = run_and_checkpoint(Path(run))
     if not (run / "config.yaml").is_file():
         raise ConfigError("run", str(run), "it must be a training run or pretrained folder holding config.yaml")
-    if checkpoint is not None or inside is not None:
-        resolve_verified(checkpoint or inside, "--checkpoint")
-    cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint or inside)
+    cfg, action_mode, agent, ckpt = load_trained_agent(run, checkpoint or inside, "--checkpoint")
     policy = agent.eval_policy.eval()
     env = make_eval_env(cfg.env, episodes, seed, action_mode)
     score = evaluate(policy, env)

@@ -14,13 +14,14 @@ from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import make_eval_env
 
 
-def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None):
-    """(run config, action mode, agent with the checkpoint's weights, checkpoint path) of a run."""
+def load_trained_agent(run: str | Path, checkpoint: str | Path | None = None, checkpoint_key: str = "checkpoint"):
+    """(run config, action mode, agent with the checkpoint's weights, checkpoint path) of a run; a damaged
+    ``checkpoint`` is reported under ``checkpoint_key`` (the name the entry point's user typed)."""
     run = Path(run)
     if not (run / "config.yaml").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder holding config.yaml")
     cfg = OmegaConf.load(run / "config.yaml")
-    path = resolve_verified(checkpoint or run / "checkpoints", "checkpoint" if checkpoint else "run")
+    path = resolve_verified(checkpoint or run / "checkpoints", checkpoint_key if checkpoint else "run")
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
     probe = make_eval_env(cfg.env, 1, 0, action_mode)
     agent = make_agent(cfg.algo, probe)

@@ -120,12 +120,18 @@ class Lidar:
         _out_of_range(dist, geom, self.p.range_max)
         return dist, geom
 
+    def scan_geometry(self) -> dict:
+        """The beams' bearings as a LaserScan states them: angle_min and angle_increment (rad; a lone beam's
+        increment is the whole fov)."""
+        step = float(self.angles[1] - self.angles[0]) if self.p.beams > 1 else float(self.p.fov)
+        return {"angle_min": float(self.angles[0]), "angle_increment": step}
+
     def interface(self) -> dict:
         """How a robot's scan becomes the policy's sectors (policy.json; torchrl_nav.deploy.lidar applies it):
         each sector covers [low, high) of bearing from the heading (rad, counter-clockwise), the beams cast
         here lie inside, and a sector reads the nearest return among the beams that fall in it."""
         per = self.p.beams // self.p.policy_beams
-        step = float(self.angles[1] - self.angles[0]) if self.p.beams > 1 else float(self.p.fov)
+        step = self.scan_geometry()["angle_increment"]
         first, last = self.angles[::per], self.angles[per - 1 :: per]
         return {
             "sectors": self.p.policy_beams,

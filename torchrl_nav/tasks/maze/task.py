@@ -554,12 +554,8 @@ class MazeTask(PlanarBase, MujocoTask):
     def robot_sensors(self) -> list[dict]:
         """What each sim's robot senses, as torchrl_nav.deploy's MazeAdapter takes it: the raw fan (inf: no
         return) with its beam angles and odometry."""
-        angles = self.lidar.angles
-        step = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
-        return [
-            {"ranges": self.scan[i], "angle_min": float(angles[0]), "angle_increment": step, "velocity": self.vel[i]}
-            for i in range(self.num_envs)
-        ]
+        beams = self.lidar.scan_geometry()
+        return [{"ranges": self.scan[i], **beams, "velocity": self.vel[i]} for i in range(self.num_envs)]
 
     # ---- evaluation ------------------------------------------------------
     headline_metric = "success"

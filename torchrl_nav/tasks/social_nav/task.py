@@ -732,12 +732,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
         people = to_frame(self.crowd.pos - pos[:, None], yaw)
         people_vel = to_frame(self.crowd.vel, yaw)
         velocity = self.robot_velocity()
-        angles = self.lidar.angles
+        beams = self.lidar.scan_geometry()
         return [
             {
                 "ranges": self.scan[i],
-                "angle_min": float(angles[0]),
-                "angle_increment": float(angles[1] - angles[0]),
+                **beams,
                 "velocity": velocity[i],
                 "goal": goal[i],
                 "people": people[i][self.crowd.active[i]],

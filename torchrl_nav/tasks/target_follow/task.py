@@ -711,11 +711,9 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             for i in range(self.num_envs)
         ]
         if self.lidar is not None:
-            angles = self.lidar.angles
+            beams = self.lidar.scan_geometry()
             for i, row in enumerate(rows):
-                row.update(
-                    ranges=self.scan[i], angle_min=float(angles[0]), angle_increment=float(angles[1] - angles[0])
-                )
+                row.update(ranges=self.scan[i], **beams)
         return rows
 
     # ---- evaluation ------------------------------------------------------
