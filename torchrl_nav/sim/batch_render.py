@@ -138,7 +138,11 @@ class BatchRenderer:
 
     def close(self) -> None:
         if getattr(self, "gl", None) is not None:
-            self.context.free()
+            # OpenGL frees names in whichever context is current: a renderer dropped (or collected) while
+            # another renderer's context was current deleted that one's framebuffer and textures, and its
+            # images came out wrong from then on.  Free ours in our own context, then restore the other.
+            with self.gl.as_current():
+                self.context.free()
             self.gl.free()
             self.gl = None
 
