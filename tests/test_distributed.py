@@ -77,6 +77,28 @@ def ray_case(*case):
         ray_case(["collector=ray", "collector.sync=maybe"], "collector.sync='maybe'"),
         ray_case(["collector=ray", "collector.ray.object_store_mb=10"], "collector.ray.object_store_mb=10"),
         (["collector.name=ray"], "collector.name='ray' is not allowed: pick the Ray collector with collector=ray"),
+        # a worker's own env: named as typed, one entry per worker, the same specs as env
+        (
+            ["env=social_nav", "collector=multisync", "collector.worker_env=[{layout_file: nope.yaml}, {}]"],
+            "collector.worker_env.0.layout_file=",
+        ),
+        (
+            ["env=social_nav", "collector=multisync", "collector.worker_env=[{}, {num_people: -1}]"],
+            "collector.worker_env.1.num_people=-1 is not allowed: it must be an integer >= 0",
+        ),
+        (
+            ["env=social_nav", "collector=multisync", "collector.worker_env=[{wind: 3}, {}]"],
+            "collector.worker_env.0.wind=3 is not allowed: worker 0 may change an env key of social_nav",
+        ),
+        (
+            ["env=social_nav", "collector=multisync", "collector.worker_env=[{}]"],
+            "it needs one entry per worker (collector.num_workers=2)",
+        ),
+        (
+            ["env=social_nav", "collector=multisync", "collector.worker_env=[{observed_people: 2}, {}]"],
+            "that env's observation_shape is (55,) and env's is (60,): one policy runs on every worker",
+        ),
+        (["collector=multisync", "collector.worker_env=[3, {}]"], "collector.worker_env=[3, {}] is not allowed"),
     ],
 )
 def test_bad_collector_config_stops_before_any_work(tmp_path, overrides, fragment):
@@ -116,6 +138,27 @@ def test_multiasync_batches_have_no_worker_dimension_and_a_tiny_run_trains(tiny_
     assert [int(float(r["iteration"])) for r in rows] == [1, 2, 3, 4] and float(rows[-1]["frames"]) == 1024
     assert np.isfinite(float(rows[-1]["loss/loss_critic"])) and np.isfinite(final["eval/return"])
     assert torch.get_num_threads() == 1  # torch_threads survives the collector's shutdown
+
+
+def test_each_worker_runs_the_env_its_worker_env_entry_makes(tmp_path):
+    """collector.worker_env: worker 0 in the corridor scenario, worker 1 in the random rooms; a tiny run mixes both."""
+    corridor = "scenarios/social_nav/frontal_corridor.yaml"
+    cfg = make_cfg(
+        [
+            f"run_dir={tmp_path / 'run'}",
+            "env=social_nav",
+            "env.num_envs=4",
+            "collector=multisync",
+            f"collector.worker_env=[{{layout_file: {corridor}}}, {{}}]",
+            *PPO[:-1],
+            "total_frames=512",
+        ]
+    )
+    plan = plan_run(cfg)
+    rooms = [tuple(factory().task.layout.size) for factory in worker_env_factories(cfg, plan)]
+    assert rooms == [(10.0, 3.0), (6.0, 6.0)]  # the corridor's 10 x 3 m, the default 6 x 6 m room
+    final = run_training(plan)
+    assert float(rows_of(plan.run_dir)[-1]["frames"]) == 512 and np.isfinite(final["eval/return"])
 
 
 def running(proc: psutil.Process) -> bool:

@@ -27,7 +27,7 @@ from omegaconf import DictConfig
 from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
 from torchrl.collectors.weight_update import RayWeightUpdater
 
-from torchrl_nav.config import COLLECTORS
+from torchrl_nav.config import COLLECTORS, worker_env_configs
 from torchrl_nav.envs.builder import env_maker
 from torchrl_nav.errors import ConfigError
 
@@ -114,7 +114,8 @@ def close_collector(cfg: DictConfig, collector) -> None:
 
 
 def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
-    """One env factory per worker: disjoint global env ids, the run seed, a share of the threads."""
+    """One env factory per worker: its env (collector.worker_env), disjoint global env ids, the run seed, a
+    share of the threads."""
     n, workers = cfg.env.num_envs, cfg.collector.num_workers
     if cfg.collector.name == "ray":  # the worker's node may not be this machine: use what Ray gives it
         nthread = max(1, cfg.env.nthread // workers) if cfg.env.nthread else max(1, int(cfg.collector.ray.num_cpus))
@@ -123,7 +124,7 @@ def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
     stages = (curriculum.stages, curriculum.stage) if curriculum is not None else None
     return [
         env_maker(
-            cfg.env,
+            env_cfg,
             n,
             cfg.seed,
             env_offset=w * n,
@@ -132,7 +133,7 @@ def worker_env_factories(cfg: DictConfig, plan, curriculum=None) -> list:
             curriculum=stages,
             torch_seed=worker_torch_seed(cfg.seed, w),
         )
-        for w in range(workers)
+        for w, env_cfg in enumerate(worker_env_configs(cfg))
     ]
 
 

@@ -6,6 +6,7 @@ is allowed (``ConfigError``); nothing is created before these checks pass.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import os
 import tempfile
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import cast
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from torchrl_nav.algos import ACTION_MODES, ALGOS
 from torchrl_nav.checkpoints import resolve_verified
@@ -51,7 +52,13 @@ RUN_KEYS = {
 CHECKPOINT_KEYS = {"interval": Int(ge=1), "keep_last": Int(ge=1), "keep_best": Bool(), "fallback": Bool()}
 EVAL_KEYS = {"interval": Int(ge=1), "episodes": Int(ge=1), "seed": SEED, "record_envs": Int(ge=0), "env": Dict()}
 LOGGER_KEYS = {"backends": List(Choice(*LOGGER_BACKENDS))}
-COLLECTOR_KEYS = {"name": Choice(*COLLECTORS), "num_workers": Int(ge=1), "sync": Bool(), "ray": Dict()}
+COLLECTOR_KEYS = {
+    "name": Choice(*COLLECTORS),
+    "num_workers": Int(ge=1),
+    "sync": Bool(),
+    "ray": Dict(),
+    "worker_env": List(Dict()),
+}
 RAY_KEYS = {
     "address": Str(nullable=True, doc="a local Ray on 127.0.0.1"),
     "num_cpus": Float(gt=0),
@@ -120,19 +127,51 @@ def probe_task(env_cfg: DictConfig, action_mode: str):
 
 def eval_env_config(cfg: DictConfig) -> DictConfig:
     """The env evaluations run on: ``cfg.env`` with the keys of ``eval.env`` replaced."""
-    changes = cfg.eval.get("env") or {}
+    return env_with_changes(cfg.env, cfg.eval.get("env") or {}, "eval.env", "evaluations")
+
+
+def worker_env_configs(cfg: DictConfig) -> list[DictConfig]:
+    """Each collector worker's env: ``cfg.env``, or with ``collector.worker_env[w]``'s keys replaced when that
+    list is given (one entry per worker: e.g. a different layout per worker, so one batch mixes rooms)."""
+    c = cfg.collector
+    changes = list(c.get("worker_env") or [])
+    workers = int(c.get("num_workers", 1))
+    if not changes:
+        return [cfg.env] * workers
+    given = OmegaConf.to_container(c.worker_env) if isinstance(c.worker_env, ListConfig) else changes
+    if c.name == "sync":
+        raise ConfigError(
+            "collector.worker_env",
+            given,
+            "the sync collector steps one env in this process; workers with their own envs need "
+            "collector=multisync (or multiasync, ray)",
+        )
+    if len(changes) != workers:
+        raise ConfigError(
+            "collector.worker_env", given, f"it needs one entry per worker (collector.num_workers={workers})"
+        )
+    if cfg.get("curriculum") and cfg.curriculum.get("stages"):
+        raise ConfigError(
+            "collector.worker_env", given, "a curriculum sets the env of every worker; use one or the other"
+        )
+    return [env_with_changes(cfg.env, ch, f"collector.worker_env.{w}", f"worker {w}") for w, ch in enumerate(changes)]
+
+
+def env_with_changes(env_cfg: DictConfig, changes, where: str, who: str) -> DictConfig:
+    """``env_cfg`` with the keys of ``changes`` replaced (only keys it has; never its name or size), checked."""
     for key in changes:
-        if key not in cfg.env or key in ("name", "num_envs"):
-            allowed = sorted(k for k in cfg.env if k not in ("name", "num_envs"))
+        if key not in env_cfg or key in ("name", "num_envs"):
+            allowed = sorted(str(k) for k in env_cfg if k not in ("name", "num_envs"))
             raise ConfigError(
-                f"eval.env.{key}",
+                f"{where}.{key}",
                 changes[key],
-                f"evaluations may change an env key of {cfg.env.name}: {', '.join(allowed)}",
+                f"{who} may change an env key of {env_cfg.name}: {', '.join(allowed)}",
             )
     if not changes:
-        return cfg.env
-    env = cast(DictConfig, OmegaConf.merge(cfg.env, changes))
-    check_env(env)
+        return env_cfg
+    env = cast(DictConfig, OmegaConf.merge(env_cfg, changes))
+    with named_as_typed(changes, where):
+        check_env(env)
     return env
 
 
@@ -174,6 +213,36 @@ def check_collector(cfg: DictConfig) -> None:
         raise ConfigError(
             "algo.frames_per_batch", cfg.algo.frames_per_batch, f"it must be a multiple of {what} = {per_batch}"
         )
+
+
+def probe_worker_task(cfg: DictConfig, worker: int, env_cfg: DictConfig, action_mode: str):
+    """``probe_task`` for worker ``worker``'s env."""
+    with named_as_typed(cfg.collector.worker_env[worker], f"collector.worker_env.{worker}"):
+        return probe_task(env_cfg, action_mode)
+
+
+@contextlib.contextmanager
+def named_as_typed(changes, where: str):
+    """A bad env value that ``changes`` brought is refused under the key the user typed (``where``.key)."""
+    try:
+        yield
+    except ConfigError as err:
+        key = err.key.removeprefix("env.")
+        if key.split(".")[0] in changes:
+            raise ConfigError(f"{where}.{key}", err.value, err.allowed) from None
+        raise
+
+
+def check_worker_specs(cfg: DictConfig, worker: int, main_task, task) -> None:
+    """A worker's env must observe and act as the main env does: one policy runs on every worker."""
+    for what in ("observation_shape", "action_dim"):
+        ours, theirs = getattr(main_task, what), getattr(task, what)
+        if ours != theirs:
+            raise ConfigError(
+                f"collector.worker_env.{worker}",
+                OmegaConf.to_container(cfg.collector.worker_env[worker]),
+                f"that env's {what} is {theirs} and env's is {ours}: one policy runs on every worker",
+            )
 
 
 def check_ray(c: DictConfig) -> None:
@@ -268,11 +337,15 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     check_env(cfg.env)
     check_algo(cfg.algo)
     action_mode = resolve_action_mode(cfg.env, cfg.algo.name)
-    check_networks(cfg.algo, probe_task(cfg.env, action_mode))
+    main_task = probe_task(cfg.env, action_mode)
+    check_networks(cfg.algo, main_task)
     eval_env = eval_env_config(cfg)
     if eval_env is not cfg.env:  # evaluations change some keys: that env must build too
         probe_task(eval_env, action_mode)
     check_collector(cfg)
+    for w, env in enumerate(worker_env_configs(cfg)):
+        if env is not cfg.env:  # a worker of its own env: it builds, and its specs are the main env's
+            check_worker_specs(cfg, w, main_task, probe_worker_task(cfg, w, env, action_mode))
     curriculum_of(cfg)  # a malformed curriculum stops here
     EarlyStop.from_config(cfg)
     run_dir = Path(cfg.run_dir)

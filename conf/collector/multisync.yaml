@@ -2,3 +2,5 @@
 # env.nthread is divided among them
 name: multisync
 num_workers: 2
+worker_env: []               # one {env key: value} per worker, replacing those keys of its env (e.g. a layout_file
+                             # each, so every batch mixes rooms); [] = every worker runs env as it is

@@ -6,6 +6,7 @@ name: ray
 num_workers: 2
 sync: true                   # true: a batch stacks one rollout of every worker (frames_per_batch / num_workers
                              # each); false: the first-ready worker's whole frames_per_batch
+worker_env: []               # one {env key: value} per worker, replacing those keys of its env; [] = env as it is
 ray:
   address: null              # null: start a local Ray listening on 127.0.0.1 only (stopped with the run);
                              # auto: join the cluster `ray start` made on this machine; or <host>:<port>
