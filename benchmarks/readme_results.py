@@ -346,6 +346,45 @@ def social_nav_suite(d: dict) -> Part:
     return Part(md_table(header, rows, "ll" + "r" * len(TABLE_METRICS)), how, d.get("command", ""))
 
 
+def _best_of(by_policy: dict, names: list[str]) -> str:
+    """'success (person collisions), name' of the entrant among ``names`` with the highest success."""
+    name = max(names, key=lambda k: by_policy[k]["success"][0])
+    m = by_policy[name]
+    return f"{m['success'][0]:.2f} ({m['collision_person'][0]:.3f}), {name.removeprefix('pretrained/')}"
+
+
+def social_nav_bound(d: dict) -> Part:
+    """The privileged search's passable share per scenario beside the best success the suite measured."""
+    bound, suite = d["social_nav_bound"], d["social_nav_suite"]
+    header = ["scenario", "passable (some plan succeeds)", "safe (some plan hits no person)", "plans succeeding"]
+    header += ["best learned success (hit person)", "best classical success (hit person)"]
+    rows = []
+    for scenario, b in bound["scenarios"].items():
+        by_policy = suite["scenarios"][scenario]
+
+        learned = [k for k in by_policy if k.startswith("pretrained/")]
+        classical = [k for k in by_policy if k in ("orca", "social_force", "dwa")]
+        rows.append(
+            [
+                scenario,
+                f"{b['passable']:.2f}",
+                f"{b['safe']:.2f}",
+                f"{b['mean_plans_succeeding']:.1f} of {b['plans']}",
+                _best_of(by_policy, learned),
+                _best_of(by_policy, classical),
+            ]
+        )
+    how = (
+        f"{bound['cases']} suite cases per scenario (evaluation seed {bound['seed']}: the suite's own first "
+        f"cases), each copied into one simulation per plan: via-points on a {bound['grid'][0]} x "
+        f"{bound['grid'][1]} grid over the room and the start itself, waits of "
+        f"{', '.join(f'{w:g}' for w in bound['waits_s'])} s there, then the goal; lower bounds on what a "
+        f"planner that knew the future could do with this robot; the success columns from the suite's table "
+        f"({d['page']}, 500 cases); {bound['machine']}"
+    )
+    return Part(md_table(header, rows, "lrrrrr"), how, bound["command"])
+
+
 def target_follow_families(d: dict) -> Part:
     header = ["family", "policy", "success", "time to target s", "tracking", "mean distance m", "path m"]
     collisions = any("collision" in m for f in d["families"].values() for m in f["policies"].values())
@@ -949,6 +988,7 @@ BLOCKS: dict[str, Block] = {
     "target_follow_families": Block("target_follow_families", target_follow_families),
     "target_follow_obstacles": Block("target_follow_obstacles", target_follow_families),
     "social_nav_suite": Block("social_nav_suite", social_nav_suite),
+    "social_nav_bound": Block(("social_nav_bound", "social_nav_suite"), social_nav_bound),
     "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",

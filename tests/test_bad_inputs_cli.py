@@ -142,6 +142,8 @@ TRAIN = [
     ["collector=ray", "collector.ray.object_store_mb=50"],
     ["collector=ray", "collector.sync=maybe"],
     ["collector=multisync", "collector.num_workers=-2"],
+    ["collector=multisync", "collector.worker_env=[{}]"],
+    ["env=social_nav", "collector=multisync", "collector.worker_env=[{layout_file: nope.yaml}, {}]"],
     ["algo.frames_per_batch=1000"],
     # algorithms
     ["algo.gamma=1.5"],

@@ -126,3 +126,32 @@ def test_evaluate_suite_writes_a_table_json_and_one_recording(tmp_path, monkeypa
         assert by_policy["stand_still"]["success"][0] == 0.0
     assert out.is_file() and out.with_suffix(".md").is_file()
     assert "| frontal_corridor | orca |" in printed
+
+
+# ---- the privileged bound (benchmarks/social_nav_bound.py) ------------------------------------------------
+def test_the_bounds_plan_copies_are_the_suites_case_and_an_open_room_is_passable(tmp_path):
+    from benchmarks.social_nav_bound import plans, search_case
+
+    room = write_layout(tmp_path, "room: [4.0, 4.0]\nobstacles: []\nstart: [-1.2, 0.0, 0.0]\ngoal: [1.2, 0.0]\n")
+    env_cfg = OmegaConf.merge(ENV, {"layout_file": room, "num_people": 0, "episode_seconds": 12.0})
+    probe = make_task(env_cfg, 1, 0, nthread=1)
+    probe.reset()
+    via, wait = plans(probe)
+    assert len(via) == len(wait) == 3 * (1 + 9 * 5) and np.allclose(via[0], probe.robot_pose()[0][0])
+    found = search_case(env_cfg, 0, 0)
+    # the direct plans reach the goal 2.4 m ahead in ~10 s; plans via the far corners run out of time
+    assert found["passable"] and found["safe"] and 0 < found["plans_succeeding"] < found["plans"]
+
+
+def test_the_bound_finds_no_way_past_a_wall_of_people(tmp_path):
+    """A corridor as wide as three people walking abreast towards the robot: no plan reaches the goal
+    untouched, and none escapes a person."""
+    from benchmarks.social_nav_bound import search_case
+
+    text = (
+        "room: [6.0, 1.6]\nobstacles: []\nstart: [-2.6, 0.0, 0.0]\ngoal: [2.6, 0.0]\n"
+        "people:\n  - {route: [[2.7, 0.0], [-2.7, 0.0]], speed: 1.2, group: [3, 3]}\n"
+    )
+    env_cfg = OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text), "episode_seconds": 20.0})
+    found = search_case(env_cfg, 0, 0)
+    assert not found["passable"] and not found["safe"], found
