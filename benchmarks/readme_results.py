@@ -350,20 +350,21 @@ def _best_of(by_policy: dict, names: list[str]) -> str:
     """'success (person collisions), name' of the entrant among ``names`` with the highest success."""
     name = max(names, key=lambda k: by_policy[k]["success"][0])
     m = by_policy[name]
-    return f"{m['success'][0]:.2f} ({m['collision_person'][0]:.3f}), {name.removeprefix('pretrained/')}"
+    return f"{m['success'][0]:.2f} ({m['collision_person'][0]:.3f}), {name}"
 
 
 def social_nav_bound(d: dict) -> Part:
     """The privileged search's passable share per scenario beside the best success the suite measured."""
     bound, suite = d["social_nav_bound"], d["social_nav_suite"]
+    host = bound["machine"]
     header = ["scenario", "passable (some plan succeeds)", "safe (some plan hits no person)", "plans succeeding"]
     header += ["best learned success (hit person)", "best classical success (hit person)"]
     rows = []
     for scenario, b in bound["scenarios"].items():
         by_policy = suite["scenarios"][scenario]
 
-        learned = [k for k in by_policy if k.startswith("pretrained/")]
         classical = [k for k in by_policy if k in ("orca", "social_force", "dwa")]
+        learned = [k for k in by_policy if k not in classical and k != "stand_still"]
         rows.append(
             [
                 scenario,
@@ -380,7 +381,7 @@ def social_nav_bound(d: dict) -> Part:
         f"{bound['grid'][1]} grid over the room and the start itself, waits of "
         f"{', '.join(f'{w:g}' for w in bound['waits_s'])} s there, then the goal; lower bounds on what a "
         f"planner that knew the future could do with this robot; the success columns from the suite's table "
-        f"({d['page']}, 500 cases); {bound['machine']}"
+        f"({d['page']}, {suite['episodes']} cases); {host['cpu_count']} {host['cpu_model']} cores"
     )
     return Part(md_table(header, rows, "lrrrrr"), how, bound["command"])
 
