@@ -95,6 +95,16 @@ def markdown_table(header: list[str], body: list[list[str]]) -> list[str]:
     ]
 
 
+def write_results(out: Path, stem: str, record: dict, table: str) -> None:
+    """A benchmark's ``<stem>.json`` (the record) and ``<stem>.md`` (its table) in ``out``; the table printed."""
+    import json
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{stem}.json").write_text(json.dumps(record, indent=1))
+    (out / f"{stem}.md").write_text(table)
+    print(table)
+
+
 def composed_config(overrides: list[str]):
     """The config ``launch/train.py <overrides>`` runs, resolved."""
     from hydra import compose, initialize_config_dir

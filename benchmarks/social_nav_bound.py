@@ -19,13 +19,12 @@ is no policy (it sees the future and tries K times); it bounds the targets.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from benchmarks.harness import REPO, composed_config, machine_info, markdown_table
+from benchmarks.harness import REPO, composed_config, machine_info, markdown_table, write_results
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.evaluation.suite import scenario_env, suite_scenarios
 
@@ -147,10 +146,7 @@ def main(argv=None) -> dict:
     d["command"] = f"python -m benchmarks.social_nav_bound --cases {args.cases} --scenarios {' '.join(args.scenarios)}"
     if args.stem != "social_nav_bound":
         d["command"] += f" --stem {args.stem}"
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{args.stem}.json").write_text(json.dumps(d, indent=1))
-    (args.out / f"{args.stem}.md").write_text(table(d))
-    print(table(d))
+    write_results(args.out, args.stem, d, table(d))
     return d
 
 

@@ -15,10 +15,9 @@ path length. Which families are catchable follows from the target's speed profil
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from benchmarks.harness import REPO, machine_info, markdown_table
+from benchmarks.harness import REPO, machine_info, markdown_table, write_results
 
 FAMILIES = ["mixed", "spline", "varying_speed", "evasive", "obstacles"]
 # a family that is not a pattern of its own: the env settings it adds
@@ -165,10 +164,7 @@ def main(argv=None) -> dict:
         ["--episodes", str(args.episodes), "--families", *args.families, "--policies", *args.policies]
         + ([] if args.stem == "target_follow_families" else ["--stem", args.stem])
     )
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{args.stem}.json").write_text(json.dumps(d, indent=1))
-    (args.out / f"{args.stem}.md").write_text(table(d))
-    print(table(d))
+    write_results(args.out, args.stem, d, table(d))
     return d
 
 
