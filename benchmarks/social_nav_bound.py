@@ -27,13 +27,11 @@ import numpy as np
 from benchmarks.harness import REPO, composed_config, machine_info, markdown_table, write_results
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.evaluation.suite import scenario_env, suite_scenarios
+from torchrl_nav.tasks.social_nav.expert import REACHED, drive_to
 
 WAITS_S = (0.0, 3.0, 6.0)
 GRID = (9, 5)  # via-points across the room's width and depth
 MARGIN = 0.35  # m from the room's walls
-REACHED = 0.15  # m: a via-point counts as reached
-TURN_GAIN = 2.5  # rad/s per rad of heading error
-DRIVE_WITHIN = 0.6  # rad of heading error under which the robot drives
 
 
 def plans(task) -> tuple[np.ndarray, np.ndarray]:
@@ -48,15 +46,11 @@ def plans(task) -> tuple[np.ndarray, np.ndarray]:
     return via, wait
 
 
-def drive_to(task, target: np.ndarray, go: np.ndarray) -> np.ndarray:
+def drive_action(task, target: np.ndarray, go: np.ndarray) -> np.ndarray:
     """The env action that turns towards ``target`` and drives at top speed once facing it (``go`` false:
-    stand)."""
+    stand); the teacher's controller (tasks/social_nav/expert.py)."""
     pos, yaw = task.robot_pose()
-    delta = target - pos
-    error = np.arctan2(delta[:, 1], delta[:, 0]) - yaw
-    error = np.arctan2(np.sin(error), np.cos(error))
-    w = np.clip(TURN_GAIN * error, -task.p.max_angular, task.p.max_angular)
-    v = np.where(np.abs(error) < DRIVE_WITHIN, task.p.max_linear * np.cos(error), 0.0)
+    v, w = drive_to(target, pos, yaw, task.p.max_linear, task.p.max_angular)
     v, w = np.where(go, v, 0.0), np.where(go, w, 0.0)
     return np.stack([2.0 * v / task.p.max_linear - 1.0, w / task.p.max_angular], axis=1)
 
@@ -83,7 +77,7 @@ def search_case(env_cfg, case: int, seed: int) -> dict:
         waited[phase == 1] += task.p.ctrl_dt
         phase[(phase == 1) & (waited > wait)] = 2
         target = np.where((phase == 2)[:, None], goal, via)
-        result = task.step(drive_to(task, target, phase != 1))
+        result = task.step(drive_action(task, target, phase != 1))
         info = result.info
         for kind in ("success", "collision_person", "collision_obstacle", "collision_wall", "timeout"):
             first = (outcome == "") & np.asarray(info[kind], bool)

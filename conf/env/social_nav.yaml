@@ -40,6 +40,9 @@ safety_stop:                 # a LiDAR protective field (torchrl_nav/sim/safety_
                              # + margin: what turning in place sweeps, so a halted robot can always turn away
   response_time: 0.1         # s, the servos' time constant (envs_mjcf/turtlebot3_waffle.xml kv)
   penalty: 0.0               # safety reward per step whose command the stop shortened (<= 0)
+expert:                      # a privileged teacher (torchrl_nav/tasks/social_nav/expert.py) that labels every
+  enabled: false             # state for algo=imitation: it searches plans against the sim's own map and crowd,
+                             # so it is a teacher, never an entrant (its other keys: ExpertParams)
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
 goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
 goal_min_distance: 2.0       # m between start and goal

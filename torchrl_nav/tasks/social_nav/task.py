@@ -52,6 +52,7 @@ from torchrl_nav.sim.geometry2d import Shapes, place_points, to_frame
 from torchrl_nav.sim.lidar import Lidar, LidarParams
 from torchrl_nav.sim.planar_base import PlanarBase
 from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams
+from torchrl_nav.tasks.social_nav.expert import ExpertParams, PredictiveExpert
 from torchrl_nav.tasks.social_nav.pedestrians import CrowdParams, SocialForceCrowd
 from torchrl_nav.tasks.social_nav.rooms import (
     GROUP_SPACING,
@@ -113,6 +114,7 @@ class SocialNavParams:
     crowd: dict = field(default_factory=dict)  # CrowdParams overrides
     lidar: dict = field(default_factory=dict)  # LidarParams overrides
     safety_stop: dict = field(default_factory=dict)  # SafetyStopParams overrides (off unless enabled)
+    expert: dict = field(default_factory=dict)  # ExpertParams overrides: the privileged teacher (off unless enabled)
     ctrl_dt: float = 0.2  # s per action (physics 0.02 s)
     episode_seconds: float = 60.0
     max_linear: float = 0.26  # m/s (Turtlebot3 Waffle)
@@ -285,6 +287,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._values = np.zeros((n, 4))
         self._diag = float(np.hypot(*self.layout.size))
         self._obs = np.zeros((n, self.obs_dim), np.float32)
+        self.expert = PredictiveExpert(self, self.expert_params) if self.expert_params.enabled else None
 
     # ---- configuration -------------------------------------------------------
     def check_params(self, p: SocialNavParams) -> None:
@@ -308,6 +311,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.crowd_params = self._sub(CrowdParams, p.crowd, "env.crowd")
         self.lidar_params = self._sub(LidarParams, p.lidar, "env.lidar")
         self.safety_stop_params = self._sub(SafetyStopParams, p.safety_stop, "env.safety_stop")
+        self.expert_params = self._sub(ExpertParams, p.expert, "env.expert")
         # (with a layout file, its people walk their routes and a stage's num_people is unused)
 
     @staticmethod
@@ -652,6 +656,16 @@ class SocialNavTask(PlanarBase, MujocoTask):
             "shortest_path": self.shortest_path.copy(),
         }
         return reward, terminated, info
+
+    @property
+    def has_expert(self) -> bool:  # type: ignore[override]
+        return getattr(self, "expert", None) is not None
+
+    def expert_action(self) -> np.ndarray:
+        """The privileged teacher's label of each sim's state (env.expert.enabled; tasks/social_nav/expert.py)."""
+        if self.expert is None:
+            raise NotImplementedError("social_nav labels states only with env.expert.enabled=true")
+        return self.expert.actions()
 
     def _observe(self, ids: np.ndarray | None = None) -> np.ndarray:
         """The whole batch's observation; with ``ids``, only those rows are recomputed (after a reset)."""

@@ -1,0 +1,86 @@
+"""social_nav's privileged teacher (tasks/social_nav/expert.py): it labels states only when enabled, its
+keys are checked, its map goes around walls, and it gives way to a person walking head-on where a robot
+that drives straight for the goal is walked into."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from torchrl_nav.envs.builder import make_env, make_task
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.tasks.social_nav.expert import PredictiveExpert
+
+from conftest import write_layout
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = OmegaConf.load(ROOT / "conf/env/social_nav.yaml")
+ON = {"expert": {"enabled": True}}
+
+
+def head_on(tmp_path):
+    """A 7 x 2.4 m corridor: one person walks (almost) the robot's own line towards it at 1.1 m/s."""
+    text = (
+        "room: [7.0, 2.4]\nobstacles: []\nstart: [-3.0, 0.0, 0.0]\ngoal: [3.0, 0.0]\n"
+        "people:\n  - {route: [[3.2, 0.1], [-3.2, 0.1]], speed: 1.1}\n"
+    )
+    return OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text), "episode_seconds": 40.0}, ON)
+
+
+def first_outcome(task, act) -> str:
+    for _ in range(task.max_steps):
+        info = task.step(act()).info
+        for kind in ("success", "collision_person", "collision_obstacle", "collision_wall"):
+            if info[kind][0]:
+                return kind
+    return "timeout"
+
+
+def test_the_teacher_gives_way_where_driving_straight_is_walked_into(tmp_path):
+    env_cfg = head_on(tmp_path)
+    straight = make_task(env_cfg, 1, 0, nthread=1)
+    straight.reset()
+    assert first_outcome(straight, lambda: np.array([[1.0, 0.0]], np.float32)) == "collision_person"
+    task = make_task(env_cfg, 1, 0, nthread=1)
+    task.reset()
+    assert first_outcome(task, task.expert_action) == "success"
+
+
+def test_labels_only_when_enabled_and_within_the_action_bounds(tmp_path):
+    off = make_env(ENV, 2, 0)
+    assert "expert_action" not in off.observation_spec.keys()
+    env = make_env(head_on(tmp_path), 2, 0)
+    td = env.rollout(3, break_when_any_done=False)
+    labels = td["expert_action"]
+    assert labels.shape == (2, 3, 2) and bool((labels.abs() <= 1.0).all())
+
+
+def test_the_map_goes_around_a_wall_between_robot_and_goal(tmp_path):
+    """A wall across a 6 x 4 m room, open only in its lower 1.3 m: the way to the goal goes under it."""
+    text = (
+        "room: [6.0, 4.0]\nobstacles:\n  - {shape: box, size: [0.1, 1.3], pos: [0.0, 0.6]}\n"
+        "start: [-2.0, 1.0, 0.0]\ngoal: [2.0, 1.0]\n"
+    )
+    env_cfg = OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text), "num_people": 0})
+    task = make_task(env_cfg, 1, 0, nthread=1)
+    task.reset()
+    expert = PredictiveExpert(task)
+    action = expert.actions()
+    start, _ = task.robot_pose()
+    path = expert._lookup(expert.field, np.arange(1), start[:, None])[0, 0]
+    assert np.isfinite(path) and path > 6.0 - task.p.goal_radius - 0.3, path  # about 2 x hypot(2, 2.5) around
+    assert action[0, 1] < 0  # facing the wall, it turns right, towards the way under it
+
+
+@pytest.mark.parametrize(
+    "key, value, allowed",
+    [("horizon_s", 0.0, "> 0"), ("discount", 1.5, "<= 1"), ("predict", "oracle", "crowd"), ("horizon", 5.0, "no key")],
+)
+def test_the_teachers_keys_are_checked_and_named(key, value, allowed):
+    env_cfg = OmegaConf.merge(ENV, {"expert": {key: value}})
+    with pytest.raises(ConfigError) as err:
+        make_task(env_cfg, 1, 0, nthread=1)
+    assert f"env.expert.{key}" in str(err.value) and allowed in str(err.value)
