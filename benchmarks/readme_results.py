@@ -386,6 +386,27 @@ def social_nav_bound(d: dict) -> Part:
     return Part(md_table(header, rows, "lrrrrr"), how, bound["command"])
 
 
+def social_nav_teacher(d: dict) -> Part:
+    """The privileged teacher's endings per scenario, beside the bound's passable share where it was run."""
+    teacher, bound = d["social_nav_teacher"], d["social_nav_bound"]["scenarios"]
+    header = ["scenario", "success", "hit person", "hit obstacle", "hit wall", "timeout", "robot intrusion"]
+    header += ["bound: passable"]
+    rows = []
+    for scenario, t in teacher["scenarios"].items():
+        cells = [f"{t[k]:.2f}" for k in ("success", "collision_person", "collision_obstacle", "collision_wall")]
+        cells += [f"{t['timeout']:.2f}", f"{t['robot_intrusion']:.3f}"]
+        rows.append([scenario, *cells, f"{bound[scenario]['passable']:.2f}" if scenario in bound else "-"])
+    host = teacher["machine"]
+    how = (
+        f"{teacher['cases']} suite cases per scenario (evaluation seed {teacher['seed']}: the suite's own first "
+        f"cases), one simulation each, the teacher of tasks/social_nav/expert.py at its defaults replanning every "
+        f"0.2 s against the sim's map and a copy of its crowd (privileged: no entrant); robot intrusion = steps "
+        f"inside someone's intimate zone while the robot's own velocity closes the distance, over all steps; "
+        f"{host['cpu_count']} {host['cpu_model']} cores"
+    )
+    return Part(md_table(header, rows, "lrrrrrrr"), how, teacher["command"])
+
+
 def target_follow_families(d: dict) -> Part:
     header = ["family", "policy", "success", "time to target s", "tracking", "mean distance m", "path m"]
     collisions = any("collision" in m for f in d["families"].values() for m in f["policies"].values())
@@ -990,6 +1011,7 @@ BLOCKS: dict[str, Block] = {
     "target_follow_obstacles": Block("target_follow_obstacles", target_follow_families),
     "social_nav_suite": Block("social_nav_suite", social_nav_suite),
     "social_nav_bound": Block(("social_nav_bound", "social_nav_suite"), social_nav_bound),
+    "social_nav_teacher": Block(("social_nav_teacher", "social_nav_bound"), social_nav_teacher),
     "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",

@@ -84,3 +84,14 @@ def test_the_teachers_keys_are_checked_and_named(key, value, allowed):
     with pytest.raises(ConfigError) as err:
         make_task(env_cfg, 1, 0, nthread=1)
     assert f"env.expert.{key}" in str(err.value) and allowed in str(err.value)
+
+
+def test_the_teacher_benchmark_drives_the_suites_cases_to_their_endings(tmp_path):
+    from benchmarks.social_nav_teacher import ENDINGS, main
+
+    d = main(["--cases", "2", "--scenarios", "overtaking", "--out", str(tmp_path)])
+    shares = d["scenarios"]["overtaking"]
+    assert abs(sum(shares[k] for k in ENDINGS) - 1.0) < 1e-9 and 0.0 <= shares["robot_intrusion"] <= 1.0
+    assert (tmp_path / "social_nav_teacher.json").is_file() and "| overtaking |" in (
+        tmp_path / "social_nav_teacher.md"
+    ).read_text()
