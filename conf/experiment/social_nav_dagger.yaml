@@ -15,11 +15,14 @@ env:
   num_envs: 8                # per worker: 9 x 8 = 72 simulations
   expert:
     enabled: true
+    wall_margin: 0.15        # m: the teacher skims geometry at 5 cm by default; a student copying it
+                             # imperfectly hit obstacles in half its episodes, so it is taught a wider berth
 algo:
   frames_per_batch: 9216     # 72 envs x 128 steps
-  utd_ratio: 0.03125         # 288 gradient steps per batch
+  utd_ratio: 0.25            # 2304 gradient steps per batch: labels cost ~70 s a batch, updates ~10 s
+  hidden: [512, 512]
   beta_decay: 0.8            # the teacher drives less each batch: the student's own states get labelled
-total_frames: 645_120        # 70 batches
+total_frames: 460_800        # 50 batches
 collector:
   num_workers: 9
   worker_env:
