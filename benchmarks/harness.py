@@ -105,6 +105,28 @@ def write_results(out: Path, stem: str, record: dict, table: str) -> None:
     print(table)
 
 
+def scenario_study(doc: str, stem: str, run: Callable, table: Callable, argv=None) -> dict:
+    """The command line of a study over social_nav's suite cases (``run(scenarios, cases, seed)`` -> record,
+    ``table(record)`` -> markdown): parse, run, record the command that reruns it, write <stem>.json/.md."""
+    import argparse
+
+    from torchrl_nav.evaluation.suite import suite_scenarios
+
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--cases", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=1000, help="the suite's evaluation seed: its own cases")
+    ap.add_argument("--scenarios", nargs="+", default=[p.stem for p in suite_scenarios("social_nav")])
+    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
+    ap.add_argument("--stem", default=stem, help="the output files' name (<stem>.json, .md)")
+    args = ap.parse_args(argv)
+    d = run(args.scenarios, args.cases, args.seed)
+    d["command"] = f"python -m benchmarks.{stem} --cases {args.cases} --scenarios {' '.join(args.scenarios)}"
+    if args.stem != stem:
+        d["command"] += f" --stem {args.stem}"
+    write_results(args.out, args.stem, d, table(d))
+    return d
+
+
 def composed_config(overrides: list[str]):
     """The config ``launch/train.py <overrides>`` runs, resolved."""
     from hydra import compose, initialize_config_dir

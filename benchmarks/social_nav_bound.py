@@ -18,13 +18,11 @@ is no policy (it sees the future and tries K times); it bounds the targets.
 
 from __future__ import annotations
 
-import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 
-from benchmarks.harness import REPO, composed_config, machine_info, markdown_table, write_results
+from benchmarks.harness import composed_config, machine_info, markdown_table, scenario_study
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.evaluation.suite import scenario_env, suite_scenarios
 from torchrl_nav.tasks.social_nav.expert import REACHED, drive_to
@@ -129,19 +127,7 @@ def table(d: dict) -> str:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cases", type=int, default=100)
-    ap.add_argument("--seed", type=int, default=1000, help="the suite's evaluation seed: its own cases")
-    ap.add_argument("--scenarios", nargs="+", default=[p.stem for p in suite_scenarios("social_nav")])
-    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
-    ap.add_argument("--stem", default="social_nav_bound", help="the output files' name (<stem>.json, .md)")
-    args = ap.parse_args(argv)
-    d = run(args.scenarios, args.cases, args.seed)
-    d["command"] = f"python -m benchmarks.social_nav_bound --cases {args.cases} --scenarios {' '.join(args.scenarios)}"
-    if args.stem != "social_nav_bound":
-        d["command"] += f" --stem {args.stem}"
-    write_results(args.out, args.stem, d, table(d))
-    return d
+    return scenario_study(__doc__, "social_nav_bound", run, table, argv)
 
 
 if __name__ == "__main__":

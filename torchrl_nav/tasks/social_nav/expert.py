@@ -22,14 +22,14 @@ constant velocity. A plan's cost is what it risks and what it leaves undone:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
 import numpy as np
 
 from torchrl_nav.schema import Choice, Float, Int, Key, List, non_negative, positive
 from torchrl_nav.sim.geometry2d import Shapes, clearance
-from torchrl_nav.tasks.social_nav.pedestrians import _crowd_step
+from torchrl_nav.tasks.social_nav.pedestrians import SocialForceCrowd
 
 REACHED = 0.15  # m: a via-point counts as reached
 TURN_GAIN = 2.5  # rad/s per rad of heading error
@@ -219,57 +219,27 @@ def _unit(angle: np.ndarray) -> np.ndarray:
 
 
 class _CrowdCopies:
-    """K copies of each env's crowd (n x K rows), stepped with the social-force kernel the task uses,
-    each pushed by its own plan's robot; route walkers move on to their next waypoint as in the task."""
+    """K copies of each env's crowd (n x K rows, a SocialForceCrowd of their own), each pushed by its own
+    plan's robot; route walkers move on to their next waypoint as in the task."""
 
     def __init__(self, task, k: int, substeps: int):
         crowd, n = task.crowd, task.num_envs
-        self.task, self.n, self.k, self.substeps = task, n, k, substeps
-        rep = lambda a: np.repeat(a, k, axis=0)  # noqa: E731
-        self.pos, self.vel, self.goal = rep(crowd.pos), rep(crowd.vel), rep(crowd.goal)
-        self.speed, self.active = rep(crowd.speed), rep(crowd.active)
+        self.task, self.n, self.k = task, n, k
+        self.crowd = SocialForceCrowd(replace(crowd.p, substeps=substeps), n * k, crowd.active.shape[1])
+        for name in ("pos", "vel", "goal", "speed", "active"):
+            setattr(self.crowd, name, np.repeat(getattr(crowd, name), k, axis=0))
         s = task.shapes
-        self.shapes = Shapes(rep(s.center), rep(s.yaw), s.half, s.radius, s.is_box)
-        self.route_index = rep(task._route_index)
-        self.waypoints = rep(task._waypoints)
-        self.route_length = task._route_length
-        self.route_slots = task._route_slots
-        self.reached = np.zeros(self.active.shape, bool)
+        self.shapes = Shapes(np.repeat(s.center, k, axis=0), np.repeat(s.yaw, k, axis=0), s.half, s.radius, s.is_box)
+        self.route_index = np.repeat(task._route_index, k, axis=0)
+        self.waypoints = np.repeat(task._waypoints, k, axis=0)
 
     def step(self, robot: np.ndarray) -> np.ndarray:
-        task, cp = self.task, self.task.crowd.p
-        sh = self.shapes
-        _crowd_step(
-            self.pos,
-            self.vel,
-            self.goal,
-            self.speed,
-            self.active,
-            sh.center,
-            sh.yaw,
-            sh.half,
-            sh.radius,
-            sh.is_box,
-            np.ascontiguousarray(robot.reshape(-1, 2), np.float64),
-            float(task.p.collision_radius),
-            float(task.p.ctrl_dt),
-            self.substeps,
-            cp.radius,
-            cp.relax_time,
-            cp.person_strength,
-            cp.person_range,
-            cp.robot_strength,
-            cp.robot_range,
-            cp.wall_strength,
-            cp.wall_range,
-            cp.anisotropy,
-            cp.max_speed_factor,
-            cp.waypoint_tolerance,
-            self.reached,
-        )
-        rows, people = np.nonzero(self.reached[:, : self.route_slots])
+        """Advance every copy one control period beside its plan's robot ``robot`` (n, K, 2); (n, K, P, 2)."""
+        task = self.task
+        reached = self.crowd.step(task.p.ctrl_dt, self.shapes, robot.reshape(-1, 2), task.p.collision_radius)
+        rows, people = np.nonzero(reached[:, : task._route_slots])
         if len(rows):
-            index = (self.route_index[rows, people] + 1) % self.route_length[people]
+            index = (self.route_index[rows, people] + 1) % task._route_length[people]
             self.route_index[rows, people] = index
-            self.goal[rows, people] = self.waypoints[rows, people, index]
-        return self.pos.reshape(self.n, self.k, *self.pos.shape[1:])
+            self.crowd.goal[rows, people] = self.waypoints[rows, people, index]
+        return self.crowd.pos.reshape(self.n, self.k, *self.crowd.pos.shape[1:])
