@@ -50,7 +50,7 @@ def drive_action(task, target: np.ndarray, go: np.ndarray) -> np.ndarray:
     pos, yaw = task.robot_pose()
     v, w = drive_to(target, pos, yaw, task.p.max_linear, task.p.max_angular)
     v, w = np.where(go, v, 0.0), np.where(go, w, 0.0)
-    return np.stack([2.0 * v / task.p.max_linear - 1.0, w / task.p.max_angular], axis=1)
+    return task.actions(v, w)
 
 
 def search_case(env_cfg, case: int, seed: int) -> dict:

@@ -95,3 +95,10 @@ def test_the_teacher_benchmark_drives_the_suites_cases_to_their_endings(tmp_path
     assert (tmp_path / "social_nav_teacher.json").is_file() and "| overtaking |" in (
         tmp_path / "social_nav_teacher.md"
     ).read_text()
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_the_teachers_speeds_become_the_actions_the_env_turns_back_into_them(reverse):
+    task = make_task(OmegaConf.merge(ENV, {"reverse": reverse, "num_people": 0}), 1, 0, nthread=1)
+    v, w = np.array([0.0, 0.13, 0.26]), np.array([-1.82, 0.5, 1.82])
+    assert np.allclose(task.commands(task.actions(v, w)), np.stack([v, w], 1))

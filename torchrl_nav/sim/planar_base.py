@@ -23,6 +23,11 @@ class UnicycleCommands:
         v = action[:, 0] if self.p.reverse else (action[:, 0] + 1.0) / 2.0
         return np.stack([v * self.p.max_linear, action[:, 1] * self.p.max_angular], axis=1)
 
+    def actions(self, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """(v, w) in m/s and rad/s, any leading shape -> actions in [-1, 1] (..., 2): the inverse of ``commands``."""
+        a0 = v / self.p.max_linear if self.p.reverse else 2.0 * v / self.p.max_linear - 1.0
+        return np.clip(np.stack([a0, w / self.p.max_angular], -1), -1.0, 1.0)
+
     def command_layout(self) -> dict:
         """What ``commands`` does, as data (policy.json; torchrl_nav.deploy.Policy.command applies it)."""
         return {

@@ -7,8 +7,10 @@ entrant of the suite: a robot does not know the map and the crowd this well.
 
 Each step, for every env, K plans are rolled out on the unicycle model for ``horizon_s``: drive to a
 via-point (a grid over the room, a ring around the robot, or the robot's own spot), wait there
-``waits_s``, then drive to the goal (the bound's plans, benchmarks/social_nav_bound.py). People move at
-constant velocity. A plan's cost is what it risks and what it leaves undone:
+``waits_s``, then drive to the goal (the bound's plans, benchmarks/social_nav_bound.py). The people are
+predicted by a copy of the task's crowd per plan, pushed by that plan's robot and walking their real
+waypoints (``predict=crowd``), or at constant velocity (``constant``). A plan's cost is what it risks and
+what it leaves undone:
 
 - the static map: a plan that reaches inflated geometry stops there; one that does so within
   ``commit_s`` is discarded (the robot would be committed to the touch before it could replan);
@@ -176,7 +178,7 @@ class PredictiveExpert:
             go = (phase != 1) & ~blocked
             v, w = np.where(go, v, 0.0), np.where(go, w, 0.0)
             if t == 0:
-                first = np.stack([2.0 * v / p.max_linear - 1.0, w / p.max_angular], -1)
+                first = task.actions(v, w)
             # one control period of the unicycle (midpoint heading)
             new_axle = axle + (v * p.ctrl_dt)[..., None] * _unit(th + 0.5 * w * p.ctrl_dt)
             new_th = th + w * p.ctrl_dt
@@ -201,7 +203,7 @@ class PredictiveExpert:
         cut_off = np.linalg.norm(goal - ctr, axis=-1) + 10.0  # where the map has no way to the goal
         cost += e.progress_cost * np.where(np.isfinite(remaining), remaining, cut_off)
         best = np.argmin(cost, axis=1)
-        return np.clip(first[rows, best], -1.0, 1.0).astype(np.float32)
+        return first[rows, best].astype(np.float32)
 
 
 def drive_to(target: np.ndarray, centre: np.ndarray, heading: np.ndarray, max_linear: float, max_angular: float):

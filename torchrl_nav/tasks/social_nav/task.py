@@ -659,7 +659,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
 
     @property
     def has_expert(self) -> bool:  # type: ignore[override]
-        return getattr(self, "expert", None) is not None
+        return self.expert is not None
 
     def expert_action(self) -> np.ndarray:
         """The privileged teacher's label of each sim's state (env.expert.enabled; tasks/social_nav/expert.py)."""
