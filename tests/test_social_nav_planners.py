@@ -12,6 +12,7 @@ import torch
 from omegaconf import OmegaConf
 
 from torchrl_nav.envs.builder import make_task
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
 from torchrl_nav.tasks.social_nav.observation import ObservationLayout
@@ -175,6 +176,39 @@ def test_the_robot_intrusion_reward_charges_exactly_the_robots_own_intrusions():
     new = np.where(new < 0, counts[0], new)  # an episode that restarted counts from its own start
     assert new.sum() > 0
     assert np.allclose(rewards[1] - rewards[0], -1.0 * new)
+
+
+def test_the_time_to_collision_reward_charges_a_person_walking_at_the_robot_before_the_contact():
+    """env.reward.time_to_collision costs w x (1 - ttc / ttc_horizon) per step, from the step the constant-velocity
+    collision is within the horizon: in the corridor, a robot standing in a person's line pays it before the
+    person reaches it; the penalty moves nothing."""
+    corridor = OmegaConf.merge(ENV, {"layout_file": "scenarios/social_nav/frontal_corridor.yaml"})
+    runs = []
+    for weight in (0.0, -1.0):
+        task = make_task(OmegaConf.merge(corridor, {"reward": {"time_to_collision": weight}}), 8, 3, nthread=1)
+        task.reset()
+        rows = []
+        for _ in range(30):
+            r = task.step(np.zeros((8, 2)))
+            ttc = task._encounters[:, 2].copy()
+            rows.append((r.reward.copy(), ttc, r.info["collision_person"].copy(), r.info["min_ttc"].copy()))
+        runs.append(rows)
+    for (r0, _, _, m0), (r1, ttc1, _, m1) in zip(*runs, strict=True):
+        assert np.array_equal(m0, m1)  # the same motion
+        assert np.allclose(r1 - r0, -np.clip(1.0 - ttc1 / 4.0, 0.0, 1.0))
+    paid = np.array([r1 - r0 for (r0, *_), (r1, *_) in zip(*runs, strict=True)])
+    hits = np.array([row[2] for row in runs[0]])
+    hit_envs = np.flatnonzero(hits.any(0))
+    assert hit_envs.size > 0
+    for i in hit_envs:  # charged on the steps before the first contact
+        first = int(np.argmax(hits[:, i]))
+        assert first > 0 and (paid[:first, i] < 0).any()
+
+
+def test_a_ttc_horizon_out_of_range_is_named():
+    with pytest.raises(ConfigError) as err:
+        make_task(OmegaConf.merge(ENV, {"reward": {"ttc_horizon": 0.0}}), 1, 0, nthread=1)
+    assert err.value.key == "env.reward.ttc_horizon"
 
 
 def test_a_social_nav_tournament_prints_success_with_three_decimals():

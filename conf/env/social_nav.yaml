@@ -63,3 +63,6 @@ reward:
   front_angle: 0.5236        # rad (30 deg) either side of a person's walking direction
   robot_intrusion: 0.0       # social: per step inside someone's intimate zone while the robot's own velocity
                              # closes the distance to that person (the robot-attributable intrusion)
+  time_to_collision: 0.0     # social: per step, x (1 - ttc / ttc_horizon) with ttc the time to collision with the
+                             # nearest-in-time person if both kept their velocities (the min_ttc metric's)
+  ttc_horizon: 4.0           # s; a collision further ahead than this costs nothing

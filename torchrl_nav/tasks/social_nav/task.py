@@ -84,7 +84,7 @@ REWARD_KEYS = (
     "front_angle",
 )
 # constants added after runs were shipped: a saved config without them reads these values (their effect: none)
-OPTIONAL_REWARDS = {"robot_intrusion": 0.0}
+OPTIONAL_REWARDS = {"robot_intrusion": 0.0, "time_to_collision": 0.0, "ttc_horizon": 4.0}
 
 
 def _default_obstacles() -> list:
@@ -140,6 +140,8 @@ class SocialNavParams:
             "intimate_zone": 0.45,
             "front_angle": 0.5236,
             "robot_intrusion": 0.0,
+            "time_to_collision": 0.0,
+            "ttc_horizon": 4.0,
         }
     )
     limits: ClassVar[dict[str, Key]] = {
@@ -305,6 +307,9 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if unknown or missing:
             names = ", ".join((*REWARD_KEYS, *OPTIONAL_REWARDS))
             raise ConfigError("env.reward", sorted(unknown or missing)[0], f"reward constants are {names}")
+        horizon = float(p.reward.get("ttc_horizon", OPTIONAL_REWARDS["ttc_horizon"]))
+        if not 0.0 < horizon <= self.TTC_CAP_S:
+            raise ConfigError("env.reward.ttc_horizon", horizon, f"it must be in (0, {self.TTC_CAP_S}] s")
         lo, hi = p.people_speed
         if lo > hi:
             raise ConfigError("env.people_speed", list(p.people_speed), "expected [low, high] with 0 < low <= high")
@@ -616,6 +621,10 @@ class SocialNavTask(PlanarBase, MujocoTask):
         efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
         self.goal_distance = distance.copy()
         social = social + rw["robot_intrusion"] * attributable  # the intrusions the robot's own motion causes
+        # a person on a collision course is charged before the contact, from the first step it is foreseeable:
+        # the robot learns to leave a fast person's line while stepping aside still works
+        closing = np.clip(1.0 - self._encounters[:, 2] / rw["ttc_horizon"], 0.0, 1.0)
+        social = social + rw["time_to_collision"] * closing
         terms = np.stack([safety, efficiency, social], axis=1) * self.term_on
         reward = terms.sum(axis=1)
         self.min_person_gap = np.fmin(self.min_person_gap, gap)
