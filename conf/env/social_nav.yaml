@@ -46,6 +46,8 @@ expert:                      # a privileged teacher (torchrl_nav/tasks/social_na
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
 goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
 goal_min_distance: 2.0       # m between start and goal
+progress_distance: straight  # the distance the progress reward counts: straight (the line to the goal) or path
+                             # (a field per episode around walls and obstacles: no local minimum at a wall)
 spawn_clearance: 0.3         # m of free space around the start, the goal and people when drawn
 reward_terms: {safety: true, efficiency: true, social: true}   # switch terms off here (or by curriculum)
 reward:

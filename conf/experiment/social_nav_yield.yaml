@@ -1,17 +1,16 @@
 # @package _global_
-# PPO that leaves a person's line before the person arrives: social_nav_scenarios with a penalty on the
-# constant-velocity time to collision with people (env.reward.time_to_collision: per step, x (1 - ttc / 4 s)),
-# so a fast person walking at the robot costs from the moment the collision is foreseeable, not only at the
-# contact; collisions at -50, and the workers weighted to the encounters the policies fail most (two in the
-# frontal corridor, one in random rooms, one in each other family).
+# PPO for the close encounters, trained on the suite's scenario families beside random rooms:
+# social_nav_scenarios' reward and people, collisions at -50, the workers weighted to the encounters the
+# policies fail most (two in the frontal corridor, one in random rooms, one in each other family), and the
+# progress reward counted along the path around walls and obstacles (env.progress_distance=path), so a
+# goal behind the doorway's wall no longer pays the robot for waiting at the wall.
 # python launch/train.py experiment=social_nav_yield init_from=<a social_nav PPO run>
 defaults:
   - social_nav_scenarios
 env:
+  progress_distance: path
   reward:
     collision: -50.0
-    time_to_collision: -1.0
-    ttc_horizon: 4.0
 collector:
   worker_env:
     - {}

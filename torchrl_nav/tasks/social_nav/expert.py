@@ -31,6 +31,7 @@ import numpy as np
 
 from torchrl_nav.schema import Choice, Float, Int, Key, List, non_negative, positive
 from torchrl_nav.sim.geometry2d import Shapes, clearance
+from torchrl_nav.sim.path_distance import NEIGHBOURS_8, grid_distance
 from torchrl_nav.tasks.social_nav.pedestrians import SocialForceCrowd
 
 REACHED = 0.15  # m: a via-point counts as reached
@@ -111,23 +112,8 @@ class PredictiveExpert:
         free = clear > task.p.collision_radius + e.wall_margin
         goal = task.goal[i]
         near = np.linalg.norm(self.cell_xy - goal, axis=1).reshape(self.cells) < task.p.goal_radius
-        d = np.where(near & free, 0.0, np.inf)
-        d[near & ~free] = 0.0  # a goal hugging geometry is still the goal
-        step, diag = e.cell, e.cell * math.sqrt(2)
-        moves = [(1, 0, step), (-1, 0, step), (0, 1, step), (0, -1, step)]
-        moves += [(a, b, diag) for a in (1, -1) for b in (1, -1)]
-        passable = free | near
-        for _ in range(4 * sum(self.cells)):
-            best = d.copy()
-            for dx, dy, cost in moves:
-                shifted = np.full_like(d, np.inf)
-                src = d[max(dx, 0) : d.shape[0] + min(dx, 0), max(dy, 0) : d.shape[1] + min(dy, 0)]
-                shifted[max(-dx, 0) : d.shape[0] + min(-dx, 0), max(-dy, 0) : d.shape[1] + min(-dy, 0)] = src
-                np.minimum(best, shifted + cost, out=best)
-            best[~passable] = np.inf
-            if np.array_equal(best, d):
-                break
-            d = best
+        passable = free | near  # a goal hugging geometry is still the goal
+        d = grid_distance(passable, np.where(near, 0.0, np.inf), e.cell, NEIGHBOURS_8)
         self.field[i], self.free[i] = d, passable
 
     def _lookup(self, grid: np.ndarray, rows: np.ndarray, xy: np.ndarray) -> np.ndarray:

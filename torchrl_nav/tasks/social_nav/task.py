@@ -39,6 +39,7 @@ import numpy as np
 from torchrl_nav.envs.task import MJCF_DIR, MujocoTask, load_mjcf
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.schema import (
+    Choice,
     Float,
     Int,
     Key,
@@ -50,6 +51,7 @@ from torchrl_nav.schema import (
 )
 from torchrl_nav.sim.geometry2d import Shapes, place_points, to_frame
 from torchrl_nav.sim.lidar import Lidar, LidarParams
+from torchrl_nav.sim.path_distance import PathDistance
 from torchrl_nav.sim.planar_base import PlanarBase
 from torchrl_nav.sim.safety_stop import SafetyStop, SafetyStopParams
 from torchrl_nav.tasks.social_nav.expert import ExpertParams, PredictiveExpert
@@ -123,6 +125,7 @@ class SocialNavParams:
     collision_radius: float = 0.21  # m, the footprint's half-diagonal (281 x 306 mm)
     goal_radius: float = 0.3  # m
     goal_min_distance: float = 2.0  # m between start and goal
+    progress_distance: str = "straight"  # the distance the progress reward counts: straight, or path (around shapes)
     spawn_clearance: float = 0.3  # m of free space around the start, the goal and people
     reward_terms: dict = field(default_factory=lambda: {t: True for t in TERMS})
     reward: dict = field(
@@ -161,6 +164,7 @@ class SocialNavParams:
         "num_people": Int(ge=0),
         "max_people": Int(ge=0),
         "observed_people": Int(ge=0),
+        "progress_distance": Choice("straight", "path"),
     }
 
 
@@ -290,6 +294,13 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._diag = float(np.hypot(*self.layout.size))
         self._obs = np.zeros((n, self.obs_dim), np.float32)
         self.expert = PredictiveExpert(self, self.expert_params) if self.expert_params.enabled else None
+        # the progress reward's distance: with "path", a field per episode around walls and obstacles
+        self.path_distance = (
+            PathDistance(self._room_half, n, 0.1, p.collision_radius - 0.02, p.goal_radius)
+            if p.progress_distance == "path"
+            else None
+        )
+        self.to_goal = np.zeros(n)  # m, the progress reward's distance at the last step
 
     # ---- configuration -------------------------------------------------------
     def check_params(self, p: SocialNavParams) -> None:
@@ -424,6 +435,11 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.set_robot_pose(ids, start, heading)
         self._reset_people(ids, shapes, start)
         self.goal_distance[ids] = np.linalg.norm(self.goal[ids] - start, axis=1)
+        self.to_goal[ids] = self.goal_distance[ids]
+        if self.path_distance is not None:
+            self.path_distance.compute(ids, self.shapes.subset(ids), self.goal[ids])
+            path = self.path_distance.at(ids, start)
+            self.to_goal[ids] = np.where(np.isfinite(path), path, self.goal_distance[ids])
         self.term_on[ids] = [bool(p.reward_terms.get(t, True)) for t in TERMS]
         self.path_length[ids] = 0.0
         self.min_person_gap[ids] = np.nan
@@ -618,8 +634,12 @@ class SocialNavTask(PlanarBase, MujocoTask):
         safety = rw["collision"] * collision + rw["proximity"] * proximity
         if self.safety_stop is not None:
             safety = safety + self.safety_stop.penalty * self._stopped
-        efficiency = rw["progress"] * (self.goal_distance - distance) + rw["goal"] * success + rw["time"]
-        self.goal_distance = distance.copy()
+        to_goal = distance
+        if self.path_distance is not None:  # a step whose field reads inf (grazing geometry) pays no progress
+            path = self.path_distance.at(np.arange(len(pos)), pos)
+            to_goal = np.where(np.isfinite(path), path, self.to_goal)
+        efficiency = rw["progress"] * (self.to_goal - to_goal) + rw["goal"] * success + rw["time"]
+        self.goal_distance, self.to_goal = distance.copy(), to_goal.copy()
         social = social + rw["robot_intrusion"] * attributable  # the intrusions the robot's own motion causes
         # a person on a collision course is charged before the contact, from the first step it is foreseeable:
         # the robot learns to leave a fast person's line while stepping aside still works

@@ -1,0 +1,90 @@
+"""The path distance field (sim/path_distance.py) and social_nav's progress reward counted along it:
+the field is the straight distance in the open, the way round a wall behind it, and a progress reward on
+it pays a robot less for driving at the wall between it and its goal than the straight distance does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from torchrl_nav.envs.builder import make_task
+from torchrl_nav.errors import ConfigError
+from torchrl_nav.sim.geometry2d import Shapes
+from torchrl_nav.sim.path_distance import PathDistance
+
+ENV = OmegaConf.load("conf/env/social_nav.yaml")
+DOORWAY = OmegaConf.merge(ENV, {"layout_file": "scenarios/social_nav/doorway.yaml", "num_people": 0})
+
+
+def _wall(x: float, y0: float, y1: float) -> Shapes:
+    """One thin box wall along x = const from y0 to y1, for one env."""
+    return Shapes(
+        center=np.array([[[x, (y0 + y1) / 2]]]),
+        yaw=np.zeros((1, 1)),
+        half=np.array([[0.05, (y1 - y0) / 2]]),
+        radius=np.zeros(1),
+        is_box=np.ones(1, bool),
+    )
+
+
+def test_in_the_open_the_path_distance_is_the_straight_distance():
+    field = PathDistance(np.array([3.0, 3.0]), 1, 0.1, 0.2, 0.3)
+    field.compute(np.array([0]), _wall(10.0, 0.0, 1.0), np.array([[2.0, 1.0]]))  # the wall is outside the room
+    points = np.array([[-2.5, -2.0], [0.0, 0.0], [1.0, 2.5], [2.0, -2.0], [-1.3, 0.7]])
+    path = np.array([field.at(np.array([0]), p[None])[0] for p in points])
+    straight = np.linalg.norm(points - [2.0, 1.0], axis=1)
+    assert np.all(path >= straight - 0.02) and np.all(path <= straight * 1.03 + 0.02)
+
+
+def test_behind_a_wall_the_path_distance_goes_round_it():
+    # a wall at x = 0 from y = -3 to y = 1: the way from (-1, 0) to (1, 0) passes above y = 1 + clearance
+    field = PathDistance(np.array([3.0, 3.0]), 1, 0.05, 0.2, 0.3)
+    field.compute(np.array([0]), _wall(0.0, -3.0, 1.0), np.array([[1.0, 0.0]]))
+    corner = np.array([0.0, 1.05 + 0.2])  # the wall's end plus the clearance the centre needs
+    around = np.linalg.norm(corner - [-1.0, 0.0]) + np.linalg.norm([1.0, 0.0] - corner)
+    path = field.at(np.array([0]), np.array([[-1.0, 0.0]]))[0]
+    assert 2.0 + 0.5 < path and abs(path - around) < 0.1
+    inside = field.at(np.array([0]), np.array([[0.0, -1.0]]))[0]
+    assert math.isinf(inside)  # the wall itself: no path
+
+
+def test_progress_along_the_path_pays_less_for_driving_at_the_wall_between_robot_and_goal():
+    """In the doorway, a robot driving straight at its goal behind the wall earns the straight distance it
+    gains; along the path, part of that drive is no progress (the door is elsewhere)."""
+    returns = {}
+    for mode in ("straight", "path"):
+        cfg = OmegaConf.merge(
+            DOORWAY,
+            {
+                "progress_distance": mode,
+                "reward_terms": {"safety": False, "social": False, "efficiency": True},
+                "reward": {"time": 0.0, "goal": 0.0},
+            },
+        )
+        task = make_task(cfg, 32, 0, nthread=1)
+        task.reset()
+        pos, yaw = task.robot_pose()
+        to_goal = task.goal - pos
+        # the cases whose straight line crosses the wall (|y| > 0.5 where it meets x = 0) and which face the goal
+        y_at_wall = pos[:, 1] + to_goal[:, 1] * (0.0 - pos[:, 0]) / to_goal[:, 0]
+        blocked = np.abs(y_at_wall) > 1.0
+        total = np.zeros(32)
+        for _ in range(40):  # 8 s: at most 2.1 m, the robot reaches the wall's side of its room or stops at it
+            pos, yaw = task.robot_pose()
+            bearing = np.arctan2(*(task.goal - pos)[:, ::-1].T) - yaw
+            turn = np.clip(np.arctan2(np.sin(bearing), np.cos(bearing)) * 2, -1, 1)
+            r = task.step(np.stack([np.ones(32), turn], 1))
+            total += r.reward
+        returns[mode] = total[blocked]
+    assert len(returns["path"]) >= 3
+    assert np.all(returns["straight"] > 0)
+    assert np.all(returns["path"] < returns["straight"] - 1.5)  # >= 0.15 m of the drive is not progress
+
+
+def test_an_unknown_progress_distance_is_named():
+    with pytest.raises(ConfigError) as err:
+        make_task(OmegaConf.merge(ENV, {"progress_distance": "geodesic"}), 1, 0, nthread=1)
+    assert err.value.key == "env.progress_distance"
