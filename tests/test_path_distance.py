@@ -88,3 +88,34 @@ def test_an_unknown_progress_distance_is_named():
     with pytest.raises(ConfigError) as err:
         make_task(OmegaConf.merge(ENV, {"progress_distance": "geodesic"}), 1, 0, nthread=1)
     assert err.value.key == "env.progress_distance"
+
+
+def test_the_observed_path_leads_through_the_door_and_in_the_open_to_the_goal():
+    """env.goal_observation=path: the observed goal bearing is the way the path leaves the robot (towards the
+    door when the wall blocks the line to the goal) and the observed distance the path's length."""
+    sectors = int(ENV.lidar.policy_beams)
+    for layout, blocked_only in (("scenarios/social_nav/doorway.yaml", True), (None, False)):
+        cfg = OmegaConf.merge(ENV, {"goal_observation": "path", "num_people": 0})
+        if layout:
+            cfg = OmegaConf.merge(cfg, {"layout_file": layout})
+        cfg = OmegaConf.merge(cfg, {"obstacles": []}) if not layout else cfg
+        task = make_task(cfg, 32, 0, nthread=1)
+        obs = task.reset()
+        pos, yaw = task.robot_pose()
+        bearing = np.arctan2(obs[:, sectors + 3], obs[:, sectors + 4]) + yaw
+        straight = np.arctan2((task.goal - pos)[:, 1], (task.goal - pos)[:, 0])
+        distance = obs[:, sectors + 2] * task._diag
+        line = np.linalg.norm(task.goal - pos, axis=1)
+        off = np.abs(np.angle(np.exp(1j * (bearing - straight))))
+        if blocked_only:  # where the line to the goal meets the wall (x = 0) and where the observed bearing does
+            y_line = pos[:, 1] - (task.goal - pos)[:, 1] * pos[:, 0] / (task.goal - pos)[:, 0]
+            y_path = pos[:, 1] - np.tan(bearing) * pos[:, 0]
+            blocked = np.abs(y_line) > 0.7  # the door spans |y| < 0.5
+            assert blocked.sum() >= 5
+            # the observed way is turned from the line towards the door, and leads to it within the grid's
+            # resolution of directions (a 16-direction field: about 0.3 m here, 3 m from the wall)
+            assert np.all(np.abs(y_path[blocked]) < np.abs(y_line[blocked]) - 0.1)
+            assert np.all(np.abs(y_path[blocked]) < 0.8)
+            assert np.all(distance[blocked] > line[blocked] + 0.05)
+        else:  # an empty room: the path is the line
+            assert np.all(off < 0.15) and np.allclose(distance, line, rtol=0.04, atol=0.05)

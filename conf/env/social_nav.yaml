@@ -48,6 +48,8 @@ goal_radius: 0.3             # m, reaching the goal = the footprint centre withi
 goal_min_distance: 2.0       # m between start and goal
 progress_distance: straight  # the distance the progress reward counts: straight (the line to the goal) or path
                              # (a field per episode around walls and obstacles: no local minimum at a wall)
+goal_observation: straight   # the goal distance and bearing the policy observes: the straight line's, or path: the
+                             # path's length and the way it leaves the robot (a global planner's guidance, from the map)
 spawn_clearance: 0.3         # m of free space around the start, the goal and people when drawn
 reward_terms: {safety: true, efficiency: true, social: true}   # switch terms off here (or by curriculum)
 reward:

@@ -101,3 +101,24 @@ class PathDistance:
                 weight += np.where(ok, w, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(weight > 1e-9, total / np.maximum(weight, 1e-12), np.inf)
+
+    RING = 0.3  # m: where ``towards`` reads which way the path leaves a point
+    _ring = np.stack([np.cos(np.arange(16) * np.pi / 8), np.sin(np.arange(16) * np.pi / 8)], -1)
+
+    def towards(self, ids: np.ndarray, xy: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """(len(ids), 2): a point at the path distance from ``xy`` in the direction the path leaves it (a soft
+        minimum of the field on a ring of 16 points 0.3 m around), so its bearing and distance are the
+        path's; the goal itself where it is nearer than the ring or the field is no guide (inf around)."""
+        k = len(ids)
+        ring = xy[:, None] + self.RING * self._ring[None]  # (k, 16, 2)
+        values = self.at(np.repeat(np.asarray(ids), 16), ring.reshape(-1, 2)).reshape(k, 16)
+        here = self.at(ids, xy)
+        best = values.min(1)
+        usable = np.isfinite(best) & np.isfinite(here) & (np.linalg.norm(goal - xy, axis=1) > self.RING)
+        # weights fall by e per 2 cm above the ring's minimum: the direction turns smoothly with the robot
+        w = np.exp(-(np.where(np.isfinite(values), values, np.inf) - np.where(usable, best, 0.0)[:, None]) / 0.02)
+        direction = (w[..., None] * self._ring[None]).sum(1)
+        norm = np.linalg.norm(direction, axis=1, keepdims=True)
+        usable &= norm[:, 0] > 1e-9
+        point = xy + direction / np.maximum(norm, 1e-12) * np.where(usable, here, 0.0)[:, None]
+        return np.where(usable[:, None], point, goal)

@@ -2,8 +2,9 @@
 
 The layout (rules.observe_rows writes it): ``policy_beams`` LiDAR sectors (each the nearest return,
 scaled by lidar.scale), v / max_linear, w / max_angular, goal distance / room diagonal, sin and cos of
-the goal's bearing, then for each of the ``observed_people`` nearest people (x, y) / range_max and
-(vx, vy) in m/s in the robot's frame and a mask.
+the goal's bearing (with ``env.goal_observation=path``, the path's length and the way it leaves the
+robot), then for each of the ``observed_people`` nearest people (x, y) / range_max and (vx, vy) in m/s in
+the robot's frame and a mask.
 """
 
 from __future__ import annotations

@@ -126,6 +126,7 @@ class SocialNavParams:
     goal_radius: float = 0.3  # m
     goal_min_distance: float = 2.0  # m between start and goal
     progress_distance: str = "straight"  # the distance the progress reward counts: straight, or path (around shapes)
+    goal_observation: str = "straight"  # the goal distance and bearing observed: the straight line's or the path's
     spawn_clearance: float = 0.3  # m of free space around the start, the goal and people
     reward_terms: dict = field(default_factory=lambda: {t: True for t in TERMS})
     reward: dict = field(
@@ -165,6 +166,7 @@ class SocialNavParams:
         "max_people": Int(ge=0),
         "observed_people": Int(ge=0),
         "progress_distance": Choice("straight", "path"),
+        "goal_observation": Choice("straight", "path"),
     }
 
 
@@ -294,10 +296,10 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self._diag = float(np.hypot(*self.layout.size))
         self._obs = np.zeros((n, self.obs_dim), np.float32)
         self.expert = PredictiveExpert(self, self.expert_params) if self.expert_params.enabled else None
-        # the progress reward's distance: with "path", a field per episode around walls and obstacles
+        # a field per episode around walls and obstacles, for the progress reward or the observed goal
         self.path_distance = (
             PathDistance(self._room_half, n, 0.1, p.collision_radius - 0.02, p.goal_radius)
-            if p.progress_distance == "path"
+            if "path" in (p.progress_distance, p.goal_observation)
             else None
         )
         self.to_goal = np.zeros(n)  # m, the progress reward's distance at the last step
@@ -438,6 +440,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         self.to_goal[ids] = self.goal_distance[ids]
         if self.path_distance is not None:
             self.path_distance.compute(ids, self.shapes.subset(ids), self.goal[ids])
+        if p.progress_distance == "path":
             path = self.path_distance.at(ids, start)
             self.to_goal[ids] = np.where(np.isfinite(path), path, self.goal_distance[ids])
         self.term_on[ids] = [bool(p.reward_terms.get(t, True)) for t in TERMS]
@@ -635,7 +638,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
         if self.safety_stop is not None:
             safety = safety + self.safety_stop.penalty * self._stopped
         to_goal = distance
-        if self.path_distance is not None:  # a step whose field reads inf (grazing geometry) pays no progress
+        if self.p.progress_distance == "path":  # a step whose field reads inf (grazing geometry) pays no progress
             path = self.path_distance.at(np.arange(len(pos)), pos)
             to_goal = np.where(np.isfinite(path), path, self.to_goal)
         efficiency = rw["progress"] * (self.to_goal - to_goal) + rw["goal"] * success + rw["time"]
@@ -704,12 +707,16 @@ class SocialNavTask(PlanarBase, MujocoTask):
             obs, rows = self._obs.copy(), ids  # a copy: the last step's array may live on in a TensorDict
         pos, yaw = self.robot_pose()
         lp = self.lidar_params
+        goal = self.goal
+        if self.p.goal_observation == "path":  # observed: the path's distance and the way it leaves the robot
+            goal = goal.copy()
+            goal[rows] = self.path_distance.towards(rows, pos[rows], goal[rows])
         observe_rows(
             rows,
             pos,
             yaw,
             self.robot_velocity(),
-            self.goal,
+            goal,
             self.scan,
             lp.policy_beams,
             lp.range_min,
