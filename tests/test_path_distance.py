@@ -119,3 +119,15 @@ def test_the_observed_path_leads_through_the_door_and_in_the_open_to_the_goal():
             assert np.all(distance[blocked] > line[blocked] + 0.05)
         else:  # an empty room: the path is the line
             assert np.all(off < 0.15) and np.allclose(distance, line, rtol=0.04, atol=0.05)
+
+
+def test_a_tournament_refuses_a_policy_that_observes_the_path_in_an_env_that_does_not():
+    from torchrl_nav.evaluation.tournament import check_same_observation
+
+    path_run = OmegaConf.merge(ENV, {"goal_observation": "path"})
+    with pytest.raises(ConfigError) as err:
+        check_same_observation("outputs/a_run", path_run, ENV)
+    assert err.value.key == "tournament.policies" and "env.goal_observation=path" in str(err.value)
+    check_same_observation("outputs/a_run", path_run, path_run)  # the same meaning: accepted
+    old_run = OmegaConf.create({k: v for k, v in ENV.items() if k != "goal_observation"})
+    check_same_observation("outputs/old_run", old_run, ENV)  # a run from before the key: the default

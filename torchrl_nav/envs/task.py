@@ -80,6 +80,8 @@ class MujocoTask:
     # change what mj_resetData writes (qpos0, mocap body poses, eq_active0)
     static_reset_state = True
     stage_params: tuple[str, ...] = ()  # parameters a curriculum may change between episodes
+    # parameters that change what the observation means (not its size): a policy is played only with its own
+    observation_params: tuple[str, ...] = ()
     has_expert = False  # True: ``expert_action()`` labels every state (imitation learning reads it)
 
     def __init__(

@@ -16,7 +16,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import RandomPolicy
 
-from torchrl_nav.envs.builder import make_task, task_overrides, task_params
+from torchrl_nav.envs.builder import make_task, task_of, task_overrides, task_params
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import EvalResult, evaluate, make_eval_env
 from torchrl_nav.evaluation.loading import load_trained_agent, run_and_checkpoint
@@ -74,8 +74,27 @@ def make_entrant(spec: str, env_cfg) -> Entrant:
     run_env, policy = run_cfg.env, agent.eval_policy
     if run_env.name != env_cfg.name:
         raise ConfigError("tournament.policies", spec, f"it was trained on {run_env.name}, not {env_cfg.name}")
+    check_same_observation(spec, run_env, env_cfg)
     table = discrete_table(run_env, env_cfg) if action_mode == "discrete" else None
     return Entrant(path.name if checkpoint is None else f"{run.name}/{path.name}", policy, table)
+
+
+def check_same_observation(spec: str, run_env, env_cfg) -> None:
+    """A trained entrant plays in the tournament's env: refused where that env's observation means something
+    else than the one it trained on (its task's ``observation_params``)."""
+    task = task_of(env_cfg)
+    if not task.observation_params:
+        return
+    defaults = task.params_cls()
+    for key in task.observation_params:
+        trained, here = (cfg.get(key, getattr(defaults, key)) for cfg in (run_env, env_cfg))
+        if trained != here:
+            raise ConfigError(
+                "tournament.policies",
+                spec,
+                f"it was trained with env.{key}={trained} and this tournament's env has {here}: "
+                f"play it in a tournament with env.{key}={trained}",
+            )
 
 
 def discrete_table(run_env, env_cfg) -> torch.Tensor:

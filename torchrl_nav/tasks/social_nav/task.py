@@ -176,6 +176,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
     action_dim = 2
     forward_on_reset = False  # Batch.ray computes kinematics itself; observations read qpos, qvel and caches
     stage_params = ("num_people", "reward_terms", "people_speed")  # all read when an episode starts
+    observation_params = ("goal_observation",)
     info_keys = {
         "reward/safety": float,
         "reward/efficiency": float,
