@@ -343,6 +343,12 @@ def social_nav_suite(d: dict) -> Part:
         f"never used in training), each scenario a seeded family of scenarios/social_nav/; means (the JSON "
         f"holds every 95% CI); commit {str(d.get('commit'))[:7]}"
     )
+    for added in d.get("added", []):
+        names = ", ".join(p.removeprefix("pretrained/") for p in added["policies"])
+        how += (
+            f"; {names} added from a later run at commit {str(added['commit'])[:7]} (`{added['command']}`), on the "
+            "same cases: its stand_still matched the stored one in every metric (benchmarks/social_nav_suite_add.py)"
+        )
     return Part(md_table(header, rows, "ll" + "r" * len(TABLE_METRICS)), how, d.get("command", ""))
 
 

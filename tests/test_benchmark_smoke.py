@@ -110,3 +110,37 @@ def test_task_peers_writes_raw_ours_sb3_and_mujocoenv_rows_and_their_ratios(tmp_
     assert s["meets"]["sb3"] == (None if raw / sb3 < 3 else ours / sb3 >= 3)
     assert result["commit"] and result["machine"]["cpus_usable"] >= 1
     assert "| target_follow | 16 |" in (tmp_path / "task_peers.md").read_text()
+
+
+def test_a_later_suite_run_joins_the_table_only_on_the_same_cases(tmp_path):
+    """benchmarks/social_nav_suite_add.py: a run whose stand_still differs in one metric of one scenario adds
+    nothing (exit 2, the file untouched); one whose stand_still matches adds its entrant to every scenario."""
+    import json
+
+    from benchmarks.social_nav_suite_add import main
+
+    def suite(policies: dict) -> dict:
+        return {
+            "episodes": 5,
+            "seed": 1000,
+            "policies": list(policies),
+            "commit": "abc",
+            "command": "python launch/evaluate.py ...",
+            "sources": {p: None for p in policies},
+            "scenarios": {s: {p: {"success": [v, 0.1]} for p, v in policies.items()} for s in ("corridor", "door")},
+        }
+
+    stored = tmp_path / "suite.json"
+    stored.write_text(json.dumps(suite({"stand_still": 0.0, "orca": 0.5})))
+    before = stored.read_text()
+    other_cases = suite({"stand_still": 0.0, "outputs/new": 0.9})
+    other_cases["scenarios"]["door"]["stand_still"]["success"][0] = 0.2
+    (tmp_path / "other.json").write_text(json.dumps(other_cases))
+    assert main([str(tmp_path / "other.json"), "--into", str(stored)]) == 2
+    assert stored.read_text() == before
+    (tmp_path / "same.json").write_text(json.dumps(suite({"stand_still": 0.0, "outputs/new": 0.9})))
+    assert main([str(tmp_path / "same.json"), "--into", str(stored)]) == 0
+    merged = json.loads(stored.read_text())
+    assert merged["policies"] == ["stand_still", "orca", "outputs/new"]
+    assert all(merged["scenarios"][s]["outputs/new"]["success"][0] == 0.9 for s in ("corridor", "door"))
+    assert merged["scenarios"]["corridor"]["stand_still"]["success"][0] == 0.0
