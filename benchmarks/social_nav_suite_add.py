@@ -43,15 +43,20 @@ def same_cases(stored: dict, new: dict) -> list[str]:
     return problems
 
 
-def add(stored: dict, new: dict, source: str) -> dict:
-    """``stored`` with ``new``'s entrants (all but the control) appended to every scenario."""
-    names = [p for p in new["policies"] if Path(p).name != CONTROL and p != CONTROL]
+def add(stored: dict, new: dict, source: str, suffix: str = "") -> dict:
+    """``stored`` with ``new``'s entrants (all but the control) appended to every scenario, each name with
+    ``suffix`` (a classical planner played again under other settings is another row, not a replacement)."""
+    specs = [p for p in new["policies"] if p != CONTROL]
+    taken = {name for by_policy in stored["scenarios"].values() for name in by_policy}
     for scenario, by_policy in new["scenarios"].items():
         for name, metrics in by_policy.items():
             if name != CONTROL:
-                stored["scenarios"][scenario][name] = metrics
-    stored["policies"] = [*stored["policies"], *(p for p in names if p not in stored["policies"])]
-    stored["sources"].update({p: new["sources"].get(p) for p in names})
+                if name + suffix in taken:
+                    raise ValueError(f"{name + suffix} is in the stored table already: add it with --suffix")
+                stored["scenarios"][scenario][name + suffix] = metrics
+    names = [p + suffix for p in specs]
+    stored["policies"] = [*stored["policies"], *names]
+    stored["sources"].update({p + suffix: new["sources"].get(p) for p in specs})
     stored.setdefault("added", []).append(
         {"policies": names, "commit": new.get("commit"), "command": new.get("command"), "from": source}
     )
@@ -62,13 +67,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("new", type=Path, help="the suite JSON of the later run (written beside its .rrd)")
     parser.add_argument("--into", type=Path, default=RESULTS / "social_nav_suite.json")
+    parser.add_argument("--suffix", default="", help="appended to every added entrant's name, e.g. ' + path'")
     args = parser.parse_args(argv)
     stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
     problems = same_cases(stored, new)
     if problems:
         print(f"{args.new}: not the stored suite's cases, nothing added: {problems[0]}", file=sys.stderr)
         return 2
-    merged = add(stored, new, str(args.new))
+    try:
+        merged = add(stored, new, str(args.new), args.suffix)
+    except ValueError as err:
+        print(f"{args.new}: {err}", file=sys.stderr)
+        return 2
     tmp = args.into.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(merged, indent=1) + "\n")
     tmp.replace(args.into)

@@ -144,3 +144,8 @@ def test_a_later_suite_run_joins_the_table_only_on_the_same_cases(tmp_path):
     assert merged["policies"] == ["stand_still", "orca", "outputs/new"]
     assert all(merged["scenarios"][s]["outputs/new"]["success"][0] == 0.9 for s in ("corridor", "door"))
     assert merged["scenarios"]["corridor"]["stand_still"]["success"][0] == 0.0
+    # a planner already in the table joins again only under another name
+    (tmp_path / "again.json").write_text(json.dumps(suite({"stand_still": 0.0, "orca": 0.7})))
+    assert main([str(tmp_path / "again.json"), "--into", str(stored)]) == 2
+    assert main([str(tmp_path / "again.json"), "--into", str(stored), "--suffix", " + path"]) == 0
+    assert json.loads(stored.read_text())["scenarios"]["door"]["orca + path"]["success"][0] == 0.7
