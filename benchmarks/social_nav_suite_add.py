@@ -44,19 +44,25 @@ def same_cases(stored: dict, new: dict) -> list[str]:
 
 
 def add(stored: dict, new: dict, source: str, suffix: str = "") -> dict:
-    """``stored`` with ``new``'s entrants (all but the control) appended to every scenario, each name with
-    ``suffix`` (a classical planner played again under other settings is another row, not a replacement)."""
+    """``stored`` with ``new``'s entrants (all but the control) appended to every scenario; a name the table
+    has already gets ``suffix`` (a classical planner played again under other settings is another row, not
+    a replacement); without one, such a clash is refused."""
     specs = [p for p in new["policies"] if p != CONTROL]
     taken = {name for by_policy in stored["scenarios"].values() for name in by_policy}
+    rename = {}
+    for by_policy in new["scenarios"].values():
+        for name in by_policy:
+            if name != CONTROL and name in taken:
+                if not suffix:
+                    raise ValueError(f"{name} is in the stored table already: add it with --suffix")
+                rename[name] = name + suffix
     for scenario, by_policy in new["scenarios"].items():
         for name, metrics in by_policy.items():
             if name != CONTROL:
-                if name + suffix in taken:
-                    raise ValueError(f"{name + suffix} is in the stored table already: add it with --suffix")
-                stored["scenarios"][scenario][name + suffix] = metrics
-    names = [p + suffix for p in specs]
+                stored["scenarios"][scenario][rename.get(name, name)] = metrics
+    names = [rename.get(p, p) for p in specs]
     stored["policies"] = [*stored["policies"], *names]
-    stored["sources"].update({p + suffix: new["sources"].get(p) for p in specs})
+    stored["sources"].update({rename.get(p, p): new["sources"].get(p) for p in specs})
     stored.setdefault("added", []).append(
         {"policies": names, "commit": new.get("commit"), "command": new.get("command"), "from": source}
     )
@@ -67,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("new", type=Path, help="the suite JSON of the later run (written beside its .rrd)")
     parser.add_argument("--into", type=Path, default=RESULTS / "social_nav_suite.json")
-    parser.add_argument("--suffix", default="", help="appended to every added entrant's name, e.g. ' + path'")
+    parser.add_argument("--suffix", default="", help="appended to an added entrant's name the table has already, e.g. ' + path'")
     args = parser.parse_args(argv)
     stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
     problems = same_cases(stored, new)

@@ -89,3 +89,27 @@ def test_a_failed_ship_leaves_the_shipped_policy_as_it_was(trained, tmp_path, mo
     again = ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000)
     assert json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text()) == again
     assert [p.name for p in (tmp_path / "pretrained").iterdir()] == ["sac"], shipped
+
+
+def test_a_policy_trained_in_stages_records_every_stage(tmp_path):
+    """init_chain: each run the weights started from (init_from), newest first, with its command, commit and
+    seed; a stage without its records is refused."""
+    from omegaconf import OmegaConf
+
+    def run(name: str, init_from: str | None) -> str:
+        folder = tmp_path / name
+        folder.mkdir()
+        OmegaConf.save(OmegaConf.create({"init_from": init_from}), folder / "config.yaml")
+        (folder / "run.json").write_text(json.dumps([{"command": f"train {name}", "commit": "c0ffee", "seed": 1}]))
+        return str(folder)
+
+    first = run("first", None)
+    second = run("second", first)
+    chain = ship.init_chain(OmegaConf.create({"init_from": second}))
+    assert [stage["run"] for stage in chain] == [second, first]
+    assert chain[1]["produced_by"][0]["command"] == "train first"
+    assert ship.init_chain(OmegaConf.create({"init_from": None})) == []
+    (tmp_path / "first" / "run.json").unlink()
+    with pytest.raises(ConfigError) as err:
+        ship.init_chain(OmegaConf.create({"init_from": second}))
+    assert err.value.key == "init_from"

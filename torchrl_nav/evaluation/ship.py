@@ -8,6 +8,7 @@ import shutil
 import time
 from pathlib import Path
 
+from omegaconf import OmegaConf
 from torchrl.checkpoint import Checkpoint
 
 from torchrl_nav.checkpoints import VerifiedCheckpoint
@@ -61,6 +62,7 @@ def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, c
         "env": cfg.env.name,
         "algo": cfg.algo.name,
         "produced_by": json.loads((run / "run.json").read_text()),
+        "initialised_from": init_chain(cfg),
         "checkpoint": saved_as,
         "checkpoint_metadata": progress,
         "evaluation": {
@@ -74,6 +76,31 @@ def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, c
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
     swap_in(out, final)
     return manifest
+
+
+def init_chain(cfg) -> list[dict]:
+    """The runs whose weights this one started from (``init_from``), newest first, each with its own records
+    (command, commit, seed): what reproduces a policy trained in stages. A stage whose records are gone
+    is refused: the policy could not be reproduced from the manifest."""
+    chain: list[dict] = []
+    source = cfg.get("init_from")
+    while source:
+        run = Path(str(source))
+        run = run if (run / "config.yaml").is_file() else run.parents[1]  # a checkpoint inside a run
+        if (run / "run.json").is_file():
+            records = json.loads((run / "run.json").read_text())
+        elif (run / "manifest.json").is_file():  # a shipped policy: its own chain is in its manifest
+            manifest = json.loads((run / "manifest.json").read_text())
+            return [
+                *chain,
+                {"run": str(source), "produced_by": manifest.get("produced_by", [])},
+                *manifest.get("initialised_from", []),
+            ]
+        else:
+            raise ConfigError("init_from", str(source), "a run this policy started from has no run.json to record")
+        chain.append({"run": str(source), "produced_by": records})
+        source = OmegaConf.load(run / "config.yaml").get("init_from")
+    return chain
 
 
 def swap_in(staging: Path, final: Path) -> None:
