@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("new", type=Path, help="the suite JSON of the later run (written beside its .rrd)")
     parser.add_argument("--into", type=Path, default=RESULTS / "social_nav_suite.json")
-    parser.add_argument("--suffix", default="", help="appended to an added entrant's name the table has already, e.g. ' + path'")
+    parser.add_argument("--suffix", default="", help="for an added name the table has, e.g. ' + path'")
     args = parser.parse_args(argv)
     stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
     problems = same_cases(stored, new)
