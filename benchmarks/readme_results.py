@@ -8,12 +8,13 @@ Each generated block sits between ``<!-- results:NAME -->`` and ``<!-- /results:
 holds the full results (NAME: a key of ``BLOCKS``): a block holds one table built from one JSON file (ours
 beside the paper's number where the paper reports one), or the benchmark script's own tables rendered by
 the script's own function; then one line on how it was measured with the command that reruns it, then the
-figures the benchmark saved. README.md holds one block (``README_BLOCKS``): the headline table, one row per
+figures the benchmark saved. README.md holds two blocks (``README_BLOCKS``): the headline table, one row per
 task, the paper's headline number beside our best, each row linking to the task's section of
-docs/results.md (the check fails if that section is missing). Everything outside the markers is
-hand-written and left alone: the analysis prose. The papers' numbers that no JSON carries are in the
-small dicts below, taken from docs/papers/*.md. tests/test_readme_results.py runs ``--check``, so
-neither committed file can drift from the committed JSON.
+docs/results.md (the check fails if that section is missing); and social_nav's encounter summary, the
+shipped policy per scenario against the best learned and classical entrants and the issue's targets.
+Everything outside the markers is hand-written and left alone: the analysis prose. The papers' numbers
+that no JSON carries are in the small dicts below, taken from docs/papers/*.md. tests/test_readme_results.py
+runs ``--check``, so neither committed file can drift from the committed JSON.
 """
 
 from __future__ import annotations
@@ -1167,7 +1168,76 @@ def headline(d: dict) -> Part:
     return Part(table, how, "python -m benchmarks.readme_results")
 
 
-README_BLOCKS: dict[str, Block] = {"headline": Block(HEADLINE_SOURCES, headline)}
+# the social_nav policy the README's encounter summary reports, against the issue's targets
+SOCIAL_NAV_SHIPPED = "social_nav_yield"
+SOCIAL_NAV_TARGETS = {"success": 0.95, "collision_person": 0.01, "robot_intrusion_ratio": 0.02}
+
+
+def social_nav_suite_summary(d: dict) -> Part:
+    """Per scenario: the shipped policy, the best other learned policy and the best classical planner on
+    success, and where the shipped policy misses a target or trails a planner."""
+    shipped = SOCIAL_NAV_SHIPPED
+    rows = []
+    for scenario, by_policy in d["scenarios"].items():
+        if shipped not in by_policy:
+            raise ReadmeError(f"social_nav_suite.json: {shipped} was not played in {scenario}")
+        ours = {k: by_policy[shipped][k][0] for k in ("success", "collision_person", "robot_intrusion_ratio")}
+        learned = [n for n in by_policy if n.startswith("social_nav_") and n != shipped]
+        classical = [n for n in by_policy if not n.startswith("social_nav_") and n != "stand_still"]
+        misses = [
+            f"{label} {ours[k]:.{digits}f}"
+            for k, label, digits, worse in (
+                ("success", "success", 2, ours["success"] < SOCIAL_NAV_TARGETS["success"]),
+                (
+                    "collision_person",
+                    "hits people",
+                    3,
+                    ours["collision_person"] > SOCIAL_NAV_TARGETS["collision_person"],
+                ),
+                (
+                    "robot_intrusion_ratio",
+                    "intrusion",
+                    3,
+                    ours["robot_intrusion_ratio"] > SOCIAL_NAV_TARGETS["robot_intrusion_ratio"],
+                ),
+            )
+            if worse
+        ]
+        best = max(classical, key=lambda n: by_policy[n]["success"][0])
+        if by_policy[best]["success"][0] >= ours["success"]:
+            misses.append(f"success not above {best}")
+        calm = min(classical, key=lambda n: by_policy[n]["robot_intrusion_ratio"][0])
+        if by_policy[calm]["robot_intrusion_ratio"][0] <= ours["robot_intrusion_ratio"]:
+            misses.append(f"intrusion above {calm}'s {by_policy[calm]['robot_intrusion_ratio'][0]:.3f}")
+        rows.append(
+            [
+                scenario,
+                f"{ours['success']:.2f} ({ours['collision_person']:.3f})",
+                f"{ours['robot_intrusion_ratio']:.3f}",
+                _best_of(by_policy, learned),
+                _best_of(by_policy, classical),
+                "; ".join(misses) or "-",
+            ]
+        )
+    header = [
+        "scenario",
+        f"{shipped}: success (hit person)",
+        "robot intrusion",
+        "best other learned",
+        "best classical",
+        "where it still loses (targets: success >= 0.95, hits <= 1%, intrusion <= 2%, above every planner)",
+    ]
+    how = (
+        f"the suite's table in docs/results.md ({d['episodes']} cases per scenario, evaluation seed {d['seed']}), "
+        "success (person collisions); classical: ORCA, social force, DWA, with and without the path's guidance"
+    )
+    return Part(md_table(header, rows, "lllll" + "l"), how, "python -m benchmarks.readme_results")
+
+
+README_BLOCKS: dict[str, Block] = {
+    "headline": Block(HEADLINE_SOURCES, headline),
+    "social_nav_suite_summary": Block("social_nav_suite", social_nav_suite_summary),
+}
 
 
 # ---- writing the blocks ----------------------------------------------------------------
