@@ -1231,7 +1231,13 @@ def social_nav_suite_summary(d: dict) -> Part:
         f"the suite's table in docs/results.md ({d['episodes']} cases per scenario, evaluation seed {d['seed']}), "
         "success (person collisions); classical: ORCA, social force, DWA, with and without the path's guidance"
     )
-    return Part(md_table(header, rows, "lllll" + "l"), how, "python -m benchmarks.readme_results")
+    added = next((a for a in d.get("added", []) if any(p.endswith(shipped) for p in a["policies"])), None)
+    command = (
+        d.get("command", "")
+        if added is None
+        else f"{added['command']}` then `python -m benchmarks.social_nav_suite_add <its .json>"
+    )
+    return Part(md_table(header, rows, "llllll"), how, command)
 
 
 README_BLOCKS: dict[str, Block] = {

@@ -75,7 +75,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--into", type=Path, default=RESULTS / "social_nav_suite.json")
     parser.add_argument("--suffix", default="", help="for an added name the table has, e.g. ' + path'")
     args = parser.parse_args(argv)
-    stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
+    try:
+        stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
+    except (OSError, json.JSONDecodeError) as err:
+        print(f"cannot read a suite JSON: {err}", file=sys.stderr)
+        return 2
     problems = same_cases(stored, new)
     if problems:
         print(f"{args.new}: not the stored suite's cases, nothing added: {problems[0]}", file=sys.stderr)
