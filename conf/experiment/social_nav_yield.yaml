@@ -3,12 +3,16 @@
 # social_nav_scenarios' reward and people, collisions at -50, the workers weighted to the encounters the
 # policies fail most (two in the frontal corridor, one in random rooms, one in each other family), and the
 # progress reward counted along the path around walls and obstacles (env.progress_distance=path), so a
-# goal behind the doorway's wall no longer pays the robot for waiting at the wall.
+# goal behind the doorway's wall no longer pays the robot for waiting at the wall, and the path's length and
+# bearing observed in place of the straight line's (env.goal_observation=path: where the door is).
+# pretrained/social_nav_yield was trained in stages (its manifest has each command and commit; the stage
+# before the last ran at b0fb459, before the observation was added here).
 # python launch/train.py experiment=social_nav_yield init_from=<a social_nav PPO run>
 defaults:
   - social_nav_scenarios
 env:
   progress_distance: path
+  goal_observation: path
   reward:
     collision: -50.0
 collector:
