@@ -16,7 +16,7 @@ from torchrl_nav.config import SEED
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.best_policy import BEST, best_info
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
-from torchrl_nav.evaluation.loading import load_trained_agent
+from torchrl_nav.evaluation.loading import load_trained_agent, run_and_checkpoint
 from torchrl_nav.paths import PRETRAINED_DIR
 from torchrl_nav.schema import Int
 
@@ -85,8 +85,7 @@ def init_chain(cfg) -> list[dict]:
     chain: list[dict] = []
     source = cfg.get("init_from")
     while source:
-        run = Path(str(source))
-        run = run if (run / "config.yaml").is_file() else run.parents[1]  # a checkpoint inside a run
+        run, _ = run_and_checkpoint(Path(str(source)))  # a run, or one checkpoint inside a run
         if (run / "run.json").is_file():
             records = json.loads((run / "run.json").read_text())
         elif (run / "manifest.json").is_file():  # a shipped policy: its own chain is in its manifest

@@ -97,8 +97,8 @@ class PathDistance:
                 w = (t[:, 0] if di else 1 - t[:, 0]) * (t[:, 1] if dj else 1 - t[:, 1])
                 v = self.field[rows, i0[:, 0] + di, i0[:, 1] + dj]
                 ok = np.isfinite(v)
-                total += np.where(ok, w * np.where(ok, v, 0.0), 0.0)
-                weight += np.where(ok, w, 0.0)
+                total += w * np.where(ok, v, 0.0)
+                weight += w * ok
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(weight > 1e-9, total / np.maximum(weight, 1e-12), np.inf)
 

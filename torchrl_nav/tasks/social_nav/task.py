@@ -640,7 +640,7 @@ class SocialNavTask(PlanarBase, MujocoTask):
             safety = safety + self.safety_stop.penalty * self._stopped
         to_goal = distance
         if self.p.progress_distance == "path":  # a step whose field reads inf (grazing geometry) pays no progress
-            path = self.path_distance.at(np.arange(len(pos)), pos)
+            path = self.path_distance.at(self._all, pos)
             to_goal = np.where(np.isfinite(path), path, self.to_goal)
         efficiency = rw["progress"] * (self.to_goal - to_goal) + rw["goal"] * success + rw["time"]
         self.goal_distance, self.to_goal = distance.copy(), to_goal.copy()
