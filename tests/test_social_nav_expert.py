@@ -102,3 +102,18 @@ def test_the_teachers_speeds_become_the_actions_the_env_turns_back_into_them(rev
     task = make_task(OmegaConf.merge(ENV, {"reverse": reverse, "num_people": 0}), 1, 0, nthread=1)
     v, w = np.array([0.0, 0.13, 0.26]), np.array([-1.82, 0.5, 1.82])
     assert np.allclose(task.commands(task.actions(v, w)), np.stack([v, w], 1))
+
+
+def test_near_people_labels_only_the_encounters_and_labels_them_as_always(tmp_path):
+    """Two sims of the head-on corridor, one robot started beside the walker: with label=near_people only
+    states with someone within near_people m get a label, the same label as always gives; never: none."""
+    base = head_on(tmp_path)
+    labels = {}
+    for label in ("always", "near_people", "never"):
+        task = make_task(OmegaConf.merge(base, {"expert": {"label": label, "near_people": 1.5}}), 2, 0, nthread=1)
+        task.reset()
+        task.crowd.pos[0, 0] = [-2.0, 0.1]  # 1 m ahead of robot 0 (gap 0.54 m); robot 1's walker stays 6 m off
+        labels[label] = task.expert_action()
+    assert np.isfinite(labels["always"]).all() and np.isnan(labels["never"]).all()
+    assert np.isfinite(labels["near_people"][0]).all() and np.isnan(labels["near_people"][1]).all()
+    assert np.array_equal(labels["near_people"][0], labels["always"][0])

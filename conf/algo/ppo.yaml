@@ -15,3 +15,4 @@ reward_scale: 0.01           # rewards seen by the loss (logged returns stay raw
 hidden: [64, 64]
 distribution: tanh_normal    # continuous actions: tanh_normal (network std, squashed) or normal (state-independent std, clipped by the env)
 activation: tanh
+bc_coeff: 0.0                # > 0: also pull the deterministic action towards the env's expert labels (expert_action), x this

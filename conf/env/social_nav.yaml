@@ -43,6 +43,8 @@ safety_stop:                 # a LiDAR protective field (torchrl_nav/sim/safety_
 expert:                      # a privileged teacher (torchrl_nav/tasks/social_nav/expert.py) that labels every
   enabled: false             # state for algo=imitation: it searches plans against the sim's own map and crowd,
                              # so it is a teacher, never an entrant (its other keys: ExpertParams)
+  label: always              # which states it labels: always, near_people (a person within near_people m of the
+  near_people: 3.0           # footprint; others NaN) or never (NaN: a worker that must carry the key, unlabelled)
 collision_radius: 0.21       # m, the footprint's half-diagonal (281 x 306 mm)
 goal_radius: 0.3             # m, reaching the goal = the footprint centre within this distance
 goal_min_distance: 2.0       # m between start and goal

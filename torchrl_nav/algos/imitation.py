@@ -99,6 +99,9 @@ class ImitationAgent(Agent):
                 f"env {env.task.name} has no expert to imitate; "
                 "imitation runs on tasks whose states the expert labels (maze)",
             )
+        label = getattr(getattr(env.task, "expert_params", None), "label", "always")
+        if label != "always":
+            raise ConfigError("env.expert.label", label, "imitation learns from every state: use always")
         for key in ("beta_start", "beta_decay", "beta_min"):
             if not 0.0 <= float(cfg[key]) <= 1.0:
                 raise ConfigError(f"algo.{key}", cfg[key], "it must be in [0, 1]")

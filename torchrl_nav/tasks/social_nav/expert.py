@@ -57,6 +57,11 @@ class ExpertParams:
     progress_cost: float = 6.0
     predict: str = "crowd"  # crowd: the crowd model itself, reacting to each plan's robot; constant: constant velocity
     substeps: int = 1  # the predicted crowd's integration steps per control period
+    # which states get a label: always; near_people: only those with a person within ``near_people`` m of
+    # the footprint (the encounters; others are NaN, and the teacher's cost is paid only there); never: all
+    # NaN (a collector worker whose envs must have the key but whose states are not worth labelling)
+    label: str = "always"
+    near_people: float = 3.0
     limits: ClassVar[dict[str, Key]] = {
         **positive("horizon_s", "cell", "hit_cost", "progress_cost"),
         **non_negative("wall_margin", "commit_s", "hit_margin", "hit_margin_rate", "intimate_cost"),
@@ -66,6 +71,8 @@ class ExpertParams:
         "discount": Float(gt=0, le=1),
         "predict": Choice("crowd", "constant"),
         "substeps": Int(ge=1),
+        "label": Choice("always", "near_people", "never"),
+        "near_people": Float(gt=0),
     }
 
 
@@ -135,15 +142,35 @@ class PredictiveExpert:
         waits = np.asarray(self.e.waits_s, np.float64)
         return np.repeat(via, len(waits), axis=1), np.tile(waits, (n, via.shape[1]))
 
+    def labelled_rows(self) -> np.ndarray:
+        """The envs whose state gets a label this step (``label``)."""
+        task, e = self.task, self.e
+        if e.label == "always":
+            return np.arange(task.num_envs)
+        if e.label == "never":
+            return np.zeros(0, np.int64)
+        centre, _ = task.robot_pose()
+        gap = np.linalg.norm(task.crowd.pos - centre[:, None], axis=-1) - task.p.collision_radius - task.crowd.p.radius
+        return np.flatnonzero((np.where(task.crowd.active, gap, np.inf) < e.near_people).any(1))
+
     def actions(self) -> np.ndarray:
+        """(n, 2) labels; NaN in the rows ``label`` leaves out."""
+        out = np.full((self.task.num_envs, 2), np.nan, np.float32)
+        rows = self.labelled_rows()
+        if len(rows):
+            self._refresh_fields()
+            out[rows] = self._best_first_actions(rows)
+        return out
+
+    def _best_first_actions(self, rows: np.ndarray) -> np.ndarray:
+        """The first action of the cheapest plan of each env in ``rows``."""
         task, p, e = self.task, self.task.p, self.e
-        self._refresh_fields()
-        rows = np.arange(task.num_envs)
         centre, yaw = task.robot_pose()
+        centre, yaw = centre[rows], yaw[rows]
         offset = task._lidar_offset  # the footprint centre sits this far ahead of the axle
         via, wait = self._plans(centre, yaw)
         k = via.shape[1]
-        goal = np.broadcast_to(task.goal[:, None], via.shape)
+        goal = np.broadcast_to(task.goal[rows, None], via.shape)
         th = np.repeat(yaw[:, None], k, 1)
         axle = np.repeat(centre[:, None], k, 1) - offset * _unit(th)
         phase = np.zeros(th.shape, np.int64)  # 0: to the via-point, 1: waiting, 2: to the goal
@@ -153,7 +180,8 @@ class PredictiveExpert:
         people = task.crowd
         reach = p.collision_radius + people.p.radius
         intimate = float(task.rw["intimate_zone"])
-        crowd = _CrowdCopies(task, k, e.substeps) if e.predict == "crowd" else None
+        crowd = _CrowdCopies(task, rows, k, e.substeps) if e.predict == "crowd" else None
+        people_pos, people_vel, people_active = people.pos[rows], people.vel[rows], people.active[rows]
         first = np.zeros((*th.shape, 2))
         for t in range(self.steps):
             ctr = axle + offset * _unit(th)
@@ -179,9 +207,9 @@ class PredictiveExpert:
             if crowd is not None:  # every plan's own crowd, pushed by that plan's robot
                 future = crowd.step(ctr)  # (n, K, P, 2)
             else:  # people at constant velocity
-                future = (people.pos + ahead * people.vel)[:, None]  # (n, 1, P, 2)
+                future = (people_pos + ahead * people_vel)[:, None]  # (n, 1, P, 2)
             gap = np.linalg.norm(ctr[:, :, None] - future, axis=-1) - reach  # (n, K, P)
-            gap = np.where(people.active[:, None], gap, np.inf)
+            gap = np.where(people_active[:, None], gap, np.inf)
             hit = (gap < e.hit_margin + e.hit_margin_rate * ahead).sum(-1)
             cost += e.discount**t * (e.hit_cost * hit + e.intimate_cost * np.clip(intimate - gap, 0, None).sum(-1))
         ctr = axle + offset * _unit(th)
@@ -189,7 +217,7 @@ class PredictiveExpert:
         cut_off = np.linalg.norm(goal - ctr, axis=-1) + 10.0  # where the map has no way to the goal
         cost += e.progress_cost * np.where(np.isfinite(remaining), remaining, cut_off)
         best = np.argmin(cost, axis=1)
-        return first[rows, best].astype(np.float32)
+        return first[np.arange(len(rows)), best].astype(np.float32)
 
 
 def drive_to(target: np.ndarray, centre: np.ndarray, heading: np.ndarray, max_linear: float, max_angular: float):
@@ -207,19 +235,21 @@ def _unit(angle: np.ndarray) -> np.ndarray:
 
 
 class _CrowdCopies:
-    """K copies of each env's crowd (n x K rows, a SocialForceCrowd of their own), each pushed by its own
-    plan's robot; route walkers move on to their next waypoint as in the task."""
+    """K copies of the crowd of each env in ``rows`` (n x K rows, a SocialForceCrowd of their own), each
+    pushed by its own plan's robot; route walkers move on to their next waypoint as in the task."""
 
-    def __init__(self, task, k: int, substeps: int):
-        crowd, n = task.crowd, task.num_envs
+    def __init__(self, task, rows: np.ndarray, k: int, substeps: int):
+        crowd, n = task.crowd, len(rows)
         self.task, self.n, self.k = task, n, k
         self.crowd = SocialForceCrowd(replace(crowd.p, substeps=substeps), n * k, crowd.active.shape[1])
         for name in ("pos", "vel", "goal", "speed", "active"):
-            setattr(self.crowd, name, np.repeat(getattr(crowd, name), k, axis=0))
+            setattr(self.crowd, name, np.repeat(getattr(crowd, name)[rows], k, axis=0))
         s = task.shapes
-        self.shapes = Shapes(np.repeat(s.center, k, axis=0), np.repeat(s.yaw, k, axis=0), s.half, s.radius, s.is_box)
-        self.route_index = np.repeat(task._route_index, k, axis=0)
-        self.waypoints = np.repeat(task._waypoints, k, axis=0)
+        self.shapes = Shapes(
+            np.repeat(s.center[rows], k, axis=0), np.repeat(s.yaw[rows], k, axis=0), s.half, s.radius, s.is_box
+        )
+        self.route_index = np.repeat(task._route_index[rows], k, axis=0)
+        self.waypoints = np.repeat(task._waypoints[rows], k, axis=0)
 
     def step(self, robot: np.ndarray) -> np.ndarray:
         """Advance every copy one control period beside its plan's robot ``robot`` (n, K, 2); (n, K, P, 2)."""
