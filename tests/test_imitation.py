@@ -159,7 +159,6 @@ def test_tiny_behaviour_cloning_and_dagger_run_beats_random(tmp_path):
     assert final["eval/success"] >= 0.5, final
 
 
-
 def test_imitation_refuses_a_teacher_that_leaves_states_unlabelled(tmp_path):
     overrides = ["env=social_nav", "env.expert.enabled=true", "env.expert.label=near_people", "algo=imitation"]
     cfg = make_cfg(TINY + overrides + [f"run_dir={tmp_path / 'run'}"])
