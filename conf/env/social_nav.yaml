@@ -52,6 +52,8 @@ progress_distance: straight  # the distance the progress reward counts: straight
                              # (a field per episode around walls and obstacles: no local minimum at a wall)
 goal_observation: straight   # the goal distance and bearing the policy observes: the straight line's, or path: the
                              # path's length and the way it leaves the robot (a global planner's guidance, from the map)
+policy_features: none        # approach: the policy's networks also see each tracked person's closest approach if both
+                             # kept their velocities (point and time; tasks/social_nav/observation.py); the observation is unchanged
 spawn_clearance: 0.3         # m of free space around the start, the goal and people when drawn
 reward_terms: {safety: true, efficiency: true, social: true}   # switch terms off here (or by curriculum)
 reward:

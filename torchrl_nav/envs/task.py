@@ -132,6 +132,11 @@ class MujocoTask:
     def _observe(self) -> np.ndarray:
         raise NotImplementedError
 
+    def policy_features(self):
+        """A torch module the policy's networks apply to the observation first (observation -> wider
+        features), or None. The observation itself is unchanged (planners and deployment read it as it is)."""
+        return None
+
     def expert_action(self) -> np.ndarray:
         """(n, action_dim) continuous actions in [-1, 1]: what the task's expert would do in each
         sim's current state (tasks with ``has_expert``)."""

@@ -27,6 +27,12 @@ from torchrl_nav.models.vision import observation_net
 def obs_dim(env: EnvBase) -> int:
     """The width of a flat observation (networks over images build through models/vision.py)."""
     shape = env.observation_spec["observation"].shape
+    if env.task.policy_features() is not None:
+        raise ConfigError(
+            "env.policy_features",
+            env.task.p.policy_features,
+            "only algo=ppo and algo=dqn (not dueling) networks compute them",
+        )
     if len(shape) != 2:
         raise ConfigError(
             "env.name", env.task.name, "its observation is an image; image observations train with algo=ppo or algo=dqn"

@@ -130,6 +130,10 @@ def observation_net(cfg, env, out_features: int) -> nn.Module:
     """The network from the observation to ``out_features``: ConvTrunk -> MLP for images, the MLP
     alone for flat observations."""
     shape = image_shape(env)
+    features = env.task.policy_features()
+    if features is not None:  # the task's own features of the observation first (SocialNavTask: approach)
+        width = int(env.observation_spec["observation"].shape[-1]) + features.extra
+        return nn.Sequential(features, mlp(width, out_features, cfg.hidden, cfg.activation))
     if shape is None:
         return mlp(int(env.observation_spec["observation"].shape[-1]), out_features, cfg.hidden, cfg.activation)
     trunk = make_trunk(cfg, shape)

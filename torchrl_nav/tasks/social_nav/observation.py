@@ -52,7 +52,11 @@ class ObservationLayout:
         """The layout of the observation ``env_cfg``'s task gives (a one-sim task is built to read it)."""
         from torchrl_nav.envs.builder import make_task
 
-        task = make_task(env_cfg, 1, 0, nthread=1)
+        return cls.of_task(make_task(env_cfg, 1, 0, nthread=1))
+
+    @classmethod
+    def of_task(cls, task) -> ObservationLayout:
+        """The layout of ``task``'s observation."""
         lp, p = task.lidar_params, task.p
         angles = task.lidar.angles.reshape(lp.policy_beams, -1)
         centres = np.arctan2(np.sin(angles).mean(1), np.cos(angles).mean(1))
@@ -109,3 +113,28 @@ class ObservationLayout:
     @property
     def sectors(self) -> int:
         return len(self.sector_angles)
+
+
+class ApproachFeatures(torch.nn.Module):
+    """The observation, then for each tracked person where it comes closest to the robot if both kept
+    their velocities (``env.policy_features=approach``): the closest point (x, y) / range_max in the robot's
+    frame and its time / ``horizon_s`` (clipped to [0, horizon_s]), zero for an empty slot. A person walking
+    at the robot passes at x, y near 0; the point's side says which way to give way. The robot's own
+    velocity is (v, 0) in its frame; its turning is ignored over the horizon."""
+
+    def __init__(self, layout: ObservationLayout, horizon_s: float = 6.0):
+        super().__init__()
+        self.sectors, self.people = layout.sectors, layout.observed_people
+        self.range_max, self.max_linear, self.horizon = layout.range_max, layout.max_linear, float(horizon_s)
+        self.extra = 3 * self.people
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        s = self.sectors
+        people = obs[..., s + 5 :].reshape(*obs.shape[:-1], self.people, 5)
+        pos = people[..., :2] * self.range_max
+        v = obs[..., s : s + 1] * self.max_linear  # (..., 1): the robot's speed along its heading
+        rel = people[..., 2:4] - torch.stack([v, torch.zeros_like(v)], -1)  # (..., K, 2)
+        t = (-(pos * rel).sum(-1) / (rel.pow(2).sum(-1) + 1e-6)).clamp(0.0, self.horizon)
+        closest = pos + rel * t[..., None]
+        features = torch.cat([closest / self.range_max, (t / self.horizon)[..., None]], -1) * people[..., 4:5]
+        return torch.cat([obs, features.flatten(-2)], -1)

@@ -127,6 +127,9 @@ class SocialNavParams:
     goal_min_distance: float = 2.0  # m between start and goal
     progress_distance: str = "straight"  # the distance the progress reward counts: straight, or path (around shapes)
     goal_observation: str = "straight"  # the goal distance and bearing observed: the straight line's or the path's
+    # approach: the policy's networks also see each tracked person's closest approach at constant velocities
+    # (observation.ApproachFeatures); the observation is unchanged
+    policy_features: str = "none"
     spawn_clearance: float = 0.3  # m of free space around the start, the goal and people
     reward_terms: dict = field(default_factory=lambda: {t: True for t in TERMS})
     reward: dict = field(
@@ -167,6 +170,7 @@ class SocialNavParams:
         "observed_people": Int(ge=0),
         "progress_distance": Choice("straight", "path"),
         "goal_observation": Choice("straight", "path"),
+        "policy_features": Choice("none", "approach"),
     }
 
 
@@ -693,6 +697,13 @@ class SocialNavTask(PlanarBase, MujocoTask):
     @property
     def has_expert(self) -> bool:  # type: ignore[override]
         return self.expert is not None
+
+    def policy_features(self):
+        if self.p.policy_features == "none":
+            return None
+        from torchrl_nav.tasks.social_nav.observation import ApproachFeatures, ObservationLayout
+
+        return ApproachFeatures(ObservationLayout.of_task(self))
 
     def expert_action(self) -> np.ndarray:
         """The privileged teacher's label of each sim's state (env.expert.enabled; tasks/social_nav/expert.py)."""
