@@ -11,13 +11,17 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from torchrl_nav.config import plan_run
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.scripted import EXPERT_POLICIES
-from torchrl_nav.tasks.social_nav.observation import ObservationLayout
+from torchrl_nav.tasks.social_nav.observation import ApproachFeatures, ObservationLayout
 from torchrl_nav.tasks.social_nav.planners import PLANNERS
 from torchrl_nav.tasks.social_nav.rules import encounter_rules
+from torchrl_nav.train import run_training
+
+from conftest import TINY, make_cfg, write_layout
 
 ENV = OmegaConf.load("conf/env/social_nav.yaml")
 
@@ -218,3 +222,40 @@ def test_a_social_nav_tournament_prints_success_with_three_decimals():
     table = format_tournament(results)
     assert "success" in table.splitlines()[0]
     assert any(line.startswith("stand_still") and "0.000 +- " in line for line in table.splitlines())
+
+
+def approach_features(tmp_path, person_y: float):
+    """A person 3 m ahead of the robot walking at it at 1 m/s, ``person_y`` m to the robot's left, and the
+    robot standing: the features ApproachFeatures appends to that observation."""
+    text = (
+        "room: [8.0, 4.0]\nobstacles: []\nstart: [-3.0, 0.0, 0.0]\ngoal: [3.0, 0.0]\n"
+        "people:\n  - {route: [[3.0, 0.0], [-3.0, 0.0]], speed: 1.0}\n"
+    )
+    env_cfg = OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text), "policy_features": "approach"})
+    task = make_task(env_cfg, 1, 0, nthread=1)
+    task.reset()
+    centre, _ = task.robot_pose()
+    task.crowd.pos[0, 0] = centre[0] + [3.0, person_y]
+    task.crowd.vel[0, 0] = [-1.0, 0.0]
+    obs = torch.as_tensor(task._observe()[:1])
+    features = task.policy_features()
+    assert isinstance(features, ApproachFeatures) and features.extra == 3 * task.observed_people
+    out = features(obs)
+    assert torch.equal(out[:, : obs.shape[1]], obs)  # the observation passes through unchanged
+    layout = ObservationLayout.of_task(task)
+    return out[0, obs.shape[1] :].reshape(task.observed_people, 3), layout
+
+
+@pytest.mark.parametrize("person_y", [0.0, 1.0, -1.0])
+def test_approach_features_say_where_and_when_a_person_passes(tmp_path, person_y):
+    features, layout = approach_features(tmp_path, person_y)
+    closest, when = features[0, :2] * layout.range_max, features[0, 2] * 6.0
+    assert abs(float(when) - 3.0) < 0.05  # 3 m closing at 1 m/s
+    assert abs(float(closest[0])) < 0.05 and abs(float(closest[1]) - person_y) < 0.05  # beside the robot, that side
+    assert torch.count_nonzero(features[1:]) == 0  # empty slots stay zero
+
+
+def test_policy_features_are_refused_by_networks_that_would_ignore_them(tmp_path):
+    cfg = make_cfg(TINY + ["env=social_nav", "env.policy_features=approach", "algo=sac", f"run_dir={tmp_path / 'run'}"])
+    with pytest.raises(ConfigError, match="env.policy_features"):
+        run_training(plan_run(cfg))
