@@ -117,3 +117,14 @@ def test_near_people_labels_only_the_encounters_and_labels_them_as_always(tmp_pa
     assert np.isfinite(labels["always"]).all() and np.isnan(labels["never"]).all()
     assert np.isfinite(labels["near_people"][0]).all() and np.isnan(labels["near_people"][1]).all()
     assert np.array_equal(labels["near_people"][0], labels["always"][0])
+
+
+def test_the_label_fit_study_scores_a_fit_on_cases_it_did_not_see(tmp_path, monkeypatch):
+    import benchmarks.social_nav_label_fit as study
+
+    monkeypatch.setattr(study, "FIT_STEPS", 50)
+    d = study.main(["--cases", "5", "--scenarios", "overtaking", "--out", str(tmp_path)])
+    s = d["scenarios"]["overtaking"]
+    assert s["labels"] > 0 and 0.0 <= s["stop_share"] <= 1.0
+    assert all(np.isfinite(s[k]) and s[k] <= 1.0 for k in ("r2_speed", "r2_turn", "r2", "train_r2"))
+    assert "| overtaking |" in (tmp_path / "social_nav_label_fit.md").read_text()
