@@ -344,13 +344,27 @@ def social_nav_suite(d: dict) -> Part:
         f"never used in training), each scenario a seeded family of scenarios/social_nav/; means (the JSON "
         f"holds every 95% CI); commit {str(d.get('commit'))[:7]}"
     )
-    for added in d.get("added", []):
-        names = ", ".join(p.removeprefix("pretrained/") for p in added["policies"])
+    for added, names in _added_under_final_names(d.get("added", [])):
+        if "renamed" in added:
+            old, new = added["renamed"]
+            how += f"; {old.split('/')[-1]}'s rows relabelled {new}: {added['note']}"
+            continue
         how += (
-            f"; {names} added from a later run at commit {str(added['commit'])[:7]} (`{added['command']}`), on the "
-            "same cases: its stand_still matched the stored one in every metric (benchmarks/social_nav_suite_add.py)"
+            f"; {', '.join(names)} added from a later run at commit {str(added['commit'])[:7]} (`{added['command']}`), "
+            "on the same cases: its stand_still matched the stored one in every metric "
+            "(benchmarks/social_nav_suite_add.py)"
         )
     return Part(md_table(header, rows, "ll" + "r" * len(TABLE_METRICS)), how, d.get("command", ""))
+
+
+def _added_under_final_names(log: list[dict]) -> list[tuple[dict, list[str]]]:
+    """Each entry of the suite's ``added`` log with the row names its entrants carry now (later renames applied)."""
+    names = [[p.split("/")[-1] for p in entry.get("policies", [])] for entry in log]
+    for i, entry in enumerate(log):
+        if "renamed" in entry:
+            old, new = (n.split("/")[-1] for n in entry["renamed"])
+            names[:i] = [[new if n == old else n for n in earlier] for earlier in names[:i]]
+    return list(zip(log, names, strict=True))
 
 
 def _best_of(by_policy: dict, names: list[str]) -> str:
@@ -370,7 +384,8 @@ def social_nav_bound(d: dict) -> Part:
     for scenario, b in bound["scenarios"].items():
         by_policy = suite["scenarios"][scenario]
 
-        classical = [k for k in by_policy if k in ("orca", "social_force", "dwa")]
+        # a planner with the path's guidance ("orca + path") is still classical
+        classical = [k for k in by_policy if k.split(" ")[0] in ("orca", "social_force", "dwa")]
         learned = [k for k in by_policy if k not in classical and k != "stand_still"]
         rows.append(
             [
@@ -412,6 +427,26 @@ def social_nav_teacher(d: dict) -> Part:
         f"{host['cpu_count']} {host['cpu_model']} cores"
     )
     return Part(md_table(header, rows, "lrrrrrrr"), how, teacher["command"])
+
+
+def social_nav_label_fit(d: dict) -> Part:
+    """How much of the teacher's labels an MLP on the student's observation explains on unseen cases."""
+    header = ["scenario", "labelled states", "teacher stops", "test R^2 speed", "test R^2 turn", "test R^2"]
+    header += ["train R^2"]
+    rows = [
+        [name, str(s["labels"]), f"{s['stop_share']:.2f}"]
+        + [f"{s[k]:.2f}" for k in ("r2_speed", "r2_turn", "r2", "train_r2")]
+        for name, s in d["scenarios"].items()
+    ]
+    host = d["machine"]
+    how = (
+        f"{d['policy']} drives the first {d['cases']} suite cases per scenario (evaluation seed {d['seed']}, "
+        f"stochastic actions) to their first ending; the teacher labels every state with a person within 3 m; "
+        f"an MLP [256, 256] (tanh, Adam, {d['fit_steps']} steps of 256) is fitted on the first 80% of the cases "
+        f"and scored on the rest; R^2 = 1 - squared error / the labels' variance; "
+        f"{host['cpu_count']} {host['cpu_model']} cores"
+    )
+    return Part(md_table(header, rows, "lrrrrrr"), how, d["command"])
 
 
 def target_follow_families(d: dict) -> Part:
@@ -1019,6 +1054,7 @@ BLOCKS: dict[str, Block] = {
     "social_nav_suite": Block("social_nav_suite", social_nav_suite),
     "social_nav_bound": Block(("social_nav_bound", "social_nav_suite"), social_nav_bound),
     "social_nav_teacher": Block(("social_nav_teacher", "social_nav_bound"), social_nav_teacher),
+    "social_nav_label_fit": Block("social_nav_label_fit", social_nav_label_fit),
     "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",
@@ -1187,7 +1223,7 @@ def social_nav_suite_summary(d: dict) -> Part:
         misses = [
             f"{label} {ours[k]:.{digits}f}"
             for k, label, digits, worse in (
-                ("success", "success", 2, ours["success"] < SOCIAL_NAV_TARGETS["success"]),
+                ("success", "success", 3, ours["success"] < SOCIAL_NAV_TARGETS["success"]),
                 (
                     "collision_person",
                     "hits people",

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from benchmarks.harness import markdown_table, scenario_study
+from benchmarks.harness import machine_info, markdown_table, scenario_study
 
 POLICY = "pretrained/social_nav_yield"
 FIT_STEPS = 4000
@@ -104,6 +104,7 @@ def run(scenarios: list[str], cases: int, seed: int) -> dict:
         record = {"labels": len(y), "stop_share": float(np.mean(y[:, 0] < -0.99)), **fit_r2(x, y, train, seed)}
         out["scenarios"][name] = record
         print(name, record, flush=True)
+    out["machine"] = machine_info()
     return out
 
 

@@ -8,6 +8,10 @@ metrics must equal the stored ``stand_still``'s in every scenario, or nothing is
     python launch/evaluate.py env=social_nav suite=social_nav tournament=social_nav \\
         'tournament.policies=[stand_still, <run>]' out=outputs/suite/add.rrd
     python -m benchmarks.social_nav_suite_add outputs/suite/add.json
+
+An entrant's rows keep the name they were played under; when what a name points at changes (a new policy
+shipped under an old name), ``--rename OLD NEW --note WHY`` relabels the rows (every scenario, the policy
+list, the sources) and logs the rename with its reason; numbers are never touched.
 """
 
 from __future__ import annotations
@@ -69,12 +73,54 @@ def add(stored: dict, new: dict, source: str, suffix: str = "") -> dict:
     return stored
 
 
+def rename(stored: dict, old: str, new: str, note: str) -> dict:
+    """``stored`` with entrant ``old``'s rows relabelled ``new``; a missing ``old`` or a taken ``new`` is refused."""
+    names = {name for by_policy in stored["scenarios"].values() for name in by_policy}
+    if old not in names:
+        raise ValueError(f"{old} is not in the stored table")
+    if new in names:
+        raise ValueError(f"{new} is in the stored table already: rename it first")
+    for by_policy in stored["scenarios"].values():
+        if old in by_policy:
+            by_policy[new] = by_policy.pop(old)
+    # the policy list and the sources hold the specs played (pretrained/<name>, outputs/ship/<name>)
+    stored["policies"] = [new if _is(spec, old) else spec for spec in stored["policies"]]
+    for spec in [spec for spec in stored["sources"] if _is(spec, old)]:
+        stored["sources"][new] = stored["sources"].pop(spec)
+    stored.setdefault("added", []).append({"renamed": [old, new], "note": note})
+    return stored
+
+
+def _is(spec: str, name: str) -> bool:
+    return spec == name or spec.split("/")[-1] == name
+
+
+def write(merged: dict, into: Path) -> None:
+    tmp = into.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(merged, indent=1) + "\n")
+    tmp.replace(into)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("new", type=Path, help="the suite JSON of the later run (written beside its .rrd)")
+    parser.add_argument("new", type=Path, nargs="?", help="the suite JSON of the later run (written beside its .rrd)")
     parser.add_argument("--into", type=Path, default=RESULTS / "social_nav_suite.json")
     parser.add_argument("--suffix", default="", help="for an added name the table has, e.g. ' + path'")
+    parser.add_argument("--rename", nargs=2, metavar=("OLD", "NEW"), help="relabel an entrant's rows instead")
+    parser.add_argument("--note", default="", help="why (required with --rename)")
     args = parser.parse_args(argv)
+    if args.rename:
+        if args.new is not None or not args.note:
+            parser.error("--rename takes no suite JSON and needs --note")
+        try:
+            write(rename(json.loads(args.into.read_text()), *args.rename, args.note), args.into)
+        except (OSError, json.JSONDecodeError, ValueError) as err:
+            print(f"--rename: {err}", file=sys.stderr)
+            return 2
+        print(f"renamed {args.rename[0]} to {args.rename[1]} in {args.into}")
+        return 0
+    if args.new is None:
+        parser.error("give the suite JSON of the later run, or --rename")
     try:
         stored, new = (json.loads(p.read_text()) for p in (args.into, args.new))
     except (OSError, json.JSONDecodeError) as err:
@@ -89,9 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"{args.new}: {err}", file=sys.stderr)
         return 2
-    tmp = args.into.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(merged, indent=1) + "\n")
-    tmp.replace(args.into)
+    write(merged, args.into)
     print(f"added {', '.join(merged['added'][-1]['policies'])} to {args.into}")
     return 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 from benchmarks.peers.drone2d_plain_gym import PlainDrone2DEnv, thrusts
@@ -149,3 +150,18 @@ def test_a_later_suite_run_joins_the_table_only_on_the_same_cases(tmp_path):
     assert main([str(tmp_path / "again.json"), "--into", str(stored)]) == 2
     assert main([str(tmp_path / "again.json"), "--into", str(stored), "--suffix", " + path"]) == 0
     assert json.loads(stored.read_text())["scenarios"]["door"]["orca + path"]["success"][0] == 0.7
+    # a rename relabels rows, never their numbers; a taken or a missing name, or no reason, is refused
+    before = stored.read_text()
+    assert main(["--rename", "outputs/new", "orca", "--note", "x", "--into", str(stored)]) == 2
+    assert main(["--rename", "ghost", "ghost2", "--note", "x", "--into", str(stored)]) == 2
+    with pytest.raises(SystemExit):
+        main(["--rename", "orca", "orca_old", "--into", str(stored)])
+    assert stored.read_text() == before
+    assert main(["--rename", "outputs/new", "new_v1", "--note", "shipped again", "--into", str(stored)]) == 0
+    renamed = json.loads(stored.read_text())
+    assert all(
+        "new_v1" in renamed["scenarios"][s] and "outputs/new" not in renamed["scenarios"][s]
+        for s in ("corridor", "door")
+    )
+    assert renamed["scenarios"]["door"]["new_v1"]["success"][0] == 0.9 and "new_v1" in renamed["policies"]
+    assert renamed["added"][-1] == {"renamed": ["outputs/new", "new_v1"], "note": "shipped again"}

@@ -125,13 +125,13 @@ logger:
   backends:
   - csv
   - rerun
-seed: 8
-total_frames: 2000000
+seed: 9
+total_frames: 3000000
 torch_threads: 1
 progress: false
-run_dir: outputs/ship/social_nav_yield_s8
+run_dir: outputs/ship/social_nav_yield_scratch_s9
 resume: null
-init_from: outputs/ship/social_nav_yield_s7
+init_from: null
 checkpoint:
   interval: 10
   keep_last: 2
