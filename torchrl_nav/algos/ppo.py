@@ -134,7 +134,7 @@ class PPOAgent(Agent):
         if not labelled.any():
             return None
         rows = minibatch[labelled]
-        action = self.actor.get_dist(rows.select("observation").clone()).deterministic_sample
+        action = self.actor.get_dist(rows.select("observation")).deterministic_sample
         return (action - label[labelled]).pow(2).sum(-1).mean()
 
     def components(self):
