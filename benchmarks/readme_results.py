@@ -1267,7 +1267,7 @@ def social_nav_suite_summary(d: dict) -> Part:
         f"the suite's table in docs/results.md ({d['episodes']} cases per scenario, evaluation seed {d['seed']}), "
         "success (person collisions); classical: ORCA, social force, DWA, with and without the path's guidance"
     )
-    added = next((a for a in d.get("added", []) if any(p.endswith(shipped) for p in a["policies"])), None)
+    added = next((a for a in d.get("added", []) if any(p.endswith(shipped) for p in a.get("policies", []))), None)
     command = (
         d.get("command", "")
         if added is None

@@ -5,9 +5,8 @@
 # progress reward counted along the path around walls and obstacles (env.progress_distance=path), so a
 # goal behind the doorway's wall no longer pays the robot for waiting at the wall, and the path's length and
 # bearing observed in place of the straight line's (env.goal_observation=path: where the door is).
-# pretrained/social_nav_yield was trained in stages (its manifest has each stage's command and commit); the
-# stage before the last (outputs/ship/social_nav_yield_s7) ran before the observation was added here.
-# python launch/train.py experiment=social_nav_yield init_from=<a social_nav PPO run>
+# pretrained/social_nav_yield is this experiment from scratch (its manifest: seed 9, 3M frames).
+# python launch/train.py experiment=social_nav_yield seed=9 total_frames=3000000
 defaults:
   - social_nav_scenarios
 env:

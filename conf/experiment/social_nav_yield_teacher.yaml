@@ -15,7 +15,7 @@ env:
 algo:
   bc_coeff: 1.0
 collector:
-  worker_env:
+  worker_env:                # social_nav_yield's workers, restated: a Hydra list is replaced, never merged
     - {}
     - {layout_file: scenarios/social_nav/frontal_corridor.yaml, expert: {label: near_people}}
     - {layout_file: scenarios/social_nav/frontal_corridor.yaml, expert: {label: near_people}}
