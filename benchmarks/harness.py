@@ -105,9 +105,11 @@ def write_results(out: Path, stem: str, record: dict, table: str) -> None:
     print(table)
 
 
-def scenario_study(doc: str, stem: str, run: Callable, table: Callable, argv=None) -> dict:
+def scenario_study(doc: str, stem: str, run: Callable, table: Callable, argv=None, teacher: bool = False) -> dict:
     """The command line of a study over social_nav's suite cases (``run(scenarios, cases, seed)`` -> record,
-    ``table(record)`` -> markdown): parse, run, record the command that reruns it, write <stem>.json/.md."""
+    ``table(record)`` -> markdown): parse, run, record the command that reruns it, write <stem>.json/.md.
+    A ``teacher`` study also takes ``--expert KEY=VALUE ...``, the teacher's keys (env.expert, checked
+    where the task is built), as ``run``'s keyword ``expert`` (a dict)."""
     import argparse
 
     from torchrl_nav.evaluation.suite import suite_scenarios
@@ -118,9 +120,18 @@ def scenario_study(doc: str, stem: str, run: Callable, table: Callable, argv=Non
     ap.add_argument("--scenarios", nargs="+", default=[p.stem for p in suite_scenarios("social_nav")])
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
     ap.add_argument("--stem", default=stem, help="the output files' name (<stem>.json, .md)")
+    if teacher:
+        ap.add_argument("--expert", nargs="+", default=[], metavar="KEY=VALUE", help="the teacher's env.expert keys")
     args = ap.parse_args(argv)
-    d = run(args.scenarios, args.cases, args.seed)
+    extra = {}
+    if teacher:
+        from omegaconf import OmegaConf
+
+        extra["expert"] = OmegaConf.to_container(OmegaConf.from_dotlist(args.expert))
+    d = run(args.scenarios, args.cases, args.seed, **extra)
     d["command"] = f"python -m benchmarks.{stem} --cases {args.cases} --scenarios {' '.join(args.scenarios)}"
+    if teacher and args.expert:
+        d["command"] += f" --expert {' '.join(args.expert)}"
     if args.stem != stem:
         d["command"] += f" --stem {args.stem}"
     write_results(args.out, args.stem, d, table(d))

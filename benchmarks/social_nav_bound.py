@@ -7,7 +7,10 @@ case (evaluation seed, episode index: the same draws as the suite's) is copied i
 same env id in each, and each copy drives one plan with the true pose: to a via-point (a grid over the
 room, plus the start itself) at top speed, wait there W seconds (several W), then to the goal. The crowd
 reacts to each copy's robot as it does in the suite. A case is *passable* when some plan reaches the goal
-without touching anything, *safe* when some plan ends without touching a person (reached or not).
+without touching anything, *safe* when some plan ends without touching a person (reached or not), and
+*passable within the intrusion target* when some plan reaches the goal untouched with its robot-attributable
+intrusion (steps inside someone's intimate zone while the robot drives towards them) on at most 2% of its
+steps.
 
 These are lower bounds on what a planner that knew the people's future could do with this robot (0.26
 m/s, 1.82 rad/s, no reverse): a case no plan passes may still have a cleverer way through. The search
@@ -18,6 +21,8 @@ is no policy (it sees the future and tries K times); it bounds the targets.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 
 import numpy as np
@@ -30,6 +35,8 @@ from torchrl_nav.tasks.social_nav.expert import REACHED, drive_to
 WAITS_S = (0.0, 3.0, 6.0)
 GRID = (9, 5)  # via-points across the room's width and depth
 MARGIN = 0.35  # m from the room's walls
+WORKERS = min(2, os.cpu_count() or 1)  # processes searching cases side by side
+INTRUSION_TARGET = 0.02  # issue 24: robot-attributable intrusion on at most 2% of steps
 
 
 def plans(task) -> tuple[np.ndarray, np.ndarray]:
@@ -67,6 +74,7 @@ def search_case(env_cfg, case: int, seed: int) -> dict:
     phase = np.zeros(k, int)  # 0: to the via-point, 1: waiting, 2: to the goal
     waited = np.zeros(k)
     outcome = np.full(k, "", dtype=object)
+    steps, intrusion = np.zeros(k), np.zeros(k)  # each copy's steps and robot-attributable intrusion steps
     goal = task.goal.copy()
     for _ in range(task.max_steps):
         pos, _ = task.robot_pose()
@@ -77,13 +85,19 @@ def search_case(env_cfg, case: int, seed: int) -> dict:
         target = np.where((phase == 2)[:, None], goal, via)
         result = task.step(drive_action(task, target, phase != 1))
         info = result.info
+        open_ = outcome == ""
+        steps[open_] += 1
+        intrusion[open_] = info["robot_intrusion_steps"][open_]
         for kind in ("success", "collision_person", "collision_obstacle", "collision_wall", "timeout"):
             first = (outcome == "") & np.asarray(info[kind], bool)
             outcome[first] = kind
         if (outcome != "").all():
             break
     outcome[outcome == ""] = "timeout"
+    passing = outcome == "success"
+    share = intrusion / np.maximum(steps, 1)
     return {
+        "least_intrusion": float(share[passing].min()) if passing.any() else None,
         "plans": k,
         "passable": bool((outcome == "success").any()),
         "safe": bool((outcome != "collision_person").any()),
@@ -99,8 +113,12 @@ def run(scenarios: list[str], cases: int, seed: int) -> dict:
     for name in scenarios:
         env_cfg = scenario_env(base, paths[name])
         began = time.perf_counter()
-        found = [search_case(env_cfg, c, seed) for c in range(cases)]
+        with multiprocessing.get_context("spawn").Pool(WORKERS) as pool:  # cases are independent
+            found = pool.starmap(search_case, [(env_cfg, c, seed) for c in range(cases)])
+        least = np.array([np.inf if f["least_intrusion"] is None else f["least_intrusion"] for f in found])
         out["scenarios"][name] = {
+            "passable_within_intrusion": float(np.mean(least <= INTRUSION_TARGET)),
+            "median_least_intrusion": float(np.median(least[np.isfinite(least)])) if np.isfinite(least).any() else None,
             "passable": float(np.mean([f["passable"] for f in found])),
             "safe": float(np.mean([f["safe"] for f in found])),
             "plans": found[0]["plans"],
@@ -118,11 +136,14 @@ def table(d: dict) -> str:
             name,
             f"{s['passable']:.2f}",
             f"{s['safe']:.2f}",
+            f"{s['passable_within_intrusion']:.2f}",
+            "-" if s["median_least_intrusion"] is None else f"{s['median_least_intrusion']:.3f}",
             f"{s['mean_plans_succeeding']:.1f} of {s['plans']}",
         ]
         for name, s in d["scenarios"].items()
     ]
     header = ["scenario", "passable (some plan reaches the goal untouched)", "safe (some plan hits no person)"]
+    header += ["passable with robot intrusion <= 2%", "least robot intrusion of a passing plan (median)"]
     return "\n".join(markdown_table(header + ["plans succeeding per case"], rows)) + "\n"
 
 

@@ -6,6 +6,7 @@ encounter policy drives each scenario's first ``--cases`` suite cases (stochasti
 to their first ending, the teacher labels every state with a person within 3 m, and an MLP ([256, 256],
 tanh) is fitted to (observation, label) on the first 80% of the cases and scored on the other 20%.
 R^2 = 1 - squared error / the labels' variance, per action dimension (a0: speed, a1: turn) and summed.
+``--expert predict=observed`` labels with the teacher that reads only what the robot senses.
 
     python -m benchmarks.social_nav_label_fit --cases 100 --scenarios frontal_corridor fast_people
 """
@@ -20,7 +21,7 @@ POLICY = "pretrained/social_nav_yield"
 FIT_STEPS = 4000
 
 
-def collect(env_cfg, agent, cases: int, seed: int):
+def collect(env_cfg, agent, cases: int, seed: int, expert: dict | None = None):
     """(observations, labels, case index) at the labelled steps of ``cases`` cases, each to its first ending."""
     import torch
     from omegaconf import OmegaConf
@@ -29,7 +30,8 @@ def collect(env_cfg, agent, cases: int, seed: int):
 
     from torchrl_nav.envs.builder import make_task
 
-    labelled = OmegaConf.merge(env_cfg, {"expert": {"enabled": True, "label": "near_people", "near_people": 3.0}})
+    teacher = {**(expert or {}), "enabled": True, "label": "near_people", "near_people": 3.0}
+    labelled = OmegaConf.merge(env_cfg, {"expert": teacher})
     task = make_task(labelled, cases, seed, nthread=1)
     obs = task.reset()
     open_ = np.ones(cases, bool)
@@ -88,7 +90,7 @@ def fit_r2(x: np.ndarray, y: np.ndarray, train: np.ndarray, seed: int) -> dict:
     }
 
 
-def run(scenarios: list[str], cases: int, seed: int) -> dict:
+def run(scenarios: list[str], cases: int, seed: int, expert: dict | None = None) -> dict:
     import torch
 
     from torchrl_nav.evaluation.loading import load_trained_agent
@@ -97,9 +99,10 @@ def run(scenarios: list[str], cases: int, seed: int) -> dict:
     torch.set_num_threads(1)
     cfg, _, agent, _ = load_trained_agent(POLICY)
     paths = {p.stem: p for p in suite_scenarios("social_nav")}
-    out: dict = {"cases": cases, "seed": seed, "policy": POLICY, "fit_steps": FIT_STEPS, "scenarios": {}}
+    out: dict = {"cases": cases, "seed": seed, "policy": POLICY, "expert": expert or {}, "fit_steps": FIT_STEPS}
+    out["scenarios"] = {}
     for name in scenarios:
-        x, y, case = collect(scenario_env(cfg.env, paths[name]), agent, cases, seed)
+        x, y, case = collect(scenario_env(cfg.env, paths[name]), agent, cases, seed, expert)
         train = case < int(0.8 * cases)
         record = {"labels": len(y), "stop_share": float(np.mean(y[:, 0] < -0.99)), **fit_r2(x, y, train, seed)}
         out["scenarios"][name] = record
@@ -127,7 +130,7 @@ def table(d: dict) -> str:
 
 
 def main(argv=None) -> dict:
-    return scenario_study(__doc__, "social_nav_label_fit", run, table, argv)
+    return scenario_study(__doc__, "social_nav_label_fit", run, table, argv, teacher=True)
 
 
 if __name__ == "__main__":

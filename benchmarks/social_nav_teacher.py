@@ -4,9 +4,13 @@ It replans every step against the sim's own map and a copy of its crowd, so it b
 (which senses only LiDAR and three tracked people) can learn from it; beside the bound
 (benchmarks/social_nav_bound.py: the future known, every plan tried) it says how much of each scenario a
 robot passes that only predicts. Each scenario's first ``--cases`` cases (evaluation seed 1000, the
-suite's own), one simulation per case, every case to its first ending.
+suite's own), one simulation per case, every case to its first ending. ``--expert KEY=VALUE`` sets the
+teacher's keys: ``predict=observed`` makes it a planner that knows what a robot can know (the tracked
+people's positions and velocities, the map, the crowd's dynamics; not where people are going),
+``intrusion_cost=5`` charges the robot-attributable intrusion.
 
     python -m benchmarks.social_nav_teacher --cases 100
+    python -m benchmarks.social_nav_teacher --cases 50 --expert predict=observed --stem social_nav_teacher_observed
 """
 
 from __future__ import annotations
@@ -23,9 +27,10 @@ from torchrl_nav.evaluation.suite import scenario_env, suite_scenarios
 ENDINGS = ("success", "collision_person", "collision_obstacle", "collision_wall", "timeout")
 
 
-def drive_cases(env_cfg, cases: int, seed: int) -> dict:
+def drive_cases(env_cfg, cases: int, seed: int, expert: dict | None = None) -> dict:
     """The teacher on cases 0..cases-1: each case's ending shares and its robot-attributable intrusion."""
-    task = make_task(OmegaConf.merge(env_cfg, {"expert": {"enabled": True}}), cases, seed, nthread=1)
+    teacher = {"expert": {**(expert or {}), "enabled": True}}
+    task = make_task(OmegaConf.merge(env_cfg, teacher), cases, seed, nthread=1)
     task.reset()
     ending = np.full(cases, "", dtype=object)
     steps = np.zeros(cases)
@@ -44,13 +49,13 @@ def drive_cases(env_cfg, cases: int, seed: int) -> dict:
     return {**shares, "robot_intrusion": float(np.sum(intrusion) / np.sum(steps))}
 
 
-def run(scenarios: list[str], cases: int, seed: int) -> dict:
+def run(scenarios: list[str], cases: int, seed: int, expert: dict | None = None) -> dict:
     base = composed_config(["env=social_nav"]).env
     paths = {p.stem: p for p in suite_scenarios("social_nav")}
-    out: dict = {"cases": cases, "seed": seed, "scenarios": {}}
+    out: dict = {"cases": cases, "seed": seed, "expert": expert or {}, "scenarios": {}}
     for name in scenarios:
         began = time.perf_counter()
-        out["scenarios"][name] = drive_cases(scenario_env(base, paths[name]), cases, seed)
+        out["scenarios"][name] = drive_cases(scenario_env(base, paths[name]), cases, seed, expert)
         out["scenarios"][name]["seconds"] = round(time.perf_counter() - began, 1)
         print(name, out["scenarios"][name], flush=True)
     out["machine"] = machine_info()
@@ -64,7 +69,7 @@ def table(d: dict) -> str:
 
 
 def main(argv=None) -> dict:
-    return scenario_study(__doc__, "social_nav_teacher", run, table, argv)
+    return scenario_study(__doc__, "social_nav_teacher", run, table, argv, teacher=True)
 
 
 if __name__ == "__main__":

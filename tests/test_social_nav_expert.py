@@ -89,7 +89,10 @@ def test_the_teachers_keys_are_checked_and_named(key, value, allowed):
 def test_the_teacher_benchmark_drives_the_suites_cases_to_their_endings(tmp_path):
     from benchmarks.social_nav_teacher import ENDINGS, main
 
-    d = main(["--cases", "2", "--scenarios", "overtaking", "--out", str(tmp_path)])
+    d = main(["--cases", "2", "--scenarios", "overtaking", "--out", str(tmp_path), "--expert", "predict=observed"])
+    assert d["expert"] == {"predict": "observed"} and d["command"].endswith("--expert predict=observed")
+    with pytest.raises(ConfigError, match="env.expert.predict"):
+        main(["--cases", "1", "--scenarios", "overtaking", "--out", str(tmp_path), "--expert", "predict=oracle"])
     shares = d["scenarios"]["overtaking"]
     assert abs(sum(shares[k] for k in ENDINGS) - 1.0) < 1e-9 and 0.0 <= shares["robot_intrusion"] <= 1.0
     assert (tmp_path / "social_nav_teacher.json").is_file() and "| overtaking |" in (
@@ -128,3 +131,54 @@ def test_the_label_fit_study_scores_a_fit_on_cases_it_did_not_see(tmp_path, monk
     assert s["labels"] > 0 and 0.0 <= s["stop_share"] <= 1.0
     assert all(np.isfinite(s[k]) and s[k] <= 1.0 for k in ("r2_speed", "r2_turn", "r2", "train_r2"))
     assert "| overtaking |" in (tmp_path / "social_nav_label_fit.md").read_text()
+
+
+def test_the_observed_teacher_gives_way_head_on(tmp_path):
+    task = make_task(OmegaConf.merge(head_on(tmp_path), {"expert": {"predict": "observed"}}), 1, 0, nthread=1)
+    task.reset()
+    assert first_outcome(task, task.expert_action) == "success"
+
+
+@pytest.mark.parametrize("predict", ["observed", "crowd"])
+def test_only_the_crowd_teacher_knows_where_people_walk_next(tmp_path, predict):
+    """A person 2 m ahead walks head-on: sent back where it came from, it changes the crowd teacher's label
+    (it reads the waypoints) and not the observed one's (it sees a person walking towards it, nothing more);
+    untracked people do not count for the observed teacher either."""
+    env_cfg = OmegaConf.merge(head_on(tmp_path), {"observed_people": 1, "expert": {"predict": predict}})
+    task = make_task(env_cfg, 1, 0, nthread=1)
+    task.reset()
+    for _ in range(200):  # standing still until the walker is 2 m off
+        task.step(np.zeros((1, 2), np.float32))
+        if task.crowd.pos[0, 0, 0] - task.robot_pose()[0][0, 0] < 2.5:
+            break
+    before = task.expert_action()
+    task.crowd.goal[:] = [3.2, 0.1]  # it turns round now
+    task._waypoints[:] = task._waypoints[:, :, ::-1]
+    after = task.expert_action()
+    assert np.array_equal(after, before) == (predict == "observed"), (before, after)
+    if predict == "observed":  # a second person behind the first, untracked (observed_people=1), running at it
+        task.crowd.active[0, 1] = True
+        task.crowd.pos[0, 1] = task.crowd.pos[0, 0] + [0.8, -0.2]
+        task.crowd.vel[0, 1] = [-1.5, 0.0]
+        assert np.array_equal(task.expert_action(), before)
+
+
+def test_an_intrusion_cost_makes_the_teacher_overtake_without_driving_into_the_persons_zone(tmp_path):
+    """A person walks the robot's line at 0.3 m/s: the teacher at its defaults drives into the intimate zone
+    from behind; with env.expert.intrusion_cost it passes wide and still arrives."""
+    text = (
+        "room: [7.0, 2.4]\nobstacles: []\nstart: [-3.0, 0.0, 0.0]\ngoal: [3.0, 0.0]\n"
+        "people:\n  - {route: [[-1.0, 0.0], [1.0, 0.0]], speed: 0.3}\n"
+    )
+    intrusions = {}
+    for cost in (0.0, 5.0):
+        teacher = {"expert": {"enabled": True, "intrusion_cost": cost}}
+        task = make_task(OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text)}, teacher), 1, 0, nthread=1)
+        task.reset()
+        for _ in range(task.max_steps):
+            info = task.step(task.expert_action()).info
+            if info["success"][0] or info["collision_person"][0]:
+                break
+        assert info["success"][0]
+        intrusions[cost] = int(info["robot_intrusion_steps"][0])
+    assert intrusions[0.0] >= 10 and intrusions[5.0] == 0, intrusions

@@ -9,14 +9,17 @@ Each step, for every env, K plans are rolled out on the unicycle model for ``hor
 via-point (a grid over the room, a ring around the robot, or the robot's own spot), wait there
 ``waits_s``, then drive to the goal (the bound's plans, benchmarks/social_nav_bound.py). The people are
 predicted by a copy of the task's crowd per plan, pushed by that plan's robot and walking their real
-waypoints (``predict=crowd``), or at constant velocity (``constant``). A plan's cost is what it risks and
+waypoints (``predict=crowd``); by the same copies of the tracked people only, each walking on along its
+observed velocity (``observed``: what the robot's people tracker and map give, no intentions); or at
+constant velocity (``constant``). A plan's cost is what it risks and
 what it leaves undone:
 
 - the static map: a plan that reaches inflated geometry stops there; one that does so within
   ``commit_s`` is discarded (the robot would be committed to the touch before it could replan);
-- people: ``hit_cost`` per predicted overlap (a margin growing with the prediction's age) and
-  ``intimate_cost`` per m of depth into a person's intimate zone, both discounted by ``discount`` per step
-  (a far prediction is less sure);
+- people: ``hit_cost`` per predicted overlap (a margin growing with the prediction's age),
+  ``intimate_cost`` per m of depth into a person's intimate zone and ``intrusion_cost`` per step inside it
+  while the robot drives towards that person (the suite's robot-attributable intrusion), all discounted by
+  ``discount`` per step (a far prediction is less sure);
 - progress: the path distance to the goal where the plan ends (a distance field around the map's
   geometry, so a wall between robot and goal is no local minimum), ``progress_cost`` per m.
 """
@@ -37,6 +40,7 @@ from torchrl_nav.tasks.social_nav.pedestrians import SocialForceCrowd
 REACHED = 0.15  # m: a via-point counts as reached
 TURN_GAIN = 2.5  # rad/s per rad of heading error
 DRIVE_WITHIN = 0.6  # rad of heading error under which the robot drives
+OBSERVED_GOAL_M = 20.0  # predict=observed: a person's goal lies this far along its walking direction
 
 
 @dataclass
@@ -53,9 +57,13 @@ class ExpertParams:
     hit_margin: float = 0.05  # m, grows by hit_margin_rate per s of prediction
     hit_margin_rate: float = 0.05
     intimate_cost: float = 1.0
+    intrusion_cost: float = 0.0  # per predicted step inside someone's intimate zone while driving towards them
     discount: float = 0.93
     progress_cost: float = 6.0
-    predict: str = "crowd"  # crowd: the crowd model itself, reacting to each plan's robot; constant: constant velocity
+    # crowd: the crowd model itself (true waypoints), reacting to each plan's robot; observed: the same model
+    # for the tracked people only, each walking on along its observed velocity (what a robot can know);
+    # constant: constant velocity
+    predict: str = "crowd"
     substeps: int = 1  # the predicted crowd's integration steps per control period
     # which states get a label: always; near_people: only those with a person within ``near_people`` m of
     # the footprint (the encounters; others are NaN, and the teacher's cost is paid only there); never: all
@@ -64,12 +72,12 @@ class ExpertParams:
     near_people: float = 3.0
     limits: ClassVar[dict[str, Key]] = {
         **positive("horizon_s", "cell", "hit_cost", "progress_cost"),
-        **non_negative("wall_margin", "commit_s", "hit_margin", "hit_margin_rate", "intimate_cost"),
+        **non_negative("wall_margin", "commit_s", "hit_margin", "hit_margin_rate", "intimate_cost", "intrusion_cost"),
         "waits_s": List(Float(ge=0)),
         "grid": List(Int(ge=1), length=2),
         "ring": List(Float(gt=0)),
         "discount": Float(gt=0, le=1),
-        "predict": Choice("crowd", "constant"),
+        "predict": Choice("crowd", "observed", "constant"),
         "substeps": Int(ge=1),
         "label": Choice("always", "near_people", "never"),
         "near_people": Float(gt=0),
@@ -180,8 +188,10 @@ class PredictiveExpert:
         people = task.crowd
         reach = p.collision_radius + people.p.radius
         intimate = float(task.rw["intimate_zone"])
-        crowd = _CrowdCopies(task, rows, k, e.substeps) if e.predict == "crowd" else None
-        people_pos, people_vel, people_active = people.pos[rows], people.vel[rows], people.active[rows]
+        crowd = _CrowdCopies(task, rows, k, e.substeps, e.predict == "observed") if e.predict != "constant" else None
+        people_pos, people_vel, people_active = people.pos[rows], people.vel[rows], people.active[rows][:, None]
+        if crowd is not None:  # the people each plan's prediction follows
+            people_active = crowd.crowd.active.reshape(len(rows), k, -1)
         first = np.zeros((*th.shape, 2))
         for t in range(self.steps):
             ctr = axle + offset * _unit(th)
@@ -209,9 +219,13 @@ class PredictiveExpert:
             else:  # people at constant velocity
                 future = (people_pos + ahead * people_vel)[:, None]  # (n, 1, P, 2)
             gap = np.linalg.norm(ctr[:, :, None] - future, axis=-1) - reach  # (n, K, P)
-            gap = np.where(people_active[:, None], gap, np.inf)
+            gap = np.where(people_active, gap, np.inf)
             hit = (gap < e.hit_margin + e.hit_margin_rate * ahead).sum(-1)
-            cost += e.discount**t * (e.hit_cost * hit + e.intimate_cost * np.clip(intimate - gap, 0, None).sum(-1))
+            step_cost = e.hit_cost * hit + e.intimate_cost * np.clip(intimate - gap, 0, None).sum(-1)
+            if e.intrusion_cost:  # the robot-attributable intrusion: inside the zone, its own velocity closing in
+                closing = ((future - ctr[:, :, None]) * (v[..., None] * _unit(th))[:, :, None]).sum(-1) > 0
+                step_cost = step_cost + e.intrusion_cost * ((gap < intimate) & closing).sum(-1)
+            cost += e.discount**t * step_cost
         ctr = axle + offset * _unit(th)
         remaining = self._lookup(self.field, rows, ctr)
         cut_off = np.linalg.norm(goal - ctr, axis=-1) + 10.0  # where the map has no way to the goal
@@ -238,12 +252,22 @@ class _CrowdCopies:
     """K copies of the crowd of each env in ``rows`` (n x K rows, a SocialForceCrowd of their own), each
     pushed by its own plan's robot; route walkers move on to their next waypoint as in the task."""
 
-    def __init__(self, task, rows: np.ndarray, k: int, substeps: int):
+    def __init__(self, task, rows: np.ndarray, k: int, substeps: int, observed: bool = False):
         crowd, n = task.crowd, len(rows)
-        self.task, self.n, self.k = task, n, k
+        self.task, self.n, self.k, self.observed = task, n, k, observed
         self.crowd = SocialForceCrowd(replace(crowd.p, substeps=substeps), n * k, crowd.active.shape[1])
-        for name in ("pos", "vel", "goal", "speed", "active"):
-            setattr(self.crowd, name, np.repeat(getattr(crowd, name)[rows], k, axis=0))
+        state = {name: getattr(crowd, name)[rows] for name in ("pos", "vel", "goal", "speed", "active")}
+        if observed:  # only the people the observation tracks, each walking on as it walks now
+            centre, _ = task.robot_pose()
+            dist = np.where(state["active"], np.linalg.norm(state["pos"] - centre[rows, None], axis=-1), np.inf)
+            rank = np.argsort(np.argsort(dist, axis=1), axis=1)
+            state["active"] = state["active"] & (rank < task.p.observed_people)
+            speed = np.linalg.norm(state["vel"], axis=-1)
+            heading = state["vel"] / np.maximum(speed, 1e-6)[..., None]
+            state["goal"] = state["pos"] + OBSERVED_GOAL_M * heading
+            state["speed"] = speed
+        for name, value in state.items():
+            setattr(self.crowd, name, np.repeat(value, k, axis=0))
         s = task.shapes
         self.shapes = Shapes(
             np.repeat(s.center[rows], k, axis=0), np.repeat(s.yaw[rows], k, axis=0), s.half, s.radius, s.is_box
@@ -255,6 +279,8 @@ class _CrowdCopies:
         """Advance every copy one control period beside its plan's robot ``robot`` (n, K, 2); (n, K, P, 2)."""
         task = self.task
         reached = self.crowd.step(task.p.ctrl_dt, self.shapes, robot.reshape(-1, 2), task.p.collision_radius)
+        if self.observed:  # no waypoints known: everyone walks on
+            return self.crowd.pos.reshape(self.n, self.k, *self.crowd.pos.shape[1:])
         rows, people = np.nonzero(reached[:, : task._route_slots])
         if len(rows):
             index = (self.route_index[rows, people] + 1) % task._route_length[people]
