@@ -367,6 +367,11 @@ def _added_under_final_names(log: list[dict]) -> list[tuple[dict, list[str]]]:
     return list(zip(log, names, strict=True))
 
 
+def _classical(by_policy: dict) -> list[str]:
+    """The classical entrants of a suite scenario; a planner with the path's guidance ("orca + path") is one."""
+    return [k for k in by_policy if k.split(" ")[0] in ("orca", "social_force", "dwa")]
+
+
 def _best_of(by_policy: dict, names: list[str]) -> str:
     """'success (person collisions), name' of the entrant among ``names`` with the highest success."""
     name = max(names, key=lambda k: by_policy[k]["success"][0])
@@ -378,20 +383,22 @@ def social_nav_bound(d: dict) -> Part:
     """The privileged search's passable share per scenario beside the best success the suite measured."""
     bound, suite = d["social_nav_bound"], d["social_nav_suite"]
     host = bound["machine"]
-    header = ["scenario", "passable (some plan succeeds)", "safe (some plan hits no person)", "plans succeeding"]
-    header += ["best learned success (hit person)", "best classical success (hit person)"]
+    header = ["scenario", "passable (some plan succeeds)", "safe (some plan hits no person)"]
+    header += ["passable with robot intrusion <= 2%", "least robot intrusion of a passing plan (mean)"]
+    header += ["plans succeeding", "best learned success (hit person)", "best classical success (hit person)"]
     rows = []
     for scenario, b in bound["scenarios"].items():
         by_policy = suite["scenarios"][scenario]
-
-        # a planner with the path's guidance ("orca + path") is still classical
-        classical = [k for k in by_policy if k.split(" ")[0] in ("orca", "social_force", "dwa")]
+        classical = _classical(by_policy)
         learned = [k for k in by_policy if k not in classical and k != "stand_still"]
+        least = b["mean_least_intrusion"]
         rows.append(
             [
                 scenario,
                 f"{b['passable']:.2f}",
                 f"{b['safe']:.2f}",
+                f"{b['passable_within_intrusion']:.2f}",
+                "-" if least is None else f"{least:.3f}",
                 f"{b['mean_plans_succeeding']:.1f} of {b['plans']}",
                 _best_of(by_policy, learned),
                 _best_of(by_policy, classical),
@@ -405,7 +412,7 @@ def social_nav_bound(d: dict) -> Part:
         f"planner that knew the future could do with this robot; the success columns from the suite's table "
         f"({d['page']}, {suite['episodes']} cases); {host['cpu_count']} {host['cpu_model']} cores"
     )
-    return Part(md_table(header, rows, "lrrrrr"), how, bound["command"])
+    return Part(md_table(header, rows, "lrrrrrrr"), how, bound["command"])
 
 
 def social_nav_teacher(d: dict) -> Part:
@@ -429,6 +436,57 @@ def social_nav_teacher(d: dict) -> Part:
     return Part(md_table(header, rows, "lrrrrrrr"), how, teacher["command"])
 
 
+TEACHERS = {  # the teacher studies the targets block sets side by side, by their results' stem
+    "social_nav_teacher": "teacher (knows the waypoints)",
+    "social_nav_teacher_intrusion": "the same, intrusion_cost 5",
+    "social_nav_teacher_observed": "teacher (tracked people only, no waypoints)",
+    "social_nav_teacher_observed_intrusion": "the same, intrusion_cost 5",
+}
+
+
+def _teacher_keys(d: dict) -> str:
+    """' (predict=observed)': the env.expert keys a teacher study ran with, if any."""
+    keys = d.get("expert") or {}
+    return f" ({', '.join(f'{k}={v}' for k, v in keys.items())})" if keys else ""
+
+
+def _ending(success: float, person: float, intrusion: float) -> str:
+    return f"{success:.2f} / {person:.2f} / {intrusion:.3f}"
+
+
+def social_nav_targets(d: dict) -> Part:
+    """Per scenario, issue 24's targets against what the bound, each teacher and the shipped policy reach."""
+    bound, suite = d["social_nav_bound"], d["social_nav_suite"]
+    teachers = {stem: d[stem] for stem in TEACHERS}
+    header = ["scenario", "bound: passable", "bound: passable with robot intrusion <= 2%"]
+    header += ["bound: least robot intrusion of passing plans (mean)"]
+    header += [*TEACHERS.values(), "social_nav_yield (shipped)", "least classical robot intrusion"]
+    rows = []
+    for scenario, b in bound["scenarios"].items():
+        least = "-" if b["mean_least_intrusion"] is None else f"{b['mean_least_intrusion']:.3f}"
+        cells = [scenario, f"{b['passable']:.2f}", f"{b['passable_within_intrusion']:.2f}", least]
+        for t in teachers.values():
+            s = t["scenarios"].get(scenario)
+            cells.append("-" if s is None else _ending(s["success"], s["collision_person"], s["robot_intrusion"]))
+        by_policy = suite["scenarios"][scenario]
+        m = by_policy["social_nav_yield"]
+        cells.append(_ending(m["success"][0], m["collision_person"][0], m["robot_intrusion_ratio"][0]))
+        calm = min(_classical(by_policy), key=lambda k: by_policy[k]["robot_intrusion_ratio"][0])
+        cells.append(f"{by_policy[calm]['robot_intrusion_ratio'][0]:.3f}, {calm}")
+        rows.append(cells)
+    first = teachers["social_nav_teacher"]
+    how = (
+        f"each cell success / person collisions / robot-attributable intrusion; targets: success >= 0.95, "
+        f"person collisions <= 0.01, robot intrusion <= 0.02 in every scenario; the bound on "
+        f"{bound['cases']} and the teachers on {first['cases']} suite cases per scenario (evaluation seed "
+        f"{bound['seed']}: the suite's own first cases), the shipped policy and the classical planners on the "
+        f"suite's {suite['episodes']} ({d['page']}); standing still is left out of the last column (its robot "
+        f"intrusion is 0 by definition); {first['machine']['cpu_count']} {first['machine']['cpu_model']} cores"
+    )
+    commands = " ; ".join(d[stem]["command"] for stem in ("social_nav_bound", *TEACHERS))
+    return Part(md_table(header, rows, "l" + "r" * (len(header) - 1)), how, commands)
+
+
 def social_nav_label_fit(d: dict) -> Part:
     """How much of the teacher's labels an MLP on the student's observation explains on unseen cases."""
     header = ["scenario", "labelled states", "teacher stops", "test R^2 speed", "test R^2 turn", "test R^2"]
@@ -441,7 +499,8 @@ def social_nav_label_fit(d: dict) -> Part:
     host = d["machine"]
     how = (
         f"{d['policy']} drives the first {d['cases']} suite cases per scenario (evaluation seed {d['seed']}, "
-        f"stochastic actions) to their first ending; the teacher labels every state with a person within 3 m; "
+        f"stochastic actions) to their first ending; the teacher{_teacher_keys(d)} labels every state with a person "
+        f"within 3 m; "
         f"an MLP [256, 256] (tanh, Adam, {d['fit_steps']} steps of 256) is fitted on the first 80% of the cases "
         f"and scored on the rest; R^2 = 1 - squared error / the labels' variance; "
         f"{host['cpu_count']} {host['cpu_model']} cores"
@@ -1055,6 +1114,8 @@ BLOCKS: dict[str, Block] = {
     "social_nav_bound": Block(("social_nav_bound", "social_nav_suite"), social_nav_bound),
     "social_nav_teacher": Block(("social_nav_teacher", "social_nav_bound"), social_nav_teacher),
     "social_nav_label_fit": Block("social_nav_label_fit", social_nav_label_fit),
+    "social_nav_label_fit_observed": Block("social_nav_label_fit_observed", social_nav_label_fit),
+    "social_nav_targets": Block(("social_nav_bound", "social_nav_suite", *TEACHERS), social_nav_targets),
     "deploy": Block("deploy", deploy),
     "kuka_vs_sb3": Block(
         "kuka_vs_sb3",

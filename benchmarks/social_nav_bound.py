@@ -10,7 +10,8 @@ reacts to each copy's robot as it does in the suite. A case is *passable* when s
 without touching anything, *safe* when some plan ends without touching a person (reached or not), and
 *passable within the intrusion target* when some plan reaches the goal untouched with its robot-attributable
 intrusion (steps inside someone's intimate zone while the robot drives towards them) on at most 2% of its
-steps.
+steps; the mean over passable cases of each one's least intrusion among its passing plans is what a
+clairvoyant that always passes, as quietly as these plans allow, would average.
 
 These are lower bounds on what a planner that knew the people's future could do with this robot (0.26
 m/s, 1.82 rad/s, no reverse): a case no plan passes may still have a cleverer way through. The search
@@ -118,7 +119,9 @@ def run(scenarios: list[str], cases: int, seed: int) -> dict:
         least = np.array([np.inf if f["least_intrusion"] is None else f["least_intrusion"] for f in found])
         out["scenarios"][name] = {
             "passable_within_intrusion": float(np.mean(least <= INTRUSION_TARGET)),
-            "median_least_intrusion": float(np.median(least[np.isfinite(least)])) if np.isfinite(least).any() else None,
+            # a clairvoyant that takes, in each passable case, its passing plan of least robot intrusion
+            "mean_least_intrusion": float(np.mean(least[np.isfinite(least)])) if np.isfinite(least).any() else None,
+            "least_intrusion_per_case": [None if not np.isfinite(x) else round(float(x), 4) for x in least],
             "passable": float(np.mean([f["passable"] for f in found])),
             "safe": float(np.mean([f["safe"] for f in found])),
             "plans": found[0]["plans"],
@@ -137,13 +140,13 @@ def table(d: dict) -> str:
             f"{s['passable']:.2f}",
             f"{s['safe']:.2f}",
             f"{s['passable_within_intrusion']:.2f}",
-            "-" if s["median_least_intrusion"] is None else f"{s['median_least_intrusion']:.3f}",
+            "-" if s["mean_least_intrusion"] is None else f"{s['mean_least_intrusion']:.3f}",
             f"{s['mean_plans_succeeding']:.1f} of {s['plans']}",
         ]
         for name, s in d["scenarios"].items()
     ]
     header = ["scenario", "passable (some plan reaches the goal untouched)", "safe (some plan hits no person)"]
-    header += ["passable with robot intrusion <= 2%", "least robot intrusion of a passing plan (median)"]
+    header += ["passable with robot intrusion <= 2%", "least robot intrusion of a passing plan (mean)"]
     return "\n".join(markdown_table(header + ["plans succeeding per case"], rows)) + "\n"
 
 

@@ -33,6 +33,7 @@ def collect(env_cfg, agent, cases: int, seed: int, expert: dict | None = None):
     teacher = {**(expert or {}), "enabled": True, "label": "near_people", "near_people": 3.0}
     labelled = OmegaConf.merge(env_cfg, {"expert": teacher})
     task = make_task(labelled, cases, seed, nthread=1)
+    torch.manual_seed(seed)  # the policy's sampled actions: the same cases and labels every run
     obs = task.reset()
     open_ = np.ones(cases, bool)
     rows: list = []

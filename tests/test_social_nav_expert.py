@@ -127,6 +127,8 @@ def test_the_label_fit_study_scores_a_fit_on_cases_it_did_not_see(tmp_path, monk
 
     monkeypatch.setattr(study, "FIT_STEPS", 50)
     d = study.main(["--cases", "5", "--scenarios", "overtaking", "--out", str(tmp_path)])
+    again = study.main(["--cases", "5", "--scenarios", "overtaking", "--out", str(tmp_path)])
+    assert again["scenarios"] == d["scenarios"]  # the policy's sampled actions are seeded: the same labels, fit
     s = d["scenarios"]["overtaking"]
     assert s["labels"] > 0 and 0.0 <= s["stop_share"] <= 1.0
     assert all(np.isfinite(s[k]) and s[k] <= 1.0 for k in ("r2_speed", "r2_turn", "r2", "train_r2"))

@@ -141,6 +141,21 @@ def test_the_bounds_plan_copies_are_the_suites_case_and_an_open_room_is_passable
     found = search_case(env_cfg, 0, 0)
     # the direct plans reach the goal 2.4 m ahead in ~10 s; plans via the far corners run out of time
     assert found["passable"] and found["safe"] and 0 < found["plans_succeeding"] < found["plans"]
+    assert found["least_intrusion"] == 0.0  # nobody to intrude on
+
+
+def test_the_bounds_least_intrusion_is_the_quietest_passing_plan(tmp_path):
+    """A person standing on the line between start and goal: every plan driving straight at it intrudes
+    and touches; plans round it pass, the quietest with no step spent driving into its intimate zone."""
+    from benchmarks.social_nav_bound import search_case
+
+    text = (
+        "room: [5.0, 3.0]\nobstacles: []\nstart: [-1.8, 0.0, 0.0]\ngoal: [1.8, 0.0]\n"
+        "people:\n  - {route: [[0.0, 0.0], [0.0, 0.01]], speed: 0.01}\n"
+    )
+    env_cfg = OmegaConf.merge(ENV, {"layout_file": write_layout(tmp_path, text), "episode_seconds": 40.0})
+    found = search_case(env_cfg, 0, 0)
+    assert found["passable"] and found["plans_hitting_a_person"] > 0 and found["least_intrusion"] == 0.0, found
 
 
 def test_the_bound_finds_no_way_past_a_wall_of_people(tmp_path):
