@@ -372,6 +372,11 @@ def _classical(by_policy: dict) -> list[str]:
     return [k for k in by_policy if k.split(" ")[0] in ("orca", "social_force", "dwa")]
 
 
+def _intrusion_or_dash(share: float | None) -> str:
+    """An intrusion share to 3 digits; '-' where there is none (no plan passed any case)."""
+    return "-" if share is None else f"{share:.3f}"
+
+
 def _best_of(by_policy: dict, names: list[str]) -> str:
     """'success (person collisions), name' of the entrant among ``names`` with the highest success."""
     name = max(names, key=lambda k: by_policy[k]["success"][0])
@@ -391,14 +396,13 @@ def social_nav_bound(d: dict) -> Part:
         by_policy = suite["scenarios"][scenario]
         classical = _classical(by_policy)
         learned = [k for k in by_policy if k not in classical and k != "stand_still"]
-        least = b["mean_least_intrusion"]
         rows.append(
             [
                 scenario,
                 f"{b['passable']:.2f}",
                 f"{b['safe']:.2f}",
                 f"{b['passable_within_intrusion']:.2f}",
-                "-" if least is None else f"{least:.3f}",
+                _intrusion_or_dash(b["mean_least_intrusion"]),
                 f"{b['mean_plans_succeeding']:.1f} of {b['plans']}",
                 _best_of(by_policy, learned),
                 _best_of(by_policy, classical),
@@ -463,7 +467,7 @@ def social_nav_targets(d: dict) -> Part:
     header += [*TEACHERS.values(), "social_nav_yield (shipped)", "least classical robot intrusion"]
     rows = []
     for scenario, b in bound["scenarios"].items():
-        least = "-" if b["mean_least_intrusion"] is None else f"{b['mean_least_intrusion']:.3f}"
+        least = _intrusion_or_dash(b["mean_least_intrusion"])
         cells = [scenario, f"{b['passable']:.2f}", f"{b['passable_within_intrusion']:.2f}", least]
         for t in teachers.values():
             s = t["scenarios"].get(scenario)

@@ -100,9 +100,9 @@ def search_case(env_cfg, case: int, seed: int) -> dict:
     return {
         "least_intrusion": float(share[passing].min()) if passing.any() else None,
         "plans": k,
-        "passable": bool((outcome == "success").any()),
+        "passable": bool(passing.any()),
         "safe": bool((outcome != "collision_person").any()),
-        "plans_succeeding": int((outcome == "success").sum()),
+        "plans_succeeding": int(passing.sum()),
         "plans_hitting_a_person": int((outcome == "collision_person").sum()),
     }
 
