@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from torchrl.envs.utils import RandomPolicy
 
-from torchrl_nav.config import plan_run
+from torchrl_nav.config import eval_env_config, plan_run
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.train import run_training
@@ -30,16 +30,16 @@ TINY_ALGOS = {
         "algo.hidden=[64,64]",
         "total_frames=24000",
     ],
-    # CrossQ: no target networks, batch-renormalised critics; [128, 128] (a [64, 64] critic stayed at a random
-    # policy's return in 24k frames; [256, 256] costs 2x the time) with renormalisation from the first update
+    # CrossQ: no target networks, batch-renormalised critics, renormalising from the first update; [64, 64]
+    # critics learn on batches of 256 in 24k frames (on batches of 512 they stayed at a random policy's return)
     "crossq": [
         "algo=crossq",
         "algo.frames_per_batch=256",
         "algo.warmup_frames=2048",
         "algo.utd_ratio=0.0625",
-        "algo.batch_size=512",
+        "algo.batch_size=256",
         "algo.buffer_size=24000",
-        "algo.critic_hidden=[128,128]",
+        "algo.critic_hidden=[64,64]",
         "algo.bn_warmup_updates=0",
         "total_frames=24000",
     ],
@@ -49,12 +49,12 @@ TINY_ALGOS = {
         "algo.warmup_frames=2048",
         "algo.utd_ratio=0.0625",
         "algo.batch_size=512",
-        "algo.buffer_size=30000",
+        "algo.buffer_size=20000",
         "algo.tau=0.05",
         "algo.hidden=[64,64]",
         "algo.eps_annealing_frames=10000",
         "algo.lr=1e-3",
-        "total_frames=30000",
+        "total_frames=20000",
     ],
     # the options beside the defaults: a dueling Q-net with 3-step returns; a clipped Gaussian policy
     "dqn_dueling_3step": [
@@ -63,14 +63,14 @@ TINY_ALGOS = {
         "algo.warmup_frames=2048",
         "algo.utd_ratio=0.0625",
         "algo.batch_size=512",
-        "algo.buffer_size=30000",
+        "algo.buffer_size=20000",
         "algo.tau=0.05",
         "algo.hidden=[64,64]",
         "algo.eps_annealing_frames=10000",
         "algo.lr=1e-3",
         "algo.dueling=true",
         "algo.n_step=3",
-        "total_frames=30000",
+        "total_frames=20000",
     ],
     "ppo_normal": [
         "algo=ppo",
@@ -86,13 +86,13 @@ TINY_ALGOS = {
         "algo.warmup_frames=2048",
         "algo.utd_ratio=0.0625",
         "algo.batch_size=512",
-        "algo.buffer_size=40000",
+        "algo.buffer_size=30000",
         "algo.tau=0.05",
         "algo.actor_lr=1e-3",
         "algo.critic_lr=1e-3",
         "algo.hidden=[64,64]",
         "algo.noise_annealing_frames=15000",
-        "total_frames=40000",
+        "total_frames=30000",
     ],
 }
 
@@ -100,10 +100,19 @@ TINY_ALGOS = {
 @pytest.mark.parametrize("algo", sorted(TINY_ALGOS))
 def test_tiny_run_beats_random(algo, tiny_cfg):
     recorded = algo == "ppo"  # the recording path does not depend on the algorithm: one run records
-    cfg = tiny_cfg(*TINY_ALGOS[algo], "eval.interval=1000", f"eval.record_envs={int(recorded)}")
+    # one evaluation in the run, of 25-s games (each of the test's three evaluations of the 100-s game took
+    # about 2.5 s), and one checkpoint, both at the end (a checkpoint writes the replay buffer: saved every
+    # second iteration, checkpoints took a quarter of SAC's run)
+    cfg = tiny_cfg(
+        *TINY_ALGOS[algo],
+        "eval.interval=1000",
+        "+eval.env.game_seconds=25",
+        "checkpoint.interval=1000",
+        f"eval.record_envs={int(recorded)}",
+    )
     plan = plan_run(cfg)
     final = run_training(plan)
-    env = make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
     random_return = evaluate(RandomPolicy(env.action_spec), env).summary()["return"][0]
     # a random drone crashes every few seconds (-1000 each); learning to stay up is the first win
     assert final["eval/return"] > random_return + 0.25 * abs(random_return), (final, random_return)

@@ -11,8 +11,10 @@ from torchrl_nav.train import run_training
 
 from conftest import TINY, make_cfg
 
+# drone2d's runs evaluate 20-s games (the 100-s game is most of a short run's time)
+SHORT_GAME = "+eval.env.game_seconds=20"
 SHORT = {
-    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "total_frames=4096"],
+    "ppo": ["algo=ppo", "algo.frames_per_batch=1024", "algo.minibatch_size=256", "total_frames=4096", SHORT_GAME],
     "sac": [
         "algo=sac",
         "algo.frames_per_batch=256",
@@ -20,6 +22,7 @@ SHORT = {
         "algo.utd_ratio=0.05",
         "algo.buffer_size=2048",
         "total_frames=1024",
+        SHORT_GAME,
     ],
     "dqn": [
         "algo=dqn",
@@ -28,6 +31,7 @@ SHORT = {
         "algo.utd_ratio=0.05",
         "algo.buffer_size=2048",
         "total_frames=1024",
+        SHORT_GAME,
     ],
     "ddpg": [
         "algo=ddpg",
@@ -36,6 +40,7 @@ SHORT = {
         "algo.utd_ratio=0.05",
         "algo.buffer_size=2048",
         "total_frames=1024",
+        SHORT_GAME,
     ],
     # the compiled crowd, geometry and LiDAR kernels, and a curriculum, are deterministic too
     "ppo-social_nav-curriculum": [
@@ -61,6 +66,7 @@ SHORT = {
     "ddpg-target_follow-wheeled": [
         "env=target_follow",
         "env.robot=wheeled",
+        "+eval.env.episode_seconds=30",  # evaluations of 300 steps, not 1200
         "algo=ddpg",
         "algo.frames_per_batch=256",
         "algo.warmup_frames=256",

@@ -11,7 +11,7 @@ from torchrl.checkpoint import Checkpoint, resolve_checkpoint_path
 from torchrl_nav.algos import make_agent
 from torchrl_nav.algos.base import ReplayBufferState
 from torchrl_nav.app import resolve_resume
-from torchrl_nav.config import plan_run
+from torchrl_nav.config import eval_env_config, plan_run
 from torchrl_nav.envs.builder import make_task
 from torchrl_nav.train import RunProgress, run_training
 
@@ -184,7 +184,8 @@ def test_best_evaluation_is_kept_and_scores_the_same_when_reloaded(tiny_cfg):
     from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
     from torchrl_nav.evaluation.loading import load_trained_agent
 
-    cfg = tiny_cfg(*SAC, "total_frames=1536", "eval.interval=1")
+    # it evaluates every iteration: on 20-s games, not the 100-s one
+    cfg = tiny_cfg(*SAC, "total_frames=1536", "eval.interval=1", "+eval.env.game_seconds=20")
     plan = plan_run(cfg)
     run_training(plan)
     with open(plan.run_dir / "metrics.csv") as f:
@@ -194,7 +195,8 @@ def test_best_evaluation_is_kept_and_scores_the_same_when_reloaded(tiny_cfg):
     assert info["score"] == max(periodic) and info["iteration"] == 1 + periodic.index(max(periodic))
     _, action_mode, agent, path = load_trained_agent(plan.run_dir, plan.run_dir / "checkpoints" / "best")
     assert path.name == "best"
-    again = evaluate(agent.eval_policy, make_eval_env(cfg.env, cfg.eval.episodes, cfg.eval.seed, action_mode))
+    env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, action_mode)
+    again = evaluate(agent.eval_policy, env)
     assert again.scalars()["eval/balloons_per_100s"] == pytest.approx(info["score"])
     # the rotating checkpoints still resolve to the newest one, not to best
     assert resolve_checkpoint_path(plan.run_dir / "checkpoints").name.startswith("checkpoint-")

@@ -27,6 +27,7 @@ SAC = [
     "algo.batch_size=64",
     "total_frames=1024",
     "eval.interval=1",
+    "+eval.env.game_seconds=20",  # five evaluations: of 20-s games, not the 100-s one
 ]
 
 
