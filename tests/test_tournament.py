@@ -13,7 +13,7 @@ from conftest import make_cfg
 
 
 def test_entrants_face_the_same_balloons(tmp_path):
-    env_cfg = make_cfg([]).env
+    env_cfg = make_cfg(["env.game_seconds=30"]).env  # 30-s games: recording four 100-s games took 15 s
     recorder = SceneRecorder(tmp_path / "t.rrd", app_id="test")
     try:
         results = run_tournament(["pid", "random"], env_cfg, games=4, seed=1000, recorder=recorder)
