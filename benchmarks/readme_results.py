@@ -504,9 +504,8 @@ def social_nav_label_fit(d: dict) -> Part:
     how = (
         f"{d['policy']} drives the first {d['cases']} suite cases per scenario (evaluation seed {d['seed']}, "
         f"stochastic actions) to their first ending; the teacher{_teacher_keys(d)} labels every state with a person "
-        f"within 3 m; "
-        f"an MLP [256, 256] (tanh, Adam, {d['fit_steps']} steps of 256) is fitted on the first 80% of the cases "
-        f"and scored on the rest; R^2 = 1 - squared error / the labels' variance; "
+        f"within 3 m; an MLP [256, 256] (tanh, Adam, {d['fit_steps']} steps of 256) is fitted on the first 80% of "
+        f"the cases and scored on the rest; R^2 = 1 - squared error / the labels' variance; "
         f"{host['cpu_count']} {host['cpu_model']} cores"
     )
     return Part(md_table(header, rows, "lrrrrrr"), how, d["command"])
@@ -1284,7 +1283,7 @@ def social_nav_suite_summary(d: dict) -> Part:
             raise ReadmeError(f"social_nav_suite.json: {shipped} was not played in {scenario}")
         ours = {k: by_policy[shipped][k][0] for k in ("success", "collision_person", "robot_intrusion_ratio")}
         learned = [n for n in by_policy if n.startswith("social_nav_") and n != shipped]
-        classical = [n for n in by_policy if not n.startswith("social_nav_") and n != "stand_still"]
+        classical = _classical(by_policy)
         misses = [
             f"{label} {ours[k]:.{digits}f}"
             for k, label, digits, worse in (
