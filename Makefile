@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-$(shell cksum pyproject.toml | cut -d' ' -f1)
 export MUJOCO_GL ?= egl
 
-.PHONY: setup train test lint format bench clean-venv
+.PHONY: setup train test test-all lint format bench clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -23,9 +23,14 @@ TRAIN_ARGS ?= algo=sac
 train: $(STAMP)
 	$(PY) launch/train.py $(TRAIN_ARGS) $(ARGS)
 
-# the suite in TEST_WORKERS processes (pytest-xdist; modules with a slow shared fixture stay on one worker)
+# the fast tier, after every change: every test not marked slow, in TEST_WORKERS processes (pytest-xdist;
+# modules with a slow shared fixture stay on one worker)
 TEST_WORKERS ?= 2
 test: $(STAMP)
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup -m "not slow" $(ARGS)
+
+# everything, the slow tier included (learning runs, kill lives, Ray, sweeps, other CPUs): what CI runs
+test-all: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(ARGS)
 
 # ruff (lint + format check) over the whole repository, mypy over the typed core (pyproject.toml says which files)

@@ -10,6 +10,11 @@ then the wall-clock at which the success of the last 100 training episodes first
 final policy's success over ``--episodes`` episodes with the held-out test objects (evaluation
 seed 1000, 95% CI). Writes kuka_agents.json and kuka_agents.md to ``--out`` after every variant
 (rows of other variants from earlier runs are kept).
+
+    python -m benchmarks.kuka_agents --rescore kuka_dqn=pretrained/kuka_dqn
+
+scores an existing row's policy again with the code as it is now (after a change to the simulation),
+keeping its training columns and recording the success it had before and the commit that rescored it.
 """
 
 from __future__ import annotations
@@ -89,6 +94,27 @@ def table(results: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def rescore(pairs: list[str], seed: int, episodes: int, out: Path) -> dict:
+    from torchrl_nav.provenance import git_commit
+
+    results = json.loads((out / "kuka_agents.json").read_text())
+    for pair in pairs:
+        variant, _, run = pair.partition("=")
+        row = next(r for r in results["runs"] if (r["variant"], r["seed"]) == (variant, seed))
+        mean, half = test_success(REPO / run, episodes)
+        row["rescored"] = {
+            "run": run,
+            "commit": git_commit(),
+            "success_before": row["success"],
+            "success_ci95_before": row["success_ci95"],
+        }
+        row["success"], row["success_ci95"] = mean, half
+        print(variant, row["rescored"]["success_before"], "->", mean, flush=True)
+    (out / "kuka_agents.json").write_text(json.dumps(results, indent=2))
+    (out / "kuka_agents.md").write_text(table(results))
+    return results
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--variants", nargs="+", default=VARIANTS, choices=VARIANTS)
@@ -96,7 +122,10 @@ def main(argv=None) -> dict:
     ap.add_argument("--episodes", type=int, default=1000)
     ap.add_argument("--runs", type=Path, default=REPO / "outputs" / "benchmarks" / "kuka")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results")
+    ap.add_argument("--rescore", nargs="+", default=[], metavar="VARIANT=RUN", help="score these policies again")
     args = ap.parse_args(argv)
+    if args.rescore:
+        return rescore(args.rescore, args.seed, args.episodes, args.out)
     results = {"machine": machine_info(), "episodes": args.episodes, "runs": []}
     args.out.mkdir(parents=True, exist_ok=True)
     previous = args.out / "kuka_agents.json"

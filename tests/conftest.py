@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import torchrl_nav  # noqa: F401  # isort: skip  (first: it pins torch's CPU kernels, chosen when torch loads)
 import os
 
 import pytest

@@ -1,6 +1,9 @@
-"""One tiny training run per algorithm, each of which must beat a random policy."""
+"""Per algorithm: a two-batch run through the whole loop (the fast tier), and a tiny training run that must
+beat a random policy (the slow tier)."""
 
 from __future__ import annotations
+
+import csv
 
 import pytest
 from torchrl.envs.utils import RandomPolicy
@@ -97,6 +100,34 @@ TINY_ALGOS = {
 }
 
 
+def two_batches(overrides: list[str]) -> list[str]:
+    """``overrides`` cut to two batches: the same algorithm and options, warm-up within the first batch."""
+    frames = 1024 if "algo=ppo" in overrides else 256
+    cut = [o for o in overrides if not o.startswith(("total_frames=", "algo.frames_per_batch=", "algo.warmup_frames="))]
+    cut += [f"algo.frames_per_batch={frames}", f"total_frames={2 * frames}"]
+    return cut + ([] if frames == 1024 else ["algo.warmup_frames=256", "algo.utd_ratio=0.25"])
+
+
+@pytest.mark.parametrize("algo", sorted(TINY_ALGOS))
+def test_two_batch_run(algo, tiny_cfg):
+    """Collect, learn, evaluate, checkpoint, reload and record, two batches long, for every algorithm."""
+    recorded = algo == "ppo"
+    cfg = tiny_cfg(*two_batches(TINY_ALGOS[algo]), "+eval.env.game_seconds=10", f"eval.record_envs={int(recorded)}")
+    plan = plan_run(cfg)
+    final = run_training(plan)
+    run = plan.run_dir
+    with open(run / "metrics.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 and int(float(rows[-1]["frames"])) == cfg.total_frames, rows
+    env = make_eval_env(eval_env_config(cfg), cfg.eval.episodes, cfg.eval.seed, plan.action_mode)
+    _, _, reloaded, _ = load_trained_agent(run)
+    assert evaluate(reloaded.eval_policy, env).summary()["return"][0] == pytest.approx(final["eval/return"])
+    for name in ("config.yaml", "metrics.csv", "learning_curve.png", "run.json"):
+        assert (run / name).is_file()
+    assert bool(list((run / "rollouts").glob("eval_*.rrd"))) == recorded
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", sorted(TINY_ALGOS))
 def test_tiny_run_beats_random(algo, tiny_cfg):
     recorded = algo == "ppo"  # the recording path does not depend on the algorithm: one run records

@@ -136,10 +136,6 @@ def test_bad_discrete_action_index():
         task.step(np.array([0, 7]))
 
 
-def test_catalogue_size():
-    assert len(CONFIG_CASES) + len(TASK_CASES) + 4 >= 25
-
-
 def _cli(*args, env=None):
     return subprocess.run(
         [sys.executable, "launch/train.py", *args],

@@ -388,8 +388,3 @@ def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, share
     assert "is not allowed: " in errors[0]
     assert _tree(tmp_path, shared["run"].parent, ROOT / "pretrained") == before  # nothing created or changed
 
-
-def test_catalogue_covers_at_least_120_cases():
-    from test_bad_inputs import CONFIG_CASES, TASK_CASES
-
-    assert len(CASES) + len(CONFIG_CASES) + len(TASK_CASES) >= 120

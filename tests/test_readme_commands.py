@@ -38,7 +38,12 @@ TINY_TRAIN = [
 ]
 TINY_ALGO = {"ppo": ["algo.frames_per_batch=256", "algo.minibatch_size=128", "algo.epochs=1"]}
 TINY_EVALUATE = ["episodes=2", "record_envs=0"]
-MAKE_RUNS = {"train": "launch/train.py", "test": "-m pytest"}  # what each make target's recipe runs
+# what each make target's recipe runs: the fast tier leaves the slow tests out, the full tier runs them all
+MAKE_RUNS = {
+    "train": "launch/train.py",
+    "test": '-m pytest -n 2 --dist loadgroup -m "not slow"',
+    "test-all": "-m pytest",
+}
 NEEDS_A_DISPLAY = {"launch/view.py"}  # a native viewer or a web viewer with a browser
 TIMEOUT_S = 240
 

@@ -2,7 +2,8 @@
 
 Each case builds the env the way training does (the composed config, the run seed, random actions from a
 seeded torch generator) and hashes every tensor of a 48-step rollout of 4 envs, resets included. A change
-that is meant to change behaviour updates the hash in the same commit and says why."""
+that is meant to change behaviour updates the hash in the same commit and says why.  The same hashes
+must come out on any x86-64 CPU: tests/test_portable_numbers.py recomputes them under other kernel choices."""
 
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ CASES = {
 HASHES = {
     "drone2d": "3981f5aeb3a72f83",
     "drone2d-discrete": "ea5a1fab25c52dbf",
-    "kuka_grasp": "90b897c0384ec7c9",
+    "kuka_grasp": "142a76fa490e228d",  # IK solves and object axes in a fixed order: the same on every CPU
     "maze-follow": "74869d05575218c7",
     "maze-solo": "cd213527ca2659a9",
     "social_nav": "29c4a55ebb964a78",  # + the encounter metrics' info keys (the old keys hash as before)
@@ -52,15 +53,16 @@ AGENTS = {
     "dqn-vision": ["env=kuka_grasp", "algo=dqn"],
     "ppo-vision": ["experiment=kuka_ppo"],
 }
+# (drawn under models/portable_init.py: the same bits under every ATen CPU capability)
 AGENT_HASHES = {
-    "ddpg": "ce1ab5395e87a87f",
-    "ddpg-paper": "6c1dd88a3e3f17be",
-    "dqn": "fa007984685cf015",
-    "dqn-vision": "6619d4ed2a284016",
-    "imitation": "2a84d06246ca54ef",
-    "ppo": "42ef1032c3bc9aac",
-    "ppo-vision": "78c3b8e1f23d62bb",
-    "sac": "4f6e27557740d8bb",
+    "ddpg": "a84b069894c5ff16",
+    "ddpg-paper": "b80eb523dd488621",
+    "dqn": "689f56cd970b2e26",
+    "dqn-vision": "2ccfcddc07c01c76",
+    "imitation": "bdaaa415b0a105ab",
+    "ppo": "d6750c8cd9bcb5b0",
+    "ppo-vision": "0b96d59a79ad3802",
+    "sac": "6e2c29cfe7e1ea80",
 }
 
 
@@ -108,3 +110,9 @@ def test_rollout_unchanged(case):
 @pytest.mark.parametrize("algo", sorted(AGENTS))
 def test_agent_networks_unchanged(algo):
     assert agent_hash(AGENTS[algo]) == AGENT_HASHES[algo]
+
+
+if __name__ == "__main__":  # every hash as this process computes it (tests/test_portable_numbers.py)
+    import json
+
+    print(json.dumps({c: rollout_hash(*CASES[c]) for c in CASES} | {a: agent_hash(AGENTS[a]) for a in AGENTS}))

@@ -11,6 +11,7 @@ from typing import NoReturn, cast
 from omegaconf import DictConfig, OmegaConf
 
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.kernels import check_mode, configure_torch
 from torchrl_nav.paths import CONF_DIR
 
 GROUPS = ("env", "algo", "curriculum", "collector", "logger", "experiment", "tournament")
@@ -22,6 +23,13 @@ def fail(message: str) -> NoReturn:
         traceback.print_exc()
     print(f"error: {message}", file=sys.stderr)
     sys.exit(2)
+
+
+def check_kernel_mode() -> None:
+    try:
+        check_mode()
+    except ConfigError as err:
+        fail(str(err))
 
 
 def check_group_overrides(argv: list[str]) -> None:
@@ -220,6 +228,7 @@ def evaluate_main(cfg: DictConfig) -> None:
     from torchrl_nav.evaluation.scoring import format_table, score, tournament
 
     overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+    configure_torch()
     try:
         if cfg.get("tournament"):
             text, rrd = tournament(cfg)
@@ -245,6 +254,7 @@ def train_cli() -> None:
     """``python launch/train.py ...`` and the ``torchrl-nav-train`` console script: every override checked
     (and, with -m, every sweep job planned) before Hydra starts a run."""
     argv = sys.argv[1:]
+    check_kernel_mode()
     check_group_overrides(argv)
     if "-m" in argv or "--multirun" in argv:
         check_sweep_jobs(argv)
@@ -256,6 +266,7 @@ def train_cli() -> None:
 def evaluate_cli() -> None:
     """``python launch/evaluate.py ...`` and the ``torchrl-nav-evaluate`` console script."""
     argv = sys.argv[1:]
+    check_kernel_mode()
     check_group_overrides(argv)
     if not any(a in argv for a in HELP_FLAGS):
         check_composes("evaluate", argv)

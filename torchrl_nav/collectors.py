@@ -30,6 +30,7 @@ from torchrl.collectors.weight_update import RayWeightUpdater
 from torchrl_nav.config import COLLECTORS, worker_env_configs
 from torchrl_nav.envs.builder import env_maker
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.kernels import worker_environment
 
 LOOPBACK = "127.0.0.1"
 
@@ -152,7 +153,8 @@ def _cpus() -> int:
 def ray_init_config(ray_cfg) -> dict:
     """ray.init arguments: join ``address`` as it is, or start a local Ray that listens on loopback only."""
     if ray_cfg.get("address"):
-        return {"address": ray_cfg.address, "log_to_driver": False}
+        # workers on other machines do not inherit this process's variables: pass the kernel choice
+        return {"address": ray_cfg.address, "log_to_driver": False, "runtime_env": {"env_vars": worker_environment()}}
     return {
         "address": "local",
         "_node_ip_address": LOOPBACK,

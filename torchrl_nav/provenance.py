@@ -36,8 +36,9 @@ def command_line() -> str:
     return shlex.join(["python", *sys.argv]) if sys.argv and sys.argv[0] else "python"
 
 
-def write_run_info(run_dir: Path, seed: int, resumed: bool) -> None:
-    """run.json: one record per start of the run (a resumed run appends its own)."""
+def write_run_info(run_dir: Path, seed: int, resumed: bool, kernels: dict | None = None) -> None:
+    """run.json: one record per start of the run (a resumed run appends its own), with the CPU kernels
+    the learner ran on (torchrl_nav.kernels)."""
     path = run_dir / "run.json"
     records = json.loads(path.read_text()) if path.exists() else []
     records.append(
@@ -47,6 +48,7 @@ def write_run_info(run_dir: Path, seed: int, resumed: bool) -> None:
             "seed": seed,
             "resumed": resumed,
             "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            **({"kernels": kernels} if kernels is not None else {}),
         }
     )
     tmp = path.with_suffix(".json.tmp")

@@ -45,6 +45,7 @@ from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.envs.builder import make_env
 from torchrl_nav.evaluation.best_policy import BestPolicy
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
+from torchrl_nav.kernels import configure_torch, kernel_record
 from torchrl_nav.logging.curves import plot_learning_curve
 from torchrl_nav.logging.loggers import make_loggers
 from torchrl_nav.logging.metrics import MetricsTable
@@ -279,8 +280,9 @@ def _build(plan: RunPlan, resume_from: Path | None):
     (run_dir / "rollouts").mkdir(exist_ok=True)
     if not plan.resume:
         OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
-    write_run_info(run_dir, cfg.seed, plan.resume)
     torch.set_num_threads(cfg.torch_threads)
+    configure_torch()
+    write_run_info(run_dir, cfg.seed, plan.resume, kernels=kernel_record())
     seed_everything(cfg.seed)
 
     curriculum = curriculum_of(cfg)

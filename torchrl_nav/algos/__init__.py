@@ -9,6 +9,7 @@ from torchrl_nav.algos.dqn import DQNAgent
 from torchrl_nav.algos.imitation import ImitationAgent
 from torchrl_nav.algos.ppo import PPOAgent
 from torchrl_nav.algos.sac import SACAgent
+from torchrl_nav.models.portable_init import portable_init
 
 ALGOS: dict[str, type[Agent]] = {
     "ppo": PPOAgent,
@@ -30,4 +31,5 @@ ACTION_MODES: dict[str, tuple[str, ...]] = {
 
 
 def make_agent(cfg, env) -> Agent:
-    return ALGOS[cfg.name](cfg, env)
+    with portable_init():  # the same initial weights on every CPU
+        return ALGOS[cfg.name](cfg, env)

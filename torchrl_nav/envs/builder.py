@@ -21,6 +21,7 @@ from torchrl_nav.curriculum import CurriculumTransform
 from torchrl_nav.envs.batched import BatchedMujocoEnv
 from torchrl_nav.envs.task import MujocoTask
 from torchrl_nav.errors import ConfigError
+from torchrl_nav.kernels import configure_torch
 from torchrl_nav.schema import check_section, dataclass_keys
 from torchrl_nav.tasks import TASKS, register_task, task_class, task_names
 
@@ -144,6 +145,7 @@ def env_maker(
 
     def make() -> EnvBase:
         if torch_seed is not None:
+            configure_torch()  # a worker process runs its policy on the learner's kernels
             torch.manual_seed(torch_seed)
         return make_env(plain, num_envs, seed, **kwargs)
 

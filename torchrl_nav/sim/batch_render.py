@@ -27,6 +27,8 @@ import sys
 import mujoco
 import numpy as np
 
+from torchrl_nav.sim.portable_math import dot
+
 
 def _gl_context(width: int, height: int):
     """An offscreen OpenGL context from the backend MUJOCO_GL names now (MuJoCo itself reads it
@@ -54,7 +56,7 @@ def free_camera_of(model: mujoco.MjModel, camera: str, towards: np.ndarray) -> d
     cam = model.camera(camera).id
     pos, mat = data.cam_xpos[cam].copy(), data.cam_xmat[cam].reshape(3, 3)
     forward = -mat[:, 2]
-    distance = float(np.dot(np.asarray(towards, np.float64) - pos, forward))
+    distance = float(dot(np.asarray(towards, np.float64) - pos, forward))
     return {
         "lookat": pos + forward * distance,
         "distance": np.float64(distance),

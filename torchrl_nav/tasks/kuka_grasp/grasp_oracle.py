@@ -37,11 +37,12 @@ def thinnest_yaw(quat: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     """(...,) the wrist yaw in [-pi/2, pi/2] whose jaw closing direction (kuka_ik.jaw_direction:
     (-sin yaw, cos yaw)) is the object's thinnest horizontal direction."""
     spread = 0.5 * inertia.sum(-1, keepdims=True) - inertia  # principal second moments of mass
-    rot = _rotations(quat)
-    world = rot @ (spread[..., :, None] * np.swapaxes(rot, -1, -2))  # R diag(spread) R^T
-    vals, vecs = np.linalg.eigh(world[..., :2, :2])
-    u = vecs[..., :, 0]  # the least-spread horizontal axis
-    yaw = np.arctan2(-u[..., 0], u[..., 1])
+    rot = _rotations(quat)[..., :2, :]  # the horizontal rows
+    # the horizontal block of R diag(spread) R^T, each entry summed in index order (no BLAS)
+    world = (rot[..., :, None, :] * spread[..., None, None, :] * rot[..., None, :, :]).sum(-1)
+    # a symmetric 2 x 2 [[a, b], [b, c]] spreads most along the angle atan2(2b, a - c) / 2; the
+    # thinnest direction is perpendicular to it, and the jaw closes along (-sin yaw, cos yaw)
+    yaw = 0.5 * np.arctan2(2.0 * world[..., 0, 1], world[..., 0, 0] - world[..., 1, 1])
     return (yaw + np.pi / 2) % np.pi - np.pi / 2
 
 

@@ -15,7 +15,10 @@ from typing import NamedTuple
 
 import mujoco
 import mujoco.batch
+import numba
 import numpy as np
+
+from torchrl_nav.sim.portable_math import cholesky_solve
 
 ARM_JOINTS = 7
 
@@ -39,6 +42,45 @@ def jaw_direction(yaw: np.ndarray) -> np.ndarray:
 def rotation_error(rot: np.ndarray, target: np.ndarray) -> np.ndarray:
     """(n, 3) world-frame rotation vector (small-angle) taking ``rot`` to ``target``."""
     return 0.5 * np.cross(rot, target, axis=1).sum(axis=2)
+
+
+@numba.njit(cache=True)
+def dls_step(jac: np.ndarray, err: np.ndarray, pull: np.ndarray, damping: float, out: np.ndarray) -> None:
+    """One damped least-squares step per row into ``out`` (m, 7): ``J^T (J J^T + d^2 I)^-1 e`` for the
+    pose error ``e`` (m, 6), plus the posture ``pull`` (m, 7) through the (almost) exact null-space
+    projector ``I - J^T (J J^T + 1e-6 d^2 I)^-1 J``, so that it leaves the pose alone (a damped projector
+    leaks, and the error would stall at ~1 mm).  Two 6 x 6 Cholesky solves per row, in a fixed order of
+    operations (no BLAS or LAPACK, whose kernels differ by CPU)."""
+    m, rows, cols = jac.shape
+    jjt = np.empty((rows, rows))
+    reg = np.empty((rows, rows))
+    rhs = np.empty((rows, 2))
+    sol = np.empty((rows, 2))
+    for i in range(m):
+        for r in range(rows):
+            for c in range(rows):
+                s = 0.0
+                for k in range(cols):
+                    s += jac[i, r, k] * jac[i, c, k]
+                jjt[r, c] = s
+                reg[r, c] = s
+            jjt[r, r] += damping * damping
+            reg[r, r] += damping * damping * 1e-6
+        for r in range(rows):
+            s = 0.0
+            for k in range(cols):
+                s += jac[i, r, k] * pull[i, k]
+            rhs[r, 0] = err[i, r]
+            rhs[r, 1] = s
+        cholesky_solve(jjt, rhs[:, :1], sol[:, :1])
+        cholesky_solve(reg, rhs[:, 1:], sol[:, 1:])
+        for k in range(cols):
+            s = pull[i, k]
+            for r in range(rows):
+                s += jac[i, r, k] * sol[r, 0]
+            for r in range(rows):
+                s -= jac[i, r, k] * sol[r, 1]
+            out[i, k] = s
 
 
 class ArmIK:
@@ -85,9 +127,8 @@ class ArmIK:
         q = np.array(q, np.float64)
         target = down_rotation(np.asarray(yaw, np.float64))
         ids = np.arange(len(q))
-        eye6 = np.eye(6) * self.damping**2
-        eye7 = np.eye(ARM_JOINTS)
         err_pos = np.full(len(q), np.inf)
+        dq = np.empty_like(q)
         for _ in range(self.iterations):
             x, rot = self.forward(q)
             e = np.concatenate([pos - x, self.rot_weight * rotation_error(rot, target)], axis=1)
@@ -96,14 +137,7 @@ class ArmIK:
                 break
             jacp, jacr = self.batch.jac(self.body, x, ids=ids)
             jac = np.concatenate([jacp[:, :, self.dof], self.rot_weight * jacr[:, :, self.dof]], axis=1)
-            jt = jac.transpose(0, 2, 1)
-            jjt = jac @ jt
-            pinv = jt @ np.linalg.inv(jjt + eye6)  # (m, 7, 6), damped: the task step
-            dq = (pinv @ e[:, :, None])[:, :, 0]
-            # the posture pull through an (almost) exact null-space projector, so that it leaves
-            # the pose alone (a damped projector leaks, and the error would stall at ~1 mm)
-            null = eye7 - jt @ np.linalg.solve(jjt + eye6 * 1e-6, jac)
-            dq += (null @ (self.null_gain * (self.rest - q))[:, :, None])[:, :, 0]
+            dls_step(jac, e, self.null_gain * (self.rest - q), self.damping, dq)
             step = np.abs(dq).max(axis=1, keepdims=True)
             dq *= np.minimum(1.0, 0.3 / np.maximum(step, 1e-12))  # at most 0.3 rad per joint per iteration
             q = np.clip(q + dq, self.lo, self.hi)

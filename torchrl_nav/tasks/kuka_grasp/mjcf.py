@@ -30,6 +30,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from torchrl_nav.sim.portable_math import matmul, matvec
 from torchrl_nav.tasks.kuka_grasp.objects import (
     FRICTION,
     MASS,
@@ -143,7 +144,7 @@ class ShapeLibrary:
             extent = []
             for j in range(m.body_geomnum[b]):
                 g = m.body_geomadr[b] + j
-                pos = rot.T @ (m.geom_pos[g] - ipos)  # the geom in the principal inertial frame
+                pos = matvec(rot.T, m.geom_pos[g] - ipos)  # the geom in the principal inertial frame
                 quat = _quat_mul(inv, m.geom_quat[g])
                 geom["geom_type"][k, j] = m.geom_type[g]
                 geom["geom_dataid"][k, j] = m.geom_dataid[g]
@@ -169,7 +170,7 @@ def _extent_points(m: mujoco.MjModel, g: int, pos: np.ndarray, quat: np.ndarray)
     corners = c + h * np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, quat)
-    return corners @ rot.reshape(3, 3).T + pos
+    return matmul(corners, rot.reshape(3, 3).T) + pos
 
 
 def build_grasp_model(arm_mjcf: str | Path, library: ShapeLibrary, slots: int = SLOTS) -> mujoco.MjModel:

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from torchrl_nav.sim.portable_math import eigh3, matmul, norm
+
 MASS = 0.1  # kg per object (paper)
 FRICTION = 1.0  # sliding friction (paper)
 MAX_RADIUS = 0.045  # m, bounding radius about the object's centre
@@ -51,7 +53,7 @@ def split_indices(split: str, num_shapes: int = 1000, test_shapes: int = 100) ->
 
 def _random_quat(rng: np.random.Generator) -> np.ndarray:
     q = rng.normal(size=4)
-    return q / np.linalg.norm(q)
+    return q / norm(q)
 
 
 def _quat_to_mat(q: np.ndarray) -> np.ndarray:
@@ -78,16 +80,16 @@ def _surface_points(kind: str, size: np.ndarray, pos: np.ndarray, quat: np.ndarr
         local = np.concatenate([u[:, :2] / r * size[0], np.sign(u[:, 2:]) * size[1]], axis=1)
         if kind == "capsule":  # the tips of the end caps
             local = np.concatenate([local, [[0.0, 0.0, size[1] + size[0]], [0.0, 0.0, -size[1] - size[0]]]])
-    return local @ _quat_to_mat(quat).T + pos
+    return matmul(local, _quat_to_mat(quat).T) + pos
 
 
 def _thicken(pts: np.ndarray, width: float) -> np.ndarray:
     """Stretch a point cloud along its thinnest principal axis until it is ``width`` thick there
     (a thin chip both slips out of a jaw and, falling fast, tunnels through the floor)."""
     centered = pts - pts.mean(axis=0)
-    axes = np.linalg.eigh(centered.T @ centered)[1]  # columns: principal axes, least spread first
+    axes = eigh3(matmul(centered.T, centered))[1]  # columns: principal axes, least spread first
     thin = axes[:, 0]
-    along = centered @ thin
+    along = (centered * thin).sum(axis=1)
     extent = along.max() - along.min()
     if extent >= width:
         return centered
@@ -100,7 +102,7 @@ def _hull(rng: np.random.Generator) -> tuple[list[Part], np.ndarray]:
     u = rng.normal(size=(npts, 3))
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     pts = u * rng.uniform(0.7, 1.0, size=(npts, 1)) * axes
-    pts = _thicken(pts @ _quat_to_mat(_random_quat(rng)).T, MIN_EXTENT)
+    pts = _thicken(matmul(pts, _quat_to_mat(_random_quat(rng)).T), MIN_EXTENT)
     return [Part("mesh", (), vertices=pts)], pts
 
 
@@ -121,7 +123,7 @@ def _compound(rng: np.random.Generator) -> tuple[list[Part], np.ndarray]:
         # each part overlaps an earlier one, so the compound is one piece
         anchor = pos[int(rng.integers(0, k))]
         d = rng.normal(size=3)
-        pos.append(anchor + d / np.linalg.norm(d) * rng.uniform(0.01, 0.025))
+        pos.append(anchor + d / norm(d) * rng.uniform(0.01, 0.025))
     pos = np.array(pos) - np.mean(pos, axis=0)
     quats = [_random_quat(rng) for _ in range(nparts)]
     parts = [

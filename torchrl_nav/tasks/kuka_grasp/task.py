@@ -384,7 +384,8 @@ class KukaGraspTask(MujocoTask):
             self.renderer = BatchRenderer(self.model, self.p.image_size, self.p.image_size)
         rgb = self.renderer.render(self.qpos[ids], cam, overrides, out=self._rgb[: len(ids)])
         if self.p.grayscale:
-            self._image[ids, 0] = np.tensordot(GRAY, rgb, axes=([0], [1])).round().astype(np.uint8)
+            # summed channel by channel in float64 (a tensordot would go to BLAS, whose kernels differ by CPU)
+            self._image[ids, 0] = (rgb * GRAY[:, None, None]).sum(axis=1).round().astype(np.uint8)
         else:
             self._image[ids] = rgb
 
