@@ -37,6 +37,7 @@ SUITE: dict[str, tuple[list[str] | None, list[str]]] = {
     "task_peers": (["--quick"], []),
     "target_follow_decision_time": (["--calls", "300"], []),
     "learner_cost": (["--quick"], ["--compile"]),
+    "kernel_cost": (None, []),
     "maze_tabular_q": (["--pairs", "2"], []),
     "drone2d_vs_sb3": (None, []),
     "learning_cost": ([], []),  # reads the learning studies' JSON: seconds

@@ -35,6 +35,33 @@ TINY = [
 ]
 
 
+# one finished tiny SAC run for the tests that only read a run folder (they change a copy, never this one):
+# a checkpoint and an evaluation every batch, the best evaluation kept, the last two checkpoints kept
+TINY_SAC_RUN = [
+    "algo=sac",
+    "algo.frames_per_batch=256",
+    "algo.warmup_frames=256",
+    "algo.utd_ratio=0.02",
+    "algo.batch_size=64",
+    "total_frames=1024",
+    "eval.interval=1",
+    "checkpoint.interval=1",
+    "checkpoint.keep_last=2",
+    "+eval.env.game_seconds=20",
+]
+
+
+@pytest.fixture(scope="session")
+def tiny_sac_run(tmp_path_factory):
+    """The plan of a finished tiny SAC run on drone2d, shared by every test of a worker process."""
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.train import run_training
+
+    plan = plan_run(make_cfg(TINY + [f"run_dir={tmp_path_factory.mktemp('tiny_sac') / 'run'}", *TINY_SAC_RUN]))
+    run_training(plan)
+    return plan
+
+
 @pytest.fixture
 def tiny_cfg(tmp_path):
     def build(*extra: str):

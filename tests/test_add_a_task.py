@@ -128,6 +128,7 @@ def test_gymnasium_id_passes_the_env_checker(project):
     assert obs.shape == obs2.shape == (14,) and np.isfinite(reward)
 
 
+@pytest.mark.slow
 def test_tiny_ppo_run_beats_a_random_policy(project, tmp_path):
     # the tutorial copies its YAML into the checkout's conf/env/; the test must not write there (the working
     # tree is shared), so it puts the project's conf/ on Hydra's search path: `env=goal_reach` composes the same

@@ -147,6 +147,7 @@ def _cli(*args, env=None):
     )
 
 
+@pytest.mark.slow
 def test_cli_prints_one_line_exit_2_and_the_traceback_only_when_asked(tmp_path):
     run = tmp_path / "run"
     quiet = _cli("env.num_envs=0", f"run_dir={run}")

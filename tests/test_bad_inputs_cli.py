@@ -343,7 +343,14 @@ CASES = [("train", a) for a in TRAIN] + [("evaluate", a) for a in EVALUATE]
 CASES += [("ship", a) for a in SHIP] + [("export", a) for a in EXPORT]
 
 
-@pytest.mark.parametrize("entry, args", CASES, ids=[f"{e}:{' '.join(a)}" for e, a in CASES])
+# the fast tier checks every fourth case of the catalogue and each entry point's first; the slow tier all
+FIRSTS = {next(i for i, (e, _) in enumerate(CASES) if e == entry) for entry in SCRIPTS}
+SAMPLED = [
+    pytest.param(e, a, marks=() if i % 4 == 0 or i in FIRSTS else pytest.mark.slow) for i, (e, a) in enumerate(CASES)
+]
+
+
+@pytest.mark.parametrize("entry, args", SAMPLED, ids=[f"{e}:{' '.join(a)}" for e, a in CASES])
 def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, shared, tmp_path, monkeypatch, capsys):
     import torchrl_nav.evaluation.export
     import torchrl_nav.evaluation.scoring
@@ -387,4 +394,3 @@ def test_bad_input_is_one_line_exit_2_no_work_nothing_on_disk(entry, args, share
     assert errors[0].startswith(f"error: {key}") if key else "(sweep job 1:" in errors[0], errors[0]
     assert "is not allowed: " in errors[0]
     assert _tree(tmp_path, shared["run"].parent, ROOT / "pretrained") == before  # nothing created or changed
-

@@ -78,6 +78,7 @@ def test_scaling_curve_writes_raw_ours_and_ratio_for_every_point(tmp_path):
     assert (tmp_path / "scaling_drone2d.png").stat().st_size > 0 and (tmp_path / "scaling.md").exists()
 
 
+@pytest.mark.slow
 def test_task_peers_writes_raw_ours_sb3_and_mujocoenv_rows_and_their_ratios(tmp_path):
     import json
     import math

@@ -21,37 +21,12 @@ from torchrl_nav.checkpoints import (
 )
 from torchrl_nav.errors import ConfigError
 
-from conftest import TINY, make_cfg
-
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    from torchrl_nav.config import plan_run
-    from torchrl_nav.train import run_training
-
-    path = tmp_path_factory.mktemp("integrity") / "run"
-    run_training(
-        plan_run(
-            make_cfg(
-                [
-                    *TINY,
-                    f"run_dir={path}",
-                    "algo=sac",
-                    "algo.frames_per_batch=256",
-                    "algo.warmup_frames=256",
-                    "algo.utd_ratio=0.02",
-                    "algo.hidden=[16,16]",
-                    "total_frames=1024",
-                    "checkpoint.interval=1",
-                    "checkpoint.keep_last=2",
-                    "eval.interval=1000",
-                ]
-            )
-        )
-    )
-    return path
+def run(tiny_sac_run):
+    return tiny_sac_run.run_dir
 
 
 def _digest(root: Path) -> dict:

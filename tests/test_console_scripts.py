@@ -28,6 +28,7 @@ def test_the_console_script_prints_its_help(name):
     assert "Override anything in the config" in done.stdout or "== Config ==" in done.stdout, done.stdout[:500]
 
 
+@pytest.mark.slow
 def test_a_bad_override_through_the_console_script_is_one_line_and_exit_2(tmp_path):
     script = Path(sys.executable).parent / "torchrl-nav-train"
     done = subprocess.run(

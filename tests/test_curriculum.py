@@ -122,6 +122,7 @@ def test_stage_reaches_the_env_in_a_sync_collector():
     assert (before[STAGE_KEY] == 0).all() and (after[STAGE_KEY] == 1).all()
 
 
+@pytest.mark.slow
 def test_stage_reaches_the_envs_of_multiprocess_workers():
     before, after = collect_after_switch(
         lambda factory, policy: MultiSyncCollector(

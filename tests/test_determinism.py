@@ -83,7 +83,10 @@ def metrics(path):
         return [{k: v for k, v in row.items() if not k.startswith(("perf/", "time/"))} for row in csv.DictReader(f)]
 
 
-@pytest.mark.parametrize("algo", sorted(SHORT))
+FAST = {"ppo", "sac"}  # the fast tier: one on-policy and one off-policy run; the slow tier every row
+
+
+@pytest.mark.parametrize("algo", [a if a in FAST else pytest.param(a, marks=pytest.mark.slow) for a in sorted(SHORT)])
 def test_same_seed_same_metrics(algo, tmp_path):
     runs = []
     for i in range(2):

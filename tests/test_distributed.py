@@ -126,6 +126,7 @@ def test_async_ray_batches_need_only_whole_env_steps(tmp_path):
 # ---- process workers ------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_multiasync_batches_have_no_worker_dimension_and_a_tiny_run_trains(tiny_cfg, monkeypatch):
     import torchrl_nav.train as train
 
@@ -172,6 +173,7 @@ def worker_processes(before: set[int]) -> list[psutil.Process]:
     return [p for p in psutil.Process().children() if p.pid not in before and "spawn_main" in " ".join(p.cmdline())]
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(120)
 def test_a_killed_multisync_worker_stops_the_run_in_one_sentence_and_keeps_its_checkpoint(tiny_cfg):
     cfg = tiny_cfg(*PPO, "collector=multisync", "total_frames=204800", "checkpoint.interval=1")
@@ -226,6 +228,7 @@ def listening_sockets(root: psutil.Process) -> dict[str, set[str]]:
     return found
 
 
+@pytest.mark.slow
 @needs_ray
 @pytest.mark.timeout(150)
 def test_local_ray_listens_on_loopback_only_and_the_stage_reaches_every_worker(tmp_path):
@@ -305,6 +308,7 @@ def two_node_cluster(monkeypatch):
         cluster.shutdown()
 
 
+@pytest.mark.slow
 @needs_ray
 @pytest.mark.timeout(180)
 def test_a_tiny_run_trains_on_a_two_node_ray_cluster_joined_with_address_auto(tiny_cfg, two_node_cluster):
@@ -325,6 +329,7 @@ def test_a_tiny_run_trains_on_a_two_node_ray_cluster_joined_with_address_auto(ti
         ray.shutdown()
 
 
+@pytest.mark.slow
 def test_multisync_with_the_same_seed_and_layout_reproduces_itself(tiny_cfg, tmp_path):
     """Each worker seeds torch from (run seed, worker index), so its policy samples the same actions."""
     import csv

@@ -121,6 +121,7 @@ def _life(run, algo: str, resume: bool, death) -> int:
     return status
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", sorted(RUNS))
 def test_sigkill_at_ten_moments_then_resume_is_exact(algo, tmp_path):
     from torchrl_nav.config import plan_run

@@ -149,6 +149,7 @@ TINY_MAZE = [
 ]
 
 
+@pytest.mark.slow
 def test_tiny_behaviour_cloning_and_dagger_run_beats_random(tmp_path):
     cfg = make_cfg(TINY + TINY_MAZE + [f"run_dir={tmp_path / 'run'}"])
     plan = plan_run(cfg)

@@ -137,6 +137,7 @@ def test_bad_settings_are_refused():
         KeyboardPilot(differential=0.0006, drop=0.05)  # more than d = 0.0006 lets one rotor alone drop
 
 
+@pytest.mark.slow
 def test_play_without_a_display_exits_2_in_one_line():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = subprocess.run(

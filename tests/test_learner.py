@@ -37,6 +37,7 @@ def test_samples_come_in_the_batch_size_and_in_draws_of_at_most_sample_rows(monk
     assert torch.allclose(batches[0]["next", "reward"], raw * agent.cfg.reward_scale)
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(300)
 def test_a_compiled_update_computes_what_the_eager_one_does():
     """DQN's loss draws no random numbers, so the compiled and the eager update agree to float error."""

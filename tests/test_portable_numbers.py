@@ -16,6 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_rollout_hashes import AGENT_HASHES, HASHES
 
@@ -23,12 +24,16 @@ pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("portable_numbers")]
 
 ROOT = Path(__file__).resolve().parents[1]
 KERNEL_VARIABLES = ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "ATEN_CPU_CAPABILITY", "MKL_CBWR")
-KERNEL_VARIABLES += ("ONEDNN_MAX_CPU_ISA", "TORCHRL_NAV_KERNELS")
+KERNEL_VARIABLES += ("ONEDNN_MAX_CPU_ISA", "TORCHRL_NAV_KERNELS", "GALLIUM_OVERRIDE_CPU_CAPS", "GLIBC_TUNABLES")
+# below x86-64-v3: glibc's libm without its FMA variants, llvmpipe without AVX (docs/testing.md)
+NO_FMA_LIBM = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F,-AVX_Fast_Unaligned_Load"}
+SSE_RENDERER = {"GALLIUM_OVERRIDE_CPU_CAPS": "sse4.1"}
 # another CPU's picks (the values this one would not make by itself)
 VARIANTS = {
     "openblas-prescott": {"OPENBLAS_CORETYPE": "Prescott"},  # SSE3, no FMA
     "openblas-haswell": {"OPENBLAS_CORETYPE": "Haswell"},  # AVX2 + FMA
     "openblas-zen-numpy-v2": {"OPENBLAS_CORETYPE": "Zen", "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL"},
+    "llvmpipe-without-avx512": {"GALLIUM_OVERRIDE_CPU_CAPS": "avx"},  # the renderer of an AVX2 CPU
     # what a user or another CPU's defaults would set for torch: the portable mode must override it
     "aten-avx2-mkl-avx2": {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2", "ONEDNN_MAX_CPU_ISA": "AVX2"},
     "aten-avx512-mkl-avx512": {
@@ -126,3 +131,37 @@ def test_native_mode_is_recorded_as_not_portable(tmp_path):
     """TORCHRL_NAV_KERNELS=native keeps the CPU's own kernels, and run.json says the run is not portable."""
     _, kernels = train_in({"TORCHRL_NAV_KERNELS": "native"}, "ppo", tmp_path / "run")
     assert kernels["mode"] == "native" and not kernels["portable"] and kernels["onednn"]
+
+
+def rollout_in(variant: dict[str, str], case: str, out: Path) -> dict:
+    script = ROOT / "tests" / "test_rollout_hashes.py"
+    cmd = [sys.executable, str(script), "--dump", case, str(out)]
+    done = subprocess.run(cmd, env=environment(variant), cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    with np.load(out) as tensors:
+        return dict(tensors)
+
+
+def test_an_sse_renderer_moves_at_most_a_gray_level_in_a_few_pixels(tmp_path):
+    """llvmpipe without AVX (a CPU below x86-64-v3) rasterises a few pixels one level off; nothing else moves."""
+    ours = rollout_in({}, "kuka_grasp", tmp_path / "ours.npz")
+    sse = rollout_in(SSE_RENDERER, "kuka_grasp", tmp_path / "sse.npz")
+    for key, value in ours.items():
+        if value.dtype != np.uint8:
+            assert np.array_equal(value, sse[key]), key
+    images = [k for k, v in ours.items() if v.dtype == np.uint8]
+    diff = np.concatenate([np.abs(ours[k].astype(int) - sse[k].astype(int)).ravel() for k in images])
+    assert images and diff.max() <= 1 and (diff > 0).mean() <= 1e-5
+
+
+@pytest.mark.parametrize("case", ["drone2d-discrete", "kuka_grasp", "social_nav", "maze-follow"])
+def test_libm_without_fma_moves_the_last_bits_only(case, tmp_path):
+    """glibc's sin/cos/exp without FMA round a few results the other way; over 48 steps that stays below
+    1e-6 (kuka's contacts amplify it most), and the rest of the tasks do not move at all."""
+    ours = rollout_in({}, case, tmp_path / "ours.npz")
+    other = rollout_in(NO_FMA_LIBM, case, tmp_path / "other.npz")
+    for key, value in ours.items():
+        if case in ("drone2d-discrete", "kuka_grasp") and value.dtype.kind == "f":
+            assert np.allclose(value, other[key], rtol=0, atol=1e-6), key
+        elif case in ("social_nav", "maze-follow") or value.dtype.kind != "f":
+            assert np.array_equal(value, other[key]), key

@@ -151,6 +151,7 @@ def trained(tmp_path_factory):
     return run_dir, full, run(full)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("words", COMMANDS, ids=IDS)
 def test_readme_command(words, trained, tmp_path):
     how = kind(words)

@@ -86,6 +86,7 @@ def test_resume_without_checkpoints_is_refused(tiny_cfg, tmp_path):
         resolve_resume(tiny_cfg(f"resume={tmp_path / 'empty'}"), overrides=[])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", ["SIGTERM", "SIGINT"])
 def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path, signum):
     """A preempted run saves and exits 143 (SIGTERM) or 130 (SIGINT), without the final evaluation, so a

@@ -78,14 +78,19 @@ def digest_of(named) -> str:
     return digest.hexdigest()[:16]
 
 
-def rollout_hash(overrides: list[str], action_mode: str, steps: int = 48, num_envs: int = 4) -> str:
+def rollout(overrides: list[str], action_mode: str, steps: int = 48, num_envs: int = 4) -> dict:
+    """Every tensor of the rollout, by its key."""
     cfg = make_cfg(overrides + [f"env.num_envs={num_envs}", "seed=3"])
     env = build_env(cfg, action_mode)
     env.set_seed(cfg.seed)
     torch.manual_seed(7)
     td = env.rollout(steps, break_when_any_done=False)
     env.close()
-    return digest_of((key, td.get(key)) for key in td.keys(include_nested=True, leaves_only=True))
+    return {key: td.get(key) for key in td.keys(include_nested=True, leaves_only=True)}
+
+
+def rollout_hash(overrides: list[str], action_mode: str) -> str:
+    return digest_of(rollout(overrides, action_mode).items())
 
 
 def agent_hash(overrides: list[str]) -> str:
@@ -112,7 +117,14 @@ def test_agent_networks_unchanged(algo):
     assert agent_hash(AGENTS[algo]) == AGENT_HASHES[algo]
 
 
-if __name__ == "__main__":  # every hash as this process computes it (tests/test_portable_numbers.py)
+if __name__ == "__main__":  # as this process computes them (tests/test_portable_numbers.py)
     import json
+    import sys
 
-    print(json.dumps({c: rollout_hash(*CASES[c]) for c in CASES} | {a: agent_hash(AGENTS[a]) for a in AGENTS}))
+    import numpy as np
+
+    if sys.argv[1:2] == ["--dump"]:  # --dump CASE OUT.npz: every tensor of one case's rollout
+        tensors = rollout(*CASES[sys.argv[2]])
+        np.savez(sys.argv[3], **{"/".join(k) if isinstance(k, tuple) else k: v.numpy() for k, v in tensors.items()})
+    else:  # every hash
+        print(json.dumps({c: rollout_hash(*CASES[c]) for c in CASES} | {a: agent_hash(AGENTS[a]) for a in AGENTS}))

@@ -7,36 +7,18 @@ import shutil
 
 import pytest
 
-from torchrl_nav.config import plan_run
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation import ship
 from torchrl_nav.evaluation.loading import load_trained_agent
 from torchrl_nav.evaluation.tournament import entrant_source, run_tournament
-from torchrl_nav.train import run_training
-
-from conftest import TINY, make_cfg
 
 # one worker runs the whole module, so its module fixture (the slow part) is built once under pytest -n
 pytestmark = pytest.mark.xdist_group("ship")
 
-SAC = [
-    "algo=sac",
-    "algo.frames_per_batch=256",
-    "algo.warmup_frames=256",
-    "algo.utd_ratio=0.02",
-    "algo.batch_size=64",
-    "total_frames=1024",
-    "eval.interval=1",
-    "+eval.env.game_seconds=20",  # five evaluations: of 20-s games, not the 100-s one
-]
-
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    # one tiny run for the module (tests that change it work on a copy)
-    plan = plan_run(make_cfg(TINY + [f"run_dir={tmp_path_factory.mktemp('ship') / 'run'}", *SAC]))
-    run_training(plan)
-    return plan
+def trained(tiny_sac_run):
+    return tiny_sac_run  # shared with other modules: tests that change it work on a copy
 
 
 def test_shipping_the_best_checkpoint_records_which_evaluation_it_was(trained, tmp_path, monkeypatch):

@@ -122,6 +122,7 @@ def test_near_people_labels_only_the_encounters_and_labels_them_as_always(tmp_pa
     assert np.array_equal(labels["near_people"][0], labels["always"][0])
 
 
+@pytest.mark.slow
 def test_the_label_fit_study_scores_a_fit_on_cases_it_did_not_see(tmp_path, monkeypatch):
     import benchmarks.social_nav_label_fit as study
 

@@ -91,6 +91,7 @@ def test_each_planner_reaches_goals_in_an_empty_room(name):
     assert s["spl"][0] > 0.7, (name, s["spl"])  # close to a straight drive
 
 
+@pytest.mark.slow
 def test_orca_and_dwa_beat_the_social_force_model_among_obstacles_and_people():
     """The baselines are real planners: among the default room's obstacles and people ORCA and DWA reach
     the goal more often than the social force model, and ORCA never hits an obstacle or a wall."""

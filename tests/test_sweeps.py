@@ -131,6 +131,7 @@ def final_row(run: Path) -> dict:
     return list(csv.DictReader(open(run / "metrics.csv")))[-1]
 
 
+@pytest.mark.slow
 @needs_plugins
 def test_a_joblib_sweep_runs_every_combination(sweeps):
     folder = finished(sweeps, "joblib")
@@ -140,6 +141,7 @@ def test_a_joblib_sweep_runs_every_combination(sweeps):
     assert all(math.isfinite(float(final_row(r)["eval/return"])) for r in runs)
 
 
+@pytest.mark.slow
 @needs_plugins
 def test_a_submitit_local_sweep_runs_its_jobs_through_submitit(sweeps):
     folder = finished(sweeps, "submitit")
@@ -148,6 +150,7 @@ def test_a_submitit_local_sweep_runs_its_jobs_through_submitit(sweeps):
     assert len(list((folder / ".submitit").glob("*/*_result.pkl"))) == 1  # submitit ran the job and returned
 
 
+@pytest.mark.slow
 @needs_plugins
 def test_an_optuna_sweep_searches_the_declared_space_and_writes_the_best_trial(sweeps):
     folder = finished(sweeps, "optuna")
@@ -177,6 +180,7 @@ def test_the_slurm_launcher_config_declares_partition_cpus_and_time():
     assert (launcher.partition, launcher.cpus_per_task, launcher.timeout_min) == ("cpu", 4, 60)
 
 
+@pytest.mark.slow
 @needs_plugins
 def test_the_summary_tables_a_sweep_and_writes_json_csv_and_a_plot(sweeps, capsys):
     folder = finished(sweeps, "joblib")

@@ -8,12 +8,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 AGENTS = {"ours", "sb3_default", "sb3_oursettings"}
 FRAMES = 1024  # the cap ends every agent long before its wall-clock budget
 
 
+@pytest.mark.slow
 def test_social_nav_vs_sb3_tiny_run_writes_three_curves_and_time_to_target(tmp_path, monkeypatch):
     import tempfile
 
