@@ -11,6 +11,7 @@ import json
 import os
 import signal
 import time
+import traceback
 
 import pytest
 
@@ -94,8 +95,10 @@ def _die_at(point: str, nth: int) -> None:
 def _life(run, algo: str, resume: bool, death) -> int:
     """Fork a child that trains (fresh or resumed) and dies as ``death`` says; return its status."""
     pid = os.fork()
-    if pid == 0:  # the child
+    if pid == 0:  # the child: its errors go to lives.log beside the run, for the parent's assertion message
         code = 1
+        log = os.open(run.parent / "lives.log", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+        os.dup2(log, 2)
         try:
             from torchrl_nav.app import resolve_resume
             from torchrl_nav.config import plan_run
@@ -108,6 +111,8 @@ def _life(run, algo: str, resume: bool, death) -> int:
                 cfg = resolve_resume(make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}", f"resume={run}"]), [])
             run_training(plan_run(cfg))
             code = 0
+        except BaseException:
+            traceback.print_exc()
         finally:
             os._exit(code)
     if isinstance(death, float):
@@ -135,7 +140,8 @@ def test_sigkill_at_ten_moments_then_resume_is_exact(algo, tmp_path):
     for i, death in enumerate(LIVES[algo]):
         status = _life(run, algo, resume=i > 0, death=death * whole if isinstance(death, float) else death)
         killed += os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
-    assert _life(run, algo, resume=True, death=None) == 0  # the last life finishes the run
+    last = _life(run, algo, resume=True, death=None)
+    assert last == 0, (tmp_path / "lives.log").read_text()[-3000:]  # the last life finishes the run
     assert killed >= 8
     assert metrics(run) == metrics(tmp_path / "reference")
     leftovers = [p.name for p in (run / "checkpoints").iterdir() if p.name.startswith(".")]
