@@ -16,9 +16,12 @@ if __name__ == "__main__":
     parser.add_argument(
         "--checkpoint", help="a checkpoint path, or best (the run's best periodic evaluation); default: the newest"
     )
+    parser.add_argument(
+        "--replace", action="store_true", help="replace a policy already shipped under this name (same task and algo)"
+    )
     args = parser.parse_args()
     try:
-        manifest = ship_run(args.run, args.name, args.episodes, args.seed, args.checkpoint)
+        manifest = ship_run(args.run, args.name, args.episodes, args.seed, args.checkpoint, replace=args.replace)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -64,12 +64,12 @@ def test_a_failed_ship_leaves_the_shipped_policy_as_it_was(trained, tmp_path, mo
 
     with monkeypatch.context() as patched, pytest.raises(OSError, match="disk full"):
         patched.setattr(ship.Checkpoint, "save", broken_save)
-        ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000)
+        ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000, replace=True)
     manifest = json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text())
     assert manifest == first  # the old manifest and weights are still what loads
     assert load_trained_agent(tmp_path / "pretrained" / "sac")[3].name == first["checkpoint"]
     # a later ship that succeeds replaces it whole
-    again = ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000)
+    again = ship.ship_run(trained.run_dir, "sac", episodes=4, seed=2000, replace=True)
     assert json.loads((tmp_path / "pretrained" / "sac" / "manifest.json").read_text()) == again
     assert [p.name for p in (tmp_path / "pretrained").iterdir()] == ["sac"], shipped
 
@@ -96,3 +96,38 @@ def test_a_policy_trained_in_stages_records_every_stage(tmp_path):
     with pytest.raises(ConfigError) as err:
         ship.init_chain(OmegaConf.create({"init_from": second}))
     assert err.value.key == "init_from"
+
+
+def test_shipping_over_a_shipped_name_is_refused_unless_replaced_by_the_same_task_and_algo(
+    trained, tmp_path, monkeypatch
+):
+    monkeypatch.setattr(ship, "PRETRAINED", tmp_path / "pretrained")
+    first = ship.ship_run(trained.run_dir, "policy", episodes=4)
+    before = sorted((p.relative_to(tmp_path), p.stat().st_mtime_ns) for p in (tmp_path / "pretrained").rglob("*"))
+    with pytest.raises(ConfigError, match="already holds a sac policy for drone2d; --replace replaces it"):
+        ship.ship_run(trained.run_dir, "policy", episodes=4)
+    other = shutil.copytree(trained.run_dir, tmp_path / "other")  # the same run, as if it were DQN's
+    (other / "config.yaml").write_text((other / "config.yaml").read_text().replace("name: sac", "name: dqn", 1))
+    with pytest.raises(ConfigError, match="holds a sac policy for drone2d, and .* trained dqn on drone2d"):
+        ship.ship_run(other, "policy", episodes=4, replace=True)
+    after = sorted((p.relative_to(tmp_path), p.stat().st_mtime_ns) for p in (tmp_path / "pretrained").rglob("*"))
+    assert after == before and json.loads((tmp_path / "pretrained" / "policy" / "manifest.json").read_text()) == first
+
+
+def test_a_replacement_that_does_not_load_leaves_the_old_policy(trained, tmp_path, monkeypatch):
+    monkeypatch.setattr(ship, "PRETRAINED", tmp_path / "pretrained")
+    first = ship.ship_run(trained.run_dir, "policy", episodes=4)
+    real = ship.load_trained_agent
+    calls = []
+
+    def fails_on_the_staged_copy(path, *args, **kwargs):
+        calls.append(path)
+        if str(path).endswith(".partial"):
+            raise ConfigError("run", str(path), "damaged")
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(ship, "load_trained_agent", fails_on_the_staged_copy)
+    with pytest.raises(ConfigError, match="damaged"):
+        ship.ship_run(trained.run_dir, "policy", episodes=4, seed=2000, replace=True)
+    assert json.loads((tmp_path / "pretrained" / "policy" / "manifest.json").read_text()) == first
+    assert [p.name for p in (tmp_path / "pretrained").iterdir()] == ["policy"]

@@ -23,11 +23,19 @@ from torchrl_nav.schema import Int
 PRETRAINED = PRETRAINED_DIR
 
 
-def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, checkpoint: str | None = None) -> dict:
+def ship_run(
+    run: str | Path,
+    name: str,
+    episodes: int = 20,
+    seed: int = 1000,
+    checkpoint: str | None = None,
+    replace: bool = False,
+) -> dict:
     """Copy ``run``'s newest checkpoint (or ``checkpoint``: a path, or "best" for the run's best periodic
     evaluation, checkpoints/best) to pretrained/``name``, scored over ``episodes`` from ``seed``.  The
     best checkpoint was picked on the training run's own evaluation episodes: score it from another
-    seed for an unbiased number."""
+    seed for an unbiased number.  A name already shipped is refused unless ``replace``, and then only by
+    a policy of the same task and algorithm; the old one stays until the new one has loaded verified."""
     if not name or Path(name).name != name or name in (".", ".."):
         raise ConfigError("name", name, "it must be a plain folder name under pretrained/")
     Int(ge=1).check("--episodes", episodes)
@@ -35,6 +43,7 @@ def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, c
     run = Path(run)
     if not (run / "run.json").is_file():
         raise ConfigError("run", str(run), "it must be a training run folder (config.yaml, run.json, checkpoints/)")
+    check_replacement(run, PRETRAINED / name, replace)
     if checkpoint == BEST:
         checkpoint = run / "checkpoints" / BEST
         if not checkpoint.is_dir():
@@ -74,8 +83,32 @@ def ship_run(run: str | Path, name: str, episodes: int = 20, seed: int = 1000, c
         "exported": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    try:  # the new folder must load, verified, before it takes the old one's place
+        load_trained_agent(out)
+    except BaseException:
+        shutil.rmtree(out)
+        raise
     swap_in(out, final)
     return manifest
+
+
+def check_replacement(run: Path, final: Path, replace: bool) -> None:
+    """Refuse to ship over an existing policy unless asked to, and never under another task's or algorithm's
+    name: a manifest must say what its folder holds."""
+    if not final.exists():
+        return
+    shipped = json.loads((final / "manifest.json").read_text()) if (final / "manifest.json").is_file() else {}
+    holds = f"a {shipped.get('algo', '?')} policy for {shipped.get('env', '?')}"
+    if not replace:
+        raise ConfigError("name", final.name, f"pretrained/{final.name} already holds {holds}; --replace replaces it")
+    cfg = OmegaConf.load(run / "config.yaml")
+    if (cfg.env.name, cfg.algo.name) != (shipped.get("env"), shipped.get("algo")):
+        raise ConfigError(
+            "name",
+            final.name,
+            f"pretrained/{final.name} holds {holds}, and {run} trained {cfg.algo.name} on {cfg.env.name}: "
+            "ship it under another name",
+        )
 
 
 def init_chain(cfg) -> list[dict]:
