@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import subprocess
+import types
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from torchrl_nav.logging.rerun import (
     SceneRecorder,
     find_newest_rrd,
     rerun_cli,
+    verify_rrd,
     viewer_command,
     web_viewer_url,
 )
@@ -147,7 +149,7 @@ def test_view_script_errors_and_commands(tmp_path, capsys):
     assert cmd[0] == rerun_cli() and cmd[-1] == str(tmp_path / "x.rrd")
     assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and "--serve-web" in cmd
     assert cmd[cmd.index("--web-viewer-port") + 1] == "9191" and cmd[cmd.index("--port") + 1] == "9877"
-    assert viewer_command("f.rrd") == [rerun_cli(), "--bind", "127.0.0.1", "f.rrd"]  # the native viewer too
+    assert viewer_command("f.rrd") == [rerun_cli(), "--bind", "127.0.0.1", "--port", "9876", "f.rrd"]  # native too
     assert viewer_command("f.rrd", bind="0.0.0.0")[2] == "0.0.0.0"
     assert web_viewer_url(9191, 9877).startswith("http://127.0.0.1:9191/?url=")
 
@@ -167,3 +169,58 @@ def test_drone2d_trails_break_and_cap():
     trails.add(0, np.array([10.2, 0.1]), out=False)  # over the cap: the oldest point goes
     assert trails.count[0] == 6 and len(trails.segments[0][0]) == 2
     assert trails.strips(0)[0][0, 1] == -0.0 and trails.strips(0)[-1][-1, 0] == 10.2
+
+
+def test_an_empty_or_cut_recording_is_refused(tmp_path):
+    """``rerun rrd verify`` passes an empty file and one cut inside its first message ("0 files verified")."""
+    logger = RerunLogger("whole", tmp_path)
+    for step in range(20):
+        logger.log_scalar("train/return", float(step), step=step)
+    logger.close()
+    whole = logger.path.read_bytes()
+    assert verify_rrd(logger.path) is None
+    for size, problem in ((0, "empty"), (3, "truncated"), (5, "truncated"), (100, "truncated")):
+        cut = tmp_path / f"cut{size}.rrd"
+        cut.write_bytes(whole[:size])
+        assert problem in verify_rrd(cut), size
+    half = tmp_path / "half.rrd"
+    half.write_bytes(whole[: len(whole) // 2])
+    assert verify_rrd(half) is not None
+    (tmp_path / "text.rrd").write_text("not a recording at all")
+    assert "Rerun header" in verify_rrd(tmp_path / "text.rrd")
+
+
+def test_the_viewer_says_where_it_listens(tmp_path, capsys, monkeypatch):
+    """--port 0 picks a free port and prints it; a bind beyond loopback is warned about with its address;
+    a port out of range is one line, exit 2."""
+    spec = importlib.util.spec_from_file_location("launch_view", ROOT / "launch" / "view.py")
+    view = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(view)
+    logger = RerunLogger("whole", tmp_path)
+    logger.log_scalar("train/return", 1.0, step=0)
+    logger.close()
+    started = []
+
+    class Viewer:  # stands in for the viewer process: what it was asked to serve is the test
+        pid = -1
+
+        def __init__(self, cmd, **_):
+            started.append(cmd)
+
+        def wait(self):
+            return 0
+
+    monkeypatch.setattr(view, "subprocess", types.SimpleNamespace(Popen=Viewer))
+    assert view.main([str(logger.path), "--web", "--port", "0", "--grpc-port", "0"]) == 0
+    out = capsys.readouterr().out
+    port = int(started[0][started[0].index("--web-viewer-port") + 1])
+    grpc = int(started[0][started[0].index("--port") + 1])
+    assert port > 0 and grpc > 0 and f"http://127.0.0.1:{port}/" in out and f"127.0.0.1%3A{grpc}" in out
+    assert view.main([str(logger.path), "--bind", "0.0.0.0"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.startswith("warning: the viewer listens on 0.0.0.0 (reached at ")
+    assert "viewer's gRPC server: " in captured.out and "0.0.0.0:" not in captured.out
+    assert view.main([str(logger.path), "--port", "70000"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "error: --port=70000 is not allowed: a port is 0 (any free one) to 65535."
+    )

@@ -271,26 +271,59 @@ def viewer_command(
     """The ``rerun`` command line that opens ``rrd`` natively, or serves it to a web viewer (web
     viewer on ``port``, the recording over gRPC on ``grpc_port``). Either listens on ``bind`` only
     (the native viewer's own server would otherwise listen on every interface)."""
-    cmd = [rerun_cli(), "--bind", bind]
+    cmd = [rerun_cli(), "--bind", bind, "--port", str(grpc_port)]
     if web:
-        cmd += ["--serve-web", "--web-viewer-port", str(port), "--port", str(grpc_port)]
+        cmd += ["--serve-web", "--web-viewer-port", str(port)]
     return cmd + [str(rrd)]
 
 
+RRD_MAGIC = b"RRF"  # every .rrd starts with it (then the format's version digit)
+
+
 def verify_rrd(rrd: str | os.PathLike) -> str | None:
-    """None if ``rerun rrd verify`` accepts the file, else its first line of complaint."""
+    """None if ``rerun rrd verify`` accepts the file and found a recording in it, else what is wrong: the
+    CLI passes an empty file, or one cut inside its first message, as "0 files verified"."""
     import subprocess
 
+    with open(rrd, "rb") as f:
+        head = f.read(4)
+    if not head:
+        return "the file is empty"
+    if not head.startswith(RRD_MAGIC):
+        return "it does not start with a Rerun header"
     done = subprocess.run([rerun_cli(), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=300)
+    if done.returncode == 0 and "0 files verified" in done.stdout + done.stderr:
+        return "no complete recording in it (truncated?)"
     if done.returncode == 0:
         return None
     lines = [ln.strip() for ln in (done.stderr + done.stdout).splitlines() if ln.strip()]
     return (lines[-1] if lines else f"exit code {done.returncode}")[:200]
 
 
-def web_viewer_url(port: int = 9090, grpc_port: int = 9876) -> str:
-    """The address of a web viewer started by ``viewer_command(..., web=True)``."""
-    return f"http://127.0.0.1:{port}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc_port}%2Fproxy"
+def web_viewer_url(port: int = 9090, grpc_port: int = 9876, host: str = "127.0.0.1") -> str:
+    """The address of a web viewer started by ``viewer_command(..., web=True)``, reached at ``host``."""
+    return f"http://{host}:{port}/?url=rerun%2Bhttp%3A%2F%2F{host}%3A{grpc_port}%2Fproxy"
+
+
+def free_port(bind: str) -> int:
+    """A port the system has free on ``bind`` now (what ``--port 0`` asks for)."""
+    import socket
+
+    with socket.socket(socket.AF_INET6 if ":" in bind else socket.AF_INET) as s:
+        s.bind((bind, 0))
+        return int(s.getsockname()[1])
+
+
+def reachable_address(bind: str) -> str:
+    """The address others reach a server listening on ``bind`` at: the machine's own for every interface."""
+    import socket
+
+    if bind in ("0.0.0.0", "::", ""):
+        try:
+            return socket.gethostbyname(socket.gethostname())
+        except OSError:
+            return bind
+    return bind
 
 
 def scene_layout(scene, side):
