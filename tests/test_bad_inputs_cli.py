@@ -231,6 +231,7 @@ TRAIN = [
     ["resume={run}", "seed=3"],
     ["resume={run}", "env.num_envs=64"],
     ["resume={run}", "total_frames=0"],
+    ["resume={run}", "total_frames=1024"],  # below the 2048 frames it has trained
     ["resume={run}", "eval.episodes=0"],
     ["resume={live}"],
     ["resume={truncated}"],

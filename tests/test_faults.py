@@ -1,8 +1,8 @@
 """Faults: SIGKILL at 20 moments across a PPO and a SAC run (12 at random times, 8 at chosen points:
 while a checkpoint is staged, during an evaluation, an optimiser step and an env step), each followed by
 resume=. With the sync collector the finished run's metrics.csv equals the uninterrupted run's in every
-column but the wall-clock ones, and no staging folder is left. Lives run in forked children (no
-interpreter start-up per kill)."""
+column but the wall-clock ones, and no staging folder is left. Lives run in fresh processes (a
+forked child of a process that has run threads, as a test worker has, can deadlock)."""
 
 from __future__ import annotations
 
@@ -10,12 +10,16 @@ import csv
 import json
 import os
 import signal
+import subprocess
+import sys
 import time
-import traceback
+from pathlib import Path
 
 import pytest
 
 from conftest import TINY, make_cfg
+
+ROOT = Path(__file__).resolve().parents[1]
 
 RUNS = {
     "ppo": [
@@ -92,38 +96,43 @@ def _die_at(point: str, nth: int) -> None:
         MujocoTask.step = wrap(MujocoTask.step)
 
 
-def _life(run, algo: str, resume: bool, death) -> int:
-    """Fork a child that trains (fresh or resumed) and dies as ``death`` says; return its status."""
-    pid = os.fork()
-    if pid == 0:  # the child: its errors go to lives.log beside the run, for the parent's assertion message
-        code = 1
-        log = os.open(run.parent / "lives.log", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
-        os.dup2(log, 2)
-        try:
-            from torchrl_nav.app import resolve_resume
-            from torchrl_nav.config import plan_run
-            from torchrl_nav.train import run_training
+def _train_life(algo: str, run: Path, resume: bool, death, started: Path) -> None:
+    """In the child: train (fresh or resumed), dying at ``death``'s point if it names one."""
+    from torchrl_nav.app import resolve_resume
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.train import run_training
 
-            if isinstance(death, tuple):
-                _die_at(*death)
-            cfg = make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}"])
-            if resume:
-                cfg = resolve_resume(make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}", f"resume={run}"]), [])
-            run_training(plan_run(cfg))
-            code = 0
-        except BaseException:
-            traceback.print_exc()
-        finally:
-            os._exit(code)
+    if isinstance(death, list):
+        _die_at(*death)
+    cfg = make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}"])
+    if resume:
+        cfg = resolve_resume(make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}", f"resume={run}"]), [])
+    started.touch()  # the clock of a death at a moment starts here, past the interpreter's start-up
+    run_training(plan_run(cfg))
+
+
+def _start_life(run: Path, algo: str, resume: bool, death) -> tuple[subprocess.Popen, Path]:
+    """A fresh process (not a fork: a forked child of a process that has run threads can deadlock)."""
+    started = run.parent / f"started-{time.monotonic_ns()}"
+    cmd = [sys.executable, __file__, "--life", algo, str(run), str(int(resume)), json.dumps(death), str(started)]
+    log = open(run.parent / "lives.log", "a")  # its errors, for the assertion message
+    return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=log), started
+
+
+def _life(run: Path, algo: str, resume: bool, death) -> int:
+    """Train in a child that dies as ``death`` says (a fraction of the uninterrupted run's time, a point,
+    or None); return its exit code (-9: killed)."""
+    child, started = _start_life(run, algo, resume, death)
     if isinstance(death, float):
+        while not started.exists() and child.poll() is None:
+            time.sleep(0.02)
         deadline = time.time() + death
         while time.time() < deadline:
-            if os.waitpid(pid, os.WNOHANG) != (0, 0):
-                return 0  # finished before its moment came
+            if child.poll() is not None:
+                return 0 if child.returncode == 0 else child.returncode  # finished before its moment came
             time.sleep(0.02)
-        os.kill(pid, signal.SIGKILL)
-    _, status = os.waitpid(pid, 0)
-    return status
+        child.send_signal(signal.SIGKILL)
+    return child.wait(timeout=600)
 
 
 @pytest.mark.slow
@@ -138,8 +147,8 @@ def test_sigkill_at_ten_moments_then_resume_is_exact(algo, tmp_path):
     run = tmp_path / "killed"
     killed = 0
     for i, death in enumerate(LIVES[algo]):
-        status = _life(run, algo, resume=i > 0, death=death * whole if isinstance(death, float) else death)
-        killed += os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
+        code = _life(run, algo, resume=i > 0, death=death * whole if isinstance(death, float) else death)
+        killed += code == -signal.SIGKILL
     last = _life(run, algo, resume=True, death=None)
     assert last == 0, (tmp_path / "lives.log").read_text()[-3000:]  # the last life finishes the run
     assert killed >= 8
@@ -158,16 +167,8 @@ def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact
 
     run = tmp_path / "live"
     args = [*COMMON, *RUNS["ppo"], f"run_dir={run}"]
-    pid = os.fork()
-    if pid == 0:
-        code = 1
-        try:
-            from torchrl_nav.train import run_training
-
-            run_training(plan_run(make_cfg(args)))
-            code = 0
-        finally:
-            os._exit(code)
+    first, _ = _start_life(run, "ppo", resume=False, death=None)
+    pid = first.pid
     deadline = time.time() + 60
     while not (run / "checkpoints").is_dir() and time.time() < deadline:  # the first one is training
         time.sleep(0.05)
@@ -177,9 +178,15 @@ def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact
     assert f"is being written by process {pid} on " in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(ConfigError, match="already holds a run"):
         plan_run(make_cfg(args))
-    assert os.waitpid(pid, 0)[1] == 0  # the first run finished
+    assert first.wait(timeout=600) == 0, (tmp_path / "lives.log").read_text()[-3000:]  # the first run finished
     rows = metrics(run)
     assert [int(r["iteration"]) for r in rows] == list(range(1, 13))
     resolve_verified(run / "checkpoints", "run")  # its newest checkpoint verifies
     touched = [p for p, t in before.items() if p.exists() and p.stat().st_mtime_ns != t and "checkpoint" not in str(p)]
     assert all(p.name in ("run.json", ".lock", "best.json", "curriculum.json") for p in touched) or not touched
+
+
+if __name__ == "__main__":  # one life: --life ALGO RUN RESUME DEATH_JSON STARTED_MARKER
+    _, _, algo, run, resume, death, started = sys.argv
+    sys.path.insert(0, str(Path(__file__).parent))
+    _train_life(algo, Path(run), resume == "1", json.loads(death), Path(started))

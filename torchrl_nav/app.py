@@ -137,6 +137,19 @@ def check_sweep_jobs(argv: list[str]) -> None:
                 fail(f"{err} (sweep job {number}: {' '.join(job)}; no job was started)")
 
 
+def frames_done(ckpt: Path) -> int | None:
+    """The frames a verified checkpoint had trained (its progress component), or None if it does not say."""
+    import json
+
+    for state in ckpt.glob("components/*-progress/state.json"):
+        try:
+            items = json.loads(state.read_text())["items"]
+            return int(next(v["value"] for k, v in items if k.get("value") == "frames"))
+        except (KeyError, StopIteration, TypeError, ValueError):
+            return None
+    return None
+
+
 def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
     """``resume=<run dir>``: the config saved in its newest verified checkpoint, with this command's
     allowed overrides on top."""
@@ -170,6 +183,14 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
         resumed = OmegaConf.merge(saved, OmegaConf.from_dotlist([o.lstrip("+") for o in overrides]))
     else:
         resumed = resume_config(cfg, ckpt, overrides=overrides)
+        done = frames_done(ckpt)
+        asked = OmegaConf.select(given, "total_frames", default=None)
+        if done is not None and asked is not None and int(asked) < done:
+            raise ConfigError(
+                "total_frames",
+                asked,
+                f"the run has trained {done} frames already; a resume continues to more (or leave it out)",
+            )
     resumed.run_dir = str(run_dir)
     resumed.resume = str(run_dir)
     return cast(DictConfig, resumed)
