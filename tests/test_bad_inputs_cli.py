@@ -73,6 +73,24 @@ def shared(tmp_path_factory):
     empty.mkdir()
     (empty / "config.yaml").write_text("seed: 0\n")
     paths["no_checkpoints"] = empty
+    # links and parts of the wrong kind: a resume must never write through them (into another run)
+    for kind in ("checkpoints_file", "checkpoints_link", "metrics_link", "checkpoint_link"):
+        copy = base / kind
+        shutil.copytree(run, copy)
+        paths[kind] = copy
+    shutil.rmtree(paths["checkpoints_file"] / "checkpoints")
+    (paths["checkpoints_file"] / "checkpoints").write_text("not a folder\n")
+    shutil.rmtree(paths["checkpoints_link"] / "checkpoints")
+    (paths["checkpoints_link"] / "checkpoints").symlink_to(run / "checkpoints")
+    (paths["metrics_link"] / "metrics.csv").unlink()
+    (paths["metrics_link"] / "metrics.csv").symlink_to(run / "metrics.csv")
+    linked = paths["checkpoint_link"] / newest.relative_to(run)
+    shutil.rmtree(linked)
+    linked.symlink_to(newest)
+    (base / "run_link").symlink_to(run)
+    paths["run_link"] = base / "run_link"
+    (base / "out_link.rrd").symlink_to(run / "metrics.csv")
+    paths["out_link"] = base / "out_link.rrd"
     return paths
 
 
@@ -239,6 +257,16 @@ TRAIN = [
     ["resume={missing}"],
     ["resume={bad_manifest}"],
     ["resume={no_checkpoints}"],
+    ["~algo"],
+    ["algo=null"],
+    ["experiment=null"],
+    ["hydra.run.dir={a_dir}/elsewhere"],
+    ["resume={checkpoints_file}"],
+    ["resume={checkpoints_link}"],
+    ["resume={metrics_link}"],
+    ["resume={checkpoint_link}"],
+    ["resume={run_link}"],
+    ["run_dir={run_link}"],
     ["run_dir={run}"],
     ["algo=sac", "init_from={run}"],
     ["init_from={truncated}"],
@@ -252,6 +280,14 @@ EVALUATE = [
     ["run={run}", "episodes=0"],
     ["run={run}", "out={a_dir}"],
     ["run={run}", "out=x.txt"],
+    ["run={run}", "out={out_link}"],
+    ["run={run}", "policy=random"],  # two policies: never silently the one or the other
+    ["env=drone2d", "policy=pid", "env_overrides={game_seconds: 10}"],
+    [
+        "env=drone2d",
+        "tournament=drone2d",
+        "tournament.policies=[]",
+    ],  # a link: writing it would overwrite another run's metrics.csv
     ["run={run}", "record_envs=-1"],
     ["run={run}", "env=social_nav"],
     ["run={run}", "env.num_envs=5"],
@@ -292,6 +328,7 @@ EXPORT = [  # {a_dir}/out would be written; {binary} is a file, {run} a folder t
 ]
 # the key a message must start with, where it is not the key of the case's last key=value
 KEY = {
+    "~algo": "~algo",
     "env_overrides={bogus: 1}": "env.bogus",
     "+seed=3": "+seed",
     "{truncated} x": "run",

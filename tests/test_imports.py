@@ -106,7 +106,7 @@ LAYERS = {
     "torchrl_nav.algos": {"torchrl_nav.algos", "torchrl_nav.models"},
 }
 SHARED = ("torchrl_nav.errors", "torchrl_nav.schema", "torchrl_nav.numerics", "torchrl_nav.paths")
-SHARED += ("torchrl_nav.kernels",)
+SHARED += ("torchrl_nav.kernels", "torchrl_nav.user_files")
 
 
 @pytest.mark.parametrize("layer", sorted(LAYERS))

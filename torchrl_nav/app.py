@@ -32,13 +32,29 @@ def check_kernel_mode() -> None:
         fail(str(err))
 
 
+NULLABLE_GROUPS = ("experiment", "tournament")  # the groups a run may go without (leaving them out)
+HYDRA_KEYS_REFUSED = {"hydra.run.dir": "run_dir= names the run folder"}
+
+
 def check_group_overrides(argv: list[str]) -> None:
-    """Reject an unknown group option (env=foo) in one sentence, before Hydra composes anything."""
+    """Reject an unknown, removed or null group option (env=foo, ~algo, algo=null) and the Hydra keys the
+    app does not honour, in one sentence, before Hydra composes anything."""
     for arg in argv:
         key, sep, value = arg.lstrip("+~").partition("=")
-        if not sep or key not in GROUPS or value in ("null", ""):
+        if key in HYDRA_KEYS_REFUSED:
+            fail(str(ConfigError(key, value, f"{HYDRA_KEYS_REFUSED[key]}; use it instead")))
+        if key not in GROUPS:
             continue
         options = sorted(p.stem for p in (CONF_DIR / key).glob("*.yaml"))
+        if arg.startswith("~") or (sep and value in ("null", "")):
+            typed = arg.partition("=")[0]
+            if key in NULLABLE_GROUPS:
+                fail(
+                    str(ConfigError(typed, value, f"leave {key}= out for none, or choose one of {', '.join(options)}"))
+                )
+            fail(str(ConfigError(typed, value, f"a run needs one; choose one of {', '.join(options)}")))
+        if not sep:
+            continue
         for choice in value.split(","):  # multirun: env=a,b
             if choice not in options:
                 fail(str(ConfigError(key, choice, f"choose one of {', '.join(options)}")))
@@ -161,7 +177,10 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
         from hydra.core.hydra_config import HydraConfig
 
         overrides = list(HydraConfig.get().overrides.task)
+    from torchrl_nav.config import check_run_parts
+
     run_dir = Path(cfg.resume)
+    check_run_parts("resume", run_dir)  # before anything is read from it
     overrides = check_resume_overrides(overrides, str(run_dir))
     given = OmegaConf.from_dotlist([o.lstrip("+") for o in overrides])
     fallback = OmegaConf.select(given, "checkpoint.fallback", default=cfg.checkpoint.get("fallback", False))

@@ -302,6 +302,40 @@ def check_writable_dir(key: str, path: Path) -> None:
         raise ConfigError(key, str(path), f"{probe} is not writable; choose a writable location") from None
 
 
+# what a run folder holds, and of which kind each part must be
+RUN_PARTS = {
+    "checkpoints": "folder",
+    "rollouts": "folder",
+    "logs": "folder",
+    "metrics.csv": "file",
+    "run.json": "file",
+    "config.yaml": "file",
+    "metrics.rrd": "file",
+    "learning_curve.png": "file",
+    ".lock": "file",
+}
+
+
+def check_run_parts(key: str, run_dir: Path) -> None:
+    """A run writes only its own files: the folder and each of its parts must be no link (a write through
+    one would land in another run, and pruning would delete that run's checkpoints) and of its kind."""
+    if run_dir.is_symlink():
+        raise ConfigError(key, str(run_dir), f"it is a link (to {os.readlink(run_dir)}); give the run folder itself")
+    if not run_dir.is_dir():
+        return
+    parts: list[tuple[Path, str | None]] = [(run_dir / name, kind) for name, kind in RUN_PARTS.items()]
+    if (run_dir / "checkpoints").is_dir() and not (run_dir / "checkpoints").is_symlink():
+        parts += [(p, None) for p in (run_dir / "checkpoints").iterdir()]
+    for path, kind in parts:
+        name = path.relative_to(run_dir)
+        if path.is_symlink():
+            raise ConfigError(
+                key, str(run_dir), f"its {name} is a link (to {os.readlink(path)}); a run writes only its own files"
+            )
+        if kind is not None and path.exists() and path.is_dir() != (kind == "folder"):
+            raise ConfigError(key, str(run_dir), f"its {name} must be a {kind}, and it is not")
+
+
 @dataclass
 class RunPlan:
     cfg: DictConfig
@@ -350,6 +384,7 @@ def plan_run(cfg: DictConfig) -> RunPlan:
     EarlyStop.from_config(cfg)
     run_dir = Path(cfg.run_dir)
     resume = cfg.get("resume") is not None
+    check_run_parts("resume" if resume else "run_dir", run_dir)
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError("run_dir", str(run_dir), "that is a file; choose a folder path")
     if resume:

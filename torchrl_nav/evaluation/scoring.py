@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -57,9 +58,13 @@ def check_evaluate_keys(cfg: DictConfig) -> None:
     check_section("", cfg, EVALUATE_KEYS, owner="launch/evaluate.py")
     if cfg.get("tournament"):
         check_section("tournament.", cfg.tournament, TOURNAMENT_KEYS)
+        if not cfg.tournament.policies:
+            raise ConfigError("tournament.policies", [], "list at least one entrant (a run, a shipped name, a planner)")
     out = cfg.get("out")
     if out is not None and (Path(out).is_dir() or not out.endswith(".rrd")):
         raise ConfigError("out", out, "it must be the path of an .rrd file to write")
+    if out is not None and Path(out).is_symlink():  # writing it would overwrite the link's target
+        raise ConfigError("out", out, f"it is a link (to {os.readlink(out)}); give a plain file path")
 
 
 def env_keys_typed(overrides: list[str]) -> tuple[str | None, dict]:
@@ -109,6 +114,14 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
         label = f"{env_cfg.name}/{run.name}/{ckpt.name}"
         out_dir = run / "rollouts"
     else:
+        if cfg.run or cfg.checkpoint:  # two policies asked for: say which one would be scored, never pick
+            raise ConfigError(
+                "policy", cfg.policy, "run= scores that run's own policy: leave policy= out, or leave run= out"
+            )
+        if cfg.get("env_overrides"):
+            raise ConfigError(
+                "env_overrides", dict(cfg.env_overrides), "it changes a run's env (with run=); set env.<key>= here"
+            )
         check_env(cfg.env)
         env_cfg = cfg.env
         explicit = set(env_keys_typed(list(overrides))[1])

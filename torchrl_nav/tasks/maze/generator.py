@@ -63,6 +63,7 @@ from torchrl_nav.envs.streams import EnvStreams
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.paths import REPO_ROOT
 from torchrl_nav.tasks.maze.right_hand import max_path_blocks, right_hand_path, walk
+from torchrl_nav.user_files import check_size
 
 REPO = REPO_ROOT
 PARK = 100.0  # parked wall slots wait this far away
@@ -606,6 +607,7 @@ def load_maze_file(path: str | Path, cell_size: float) -> Maze:
     full = resolve_path(path)
     if not full.is_file():
         raise _text_error(str(path), "expected an existing text maze file (e.g. scenarios/mazes/small.txt)")
+    check_size(full, "env.maze_file", "maze")
     try:
         text = full.read_text()
     except (OSError, UnicodeDecodeError) as err:

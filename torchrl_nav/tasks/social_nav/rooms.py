@@ -37,6 +37,7 @@ import yaml
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.paths import REPO_ROOT
 from torchrl_nav.sim.geometry2d import Shapes
+from torchrl_nav.user_files import check_size
 
 # geom groups: the LiDAR sees groups 0 (walls, obstacles) and 2 (people), not the robot (1)
 # or the goal marker (3)
@@ -44,6 +45,9 @@ LIDAR_GROUPS = np.array([1, 0, 1, 0, 0, 0], np.uint8)
 PERSON_HEIGHT = 1.7
 REPO = REPO_ROOT
 PARK = 100.0  # inactive people wait this far away, beyond any LiDAR's range
+# people walk at about 1.3 m/s and run at 3-4 (Weidmann's fit; the suite's fastest walk 1.5): beyond a sprint
+# is a typing error, and a social-force step at that speed jumps through walls
+MAX_PERSON_SPEED = 4.0  # m/s
 
 
 @dataclass
@@ -131,11 +135,15 @@ def parse_obstacle(entry: dict, key: str, need_pos: bool) -> Obstacle:
             obstacle.pos = tuple(float(v) for v in entry["pos"])
             ok = ok and len(obstacle.pos) == 2
         obstacle.yaw = float(entry.get("yaw", 0.0))
+        numbers = [*obstacle.half, obstacle.radius, *(obstacle.pos or ()), obstacle.yaw]
+        ok = ok and all(math.isfinite(v) for v in numbers)
     except (KeyError, TypeError, ValueError):
         ok = False
     if not ok:
         raise ConfigError(
-            key, entry, "a box needs size: [hx, hy] > 0, a cylinder radius: r > 0, and pos (if given) is [x, y]"
+            key,
+            entry,
+            "a box needs size: [hx, hy] > 0, a cylinder radius: r > 0, pos (if given) is [x, y], all finite",
         )
     if need_pos and obstacle.pos is None:
         raise ConfigError(key, entry, "obstacles in a layout file need pos: [x, y]")
@@ -147,22 +155,24 @@ def _point(value, n: int, key: str) -> tuple:
         out = tuple(float(v) for v in value)
     except (TypeError, ValueError):
         out = ()
-    if len(out) != n:
-        raise ConfigError(key, value, f"expected a list of {n} numbers")
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise ConfigError(key, value, f"expected a list of {n} finite numbers")
     return out
 
 
-def _range(value, key: str, low: float, integer: bool = False) -> tuple:
-    """A number or [lo, hi] -> (lo, hi), both >= ``low``."""
+def _range(value, key: str, low: float, integer: bool = False, high: float = math.inf) -> tuple:
+    """A number or [lo, hi] -> (lo, hi), both finite, in [``low``, ``high``]."""
     pair = value if isinstance(value, (list, tuple)) else [value, value]
     try:
         lo, hi = (int(v) if integer else float(v) for v in pair)
-        ok = low <= lo <= hi and (not integer or all(float(v) == int(v) for v in pair))
-    except (TypeError, ValueError):
+        ok = low <= lo <= hi <= high and math.isfinite(hi) and math.isfinite(lo)
+        ok = ok and (not integer or all(float(v) == int(v) for v in pair))
+    except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
         kind = "an integer" if integer else "a number"
-        raise ConfigError(key, value, f"expected {kind} or [lo, hi] with {low:g} <= lo <= hi")
+        top = f" <= {high:g}" if math.isfinite(high) else ""
+        raise ConfigError(key, value, f"expected {kind} or [lo, hi] with {low:g} <= lo <= hi{top}, finite")
     return lo, hi
 
 
@@ -179,7 +189,7 @@ def _route(person, key: str) -> Route:
     points = np.asarray([_point(p, 2, f"{key}.route") for p in person.get("route", [])])
     if len(points) < 2:
         raise ConfigError(key, person, "a person needs a route of >= 2 points and a speed > 0")
-    speed = _range(person.get("speed", 0.8), f"{key}.speed", 1e-9)
+    speed = _range(person.get("speed", 0.8), f"{key}.speed", 1e-9, high=MAX_PERSON_SPEED)
     jitter = _range(person.get("jitter", 0.0), f"{key}.jitter", 0.0)
     along = _range(person.get("start_along", 0.0), f"{key}.start_along", 0.0)
     if along[1] > 1:
@@ -198,6 +208,7 @@ def load_layout(path: str | Path) -> RoomLayout:
         path = REPO / path  # scenarios/... from anywhere
     if not path.is_file():
         raise ConfigError(key, str(path), "expected an existing YAML layout file")
+    check_size(path, key, "layout")
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except UnicodeDecodeError:
@@ -233,10 +244,13 @@ def load_layout(path: str | Path) -> RoomLayout:
             raise ConfigError(f"{path}:random_people", crowd, "expected {count: [lo, hi], speed: [lo, hi]}")
         layout.random_people = (
             _range(crowd["count"], f"{path}:random_people.count", 0, integer=True),
-            _range(crowd["speed"], f"{path}:random_people.speed", 1e-9),
+            _range(crowd["speed"], f"{path}:random_people.speed", 1e-9, high=MAX_PERSON_SPEED),
         )
     half = np.asarray(layout.size) / 2
     inside = f"it must lie inside the room (|x| < {half[0]:g}, |y| < {half[1]:g})"
+    for i, wall in enumerate(layout.walls):
+        if (np.abs(np.reshape(wall, (2, 2))) > half).any():
+            raise ConfigError(f"{path}:walls[{i}]", list(wall), f"{inside[:-1]}, its ends on the edge at most)")
     for name, p in (("start", layout.start), ("goal", layout.goal)):
         if p is not None and (np.abs(p[:2]) >= half).any():
             raise ConfigError(f"{path}:{name}", list(p), inside)

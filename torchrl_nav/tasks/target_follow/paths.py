@@ -31,6 +31,7 @@ import numpy as np
 
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.paths import REPO_ROOT
+from torchrl_nav.user_files import check_size
 
 REPO = REPO_ROOT
 # a pattern's id is its index here (new ones go at the end: recorded ids keep their meaning)
@@ -133,6 +134,7 @@ class WaypointPath:
 
 
 MAX_COORDINATE = 1e4  # m
+MAX_TARGET_SPEED = 10.0  # m/s: a running person, a fast cart; 30x the robot's top speed
 
 
 def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath:
@@ -146,6 +148,7 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
     where = str(path)
     if not path.is_file():
         raise ConfigError(key, where, "expected an existing CSV file of timed waypoints with the header t,x,y")
+    check_size(path, key, "path")
     try:
         with path.open(newline="", encoding="utf-8") as f:
             rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
@@ -173,11 +176,22 @@ def load_waypoints(path: str | Path, key: str = "env.path_file") -> WaypointPath
     if len(values) < 2:
         raise ConfigError(key, where, f"a path needs at least 2 waypoints (found {len(values)})")
     data = np.asarray(values, np.float64)
+    if data[0, 0] < 0:
+        raise ConfigError(key, where, f"time starts at t={data[0, 0]:g}; the first waypoint's t must be >= 0")
     steps = np.diff(data[:, 0])
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0))
         raise ConfigError(
             key, where, f"time must be strictly increasing: row {k + 3} has t={data[k + 1, 0]:g} after t={data[k, 0]:g}"
+        )
+    speed = np.hypot(*np.diff(data[:, 1:], axis=0).T) / steps
+    if (speed > MAX_TARGET_SPEED).any():
+        k = int(np.argmax(speed > MAX_TARGET_SPEED))
+        raise ConfigError(
+            key,
+            where,
+            f"rows {k + 2}-{k + 3} move the target at {speed[k]:.3g} m/s; a ground target moves at most "
+            f"{MAX_TARGET_SPEED:g} m/s",
         )
     return WaypointPath(times=data[:, 0].copy(), points=data[:, 1:].copy())
 
