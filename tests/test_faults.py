@@ -96,7 +96,7 @@ def _die_at(point: str, nth: int) -> None:
         MujocoTask.step = wrap(MujocoTask.step)
 
 
-def _train_life(algo: str, run: Path, resume: bool, death, started: Path) -> None:
+def _train_life(overrides: list[str], run: Path, resume: bool, death, started: Path) -> None:
     """In the child: train (fresh or resumed), dying at ``death``'s point if it names one."""
     from torchrl_nav.app import resolve_resume
     from torchrl_nav.config import plan_run
@@ -104,25 +104,28 @@ def _train_life(algo: str, run: Path, resume: bool, death, started: Path) -> Non
 
     if isinstance(death, list):
         _die_at(*death)
-    cfg = make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}"])
+    cfg = make_cfg([*overrides, f"run_dir={run}"])
     if resume:
-        cfg = resolve_resume(make_cfg([*COMMON, *RUNS[algo], f"run_dir={run}", f"resume={run}"]), [])
+        cfg = resolve_resume(make_cfg([*overrides, f"run_dir={run}", f"resume={run}"]), [])
     started.touch()  # the clock of a death at a moment starts here, past the interpreter's start-up
     run_training(plan_run(cfg))
 
 
-def _start_life(run: Path, algo: str, resume: bool, death) -> tuple[subprocess.Popen, Path]:
+def _start_life(
+    run: Path, algo: str, resume: bool, death, extra: list[str] | None = None
+) -> tuple[subprocess.Popen, Path]:
     """A fresh process (not a fork: a forked child of a process that has run threads can deadlock)."""
     started = run.parent / f"started-{time.monotonic_ns()}"
-    cmd = [sys.executable, __file__, "--life", algo, str(run), str(int(resume)), json.dumps(death), str(started)]
+    overrides = json.dumps(extra or [*COMMON, *RUNS[algo]])
+    cmd = [sys.executable, __file__, "--life", overrides, str(run), str(int(resume)), json.dumps(death), str(started)]
     log = open(run.parent / "lives.log", "a")  # its errors, for the assertion message
     return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=log), started
 
 
-def _life(run: Path, algo: str, resume: bool, death) -> int:
-    """Train in a child that dies as ``death`` says (a fraction of the uninterrupted run's time, a point,
-    or None); return its exit code (-9: killed)."""
-    child, started = _start_life(run, algo, resume, death)
+def _life(run: Path, algo: str, resume: bool, death, sig: int = signal.SIGKILL, extra=None) -> int:
+    """Train in a child that dies as ``death`` says (``sig`` at a fraction of the uninterrupted run's time,
+    a point, or None); return its exit code (-9: killed)."""
+    child, started = _start_life(run, algo, resume, death, extra)
     if isinstance(death, float):
         while not started.exists() and child.poll() is None:
             time.sleep(0.02)
@@ -131,7 +134,7 @@ def _life(run: Path, algo: str, resume: bool, death) -> int:
             if child.poll() is not None:
                 return 0 if child.returncode == 0 else child.returncode  # finished before its moment came
             time.sleep(0.02)
-        child.send_signal(signal.SIGKILL)
+        child.send_signal(sig)
     return child.wait(timeout=600)
 
 
@@ -157,6 +160,37 @@ def test_sigkill_at_ten_moments_then_resume_is_exact(algo, tmp_path):
     assert leftovers == []
     starts = json.loads((run / "run.json").read_text())  # one record per life that got as far as starting
     assert not starts[0]["resumed"] and all(s["resumed"] for s in starts[1:]) and len(starts) >= 6
+
+
+# moments (fractions of the uninterrupted run's time) of a SIGTERM or SIGINT, each life resuming the last
+SIGNAL_LIVES = {"ppo": [0.23, 0.41, 0.17], "sac": [0.31, 0.19, 0.37]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", sorted(RUNS))
+def test_sigterm_and_sigint_at_any_moment_then_resume_is_exact(algo, tmp_path):
+    """A signal saves a checkpoint at once, whatever the checkpoint interval, holding all an interval one
+    holds (the collector's carried episodes, the sims, the streams, the early-stop window): resumed, the
+    run ends with the uninterrupted run's metrics."""
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.train import run_training
+
+    # checkpoints every 5 iterations, so that most signals come between them; an early stop that keeps its
+    # window but never fires
+    window = ["early_stop.enabled=true", "early_stop.metric=return", "early_stop.threshold=1e9"]
+    overrides = [*COMMON, *RUNS[algo], "checkpoint.interval=5", *window]
+    started = time.time()
+    run_training(plan_run(make_cfg([*overrides, f"run_dir={tmp_path / 'reference'}"])))
+    whole = time.time() - started
+    run, stopped = tmp_path / "signalled", 0
+    for i, moment in enumerate(SIGNAL_LIVES[algo]):
+        sig = (signal.SIGTERM, signal.SIGINT)[i % 2]
+        code = _life(run, algo, resume=i > 0, death=moment * whole, sig=sig, extra=overrides)
+        stopped += code != 0
+    last = _life(run, algo, resume=True, death=None, extra=overrides)
+    assert last == 0, (tmp_path / "lives.log").read_text()[-3000:]
+    assert stopped >= 2
+    assert metrics(run) == metrics(tmp_path / "reference")
 
 
 def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact(tmp_path):
@@ -186,7 +220,6 @@ def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact
     assert all(p.name in ("run.json", ".lock", "best.json", "curriculum.json") for p in touched) or not touched
 
 
-if __name__ == "__main__":  # one life: --life ALGO RUN RESUME DEATH_JSON STARTED_MARKER
-    _, _, algo, run, resume, death, started = sys.argv
-    sys.path.insert(0, str(Path(__file__).parent))
-    _train_life(algo, Path(run), resume == "1", json.loads(death), Path(started))
+if __name__ == "__main__":  # one life: --life OVERRIDES_JSON RUN RESUME DEATH_JSON STARTED_MARKER
+    _, _, overrides, run, resume, death, started = sys.argv
+    _train_life(json.loads(overrides), Path(run), resume == "1", json.loads(death), Path(started))

@@ -245,10 +245,14 @@ def _train(plan: RunPlan, stop: StopOnSignal, fresh: bool) -> dict[str, float]:
                 log_row(loggers, row)
                 bar.update(batch.numel())
                 bar.set_postfix(_postfix(row, last_eval, eval_env.task.headline_metric), refresh=False)
-                checkpointer.save(progress.iteration)
+                # the early-stop window takes this batch before the save, so that every checkpoint holds it
+                stopping_early = early_stop is not None and early_stop.observe(batch)
+                # a signal saves now, while the collector still carries its episodes (after the loop it has
+                # shut down): the same checkpoint an interval would have written at this iteration
+                checkpointer.save(progress.iteration, force=stop.requested)
                 if stop.requested:
                     break
-                if early_stop is not None and early_stop.observe(batch):
+                if stopping_early:
                     torchrl_logger.info(
                         "early stop: %s over the last %d episodes reached %g at %d frames",
                         cfg.early_stop.metric,
