@@ -87,6 +87,11 @@ def shared(tmp_path_factory):
     linked = paths["checkpoint_link"] / newest.relative_to(run)
     shutil.rmtree(linked)
     linked.symlink_to(newest)
+    edited = base / "edited"
+    shutil.copytree(run, edited)
+    with open(edited / "config.yaml", "a") as f:
+        f.write("# the learning rate was 3e-4 here\n")
+    paths["edited"] = edited
     (base / "run_link").symlink_to(run)
     paths["run_link"] = base / "run_link"
     (base / "out_link.rrd").symlink_to(run / "metrics.csv")
@@ -266,6 +271,7 @@ TRAIN = [
     ["resume={metrics_link}"],
     ["resume={checkpoint_link}"],
     ["resume={run_link}"],
+    ["resume={edited}"],  # config.yaml edited by hand after the run started
     ["run_dir={run_link}"],
     ["run_dir={run}"],
     ["algo=sac", "init_from={run}"],

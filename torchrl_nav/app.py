@@ -178,9 +178,11 @@ def resolve_resume(cfg: DictConfig, overrides: list[str] | None = None) -> DictC
 
         overrides = list(HydraConfig.get().overrides.task)
     from torchrl_nav.config import check_run_parts
+    from torchrl_nav.provenance import check_config_unchanged
 
     run_dir = Path(cfg.resume)
     check_run_parts("resume", run_dir)  # before anything is read from it
+    check_config_unchanged(run_dir)
     overrides = check_resume_overrides(overrides, str(run_dir))
     given = OmegaConf.from_dotlist([o.lstrip("+") for o in overrides])
     fallback = OmegaConf.select(given, "checkpoint.fallback", default=cfg.checkpoint.get("fallback", False))
