@@ -328,6 +328,8 @@ EXPORT = [  # {a_dir}/out would be written; {binary} is a file, {run} a folder t
     ["{run}", "--out", "{a_dir}/out", "--seed", "-1"],
     ["{run}", "--out", "{binary}"],
     ["{run}", "--out", "{run}"],
+    ["{run}", "--out", "/proc/torchrl_nav_export"],  # unwritable: refused before the 100-episode evaluation
+    ["{run}", "--out", "{out_link}"],
     ["{truncated}", "--out", "{a_dir}/out"],
     ["/nonexistent", "--out", "{a_dir}/out"],
     ["{run}", "--out", "{a_dir}/out", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
@@ -347,6 +349,8 @@ KEY = {
     "--out {a_dir}/out --episodes 0": "--episodes",
     "--out {a_dir}/out --seed -1": "--seed",
     "--out {binary}": "--out",
+    "--out /proc/torchrl_nav_export": "--out",
+    "--out {out_link}": "--out",
     "--out {run}": "--out",
     "{truncated} --out {a_dir}/out": "run",
     "/nonexistent --out {a_dir}/out": "run",

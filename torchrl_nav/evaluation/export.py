@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 import time
 from pathlib import Path
@@ -22,7 +23,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import export_onnx_policy
 
-from torchrl_nav.config import SEED
+from torchrl_nav.config import SEED, check_writable_dir
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.evaluation.loading import load_trained_agent, run_and_checkpoint
@@ -51,8 +52,11 @@ def produced_by(run: Path) -> list:
 
 def check_out(out: Path) -> None:
     """``out`` may be new, empty or an earlier export; anything else is the user's and is left alone."""
+    if out.is_symlink():
+        raise ConfigError("--out", str(out), f"it is a link (to {os.readlink(out)}); give the folder itself")
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "policy.json").is_file())):
         raise ConfigError("--out", str(out), "it must be a new or empty folder, or an earlier export (policy.json)")
+    check_writable_dir("--out", out)  # before the evaluation, which takes minutes
 
 
 CAMERA_KEY = "camera_rgb"  # an image policy's model input: the camera frame as it comes
