@@ -156,3 +156,20 @@ def test_cli_prints_one_line_exit_2_and_the_traceback_only_when_asked(tmp_path):
     loud = _cli("env.num_envs=0", f"run_dir={run}", env={"HYDRA_FULL_ERROR": "1"})
     assert loud.returncode == 2 and "Traceback" in loud.stderr
     assert not run.exists()
+
+
+def test_init_from_networks_of_other_shapes_is_one_sentence_and_leaves_no_folder(tiny_sac_run, tmp_path):
+    """The layer sizes are known once the networks are built: the refusal comes then, and the fresh run's
+    folder goes with it."""
+    from torchrl_nav.config import plan_run
+    from torchrl_nav.train import run_training
+
+    from conftest import TINY, TINY_SAC_RUN
+
+    run = tmp_path / "finetune"
+    cfg = make_cfg([*TINY, *TINY_SAC_RUN, "algo.hidden=[16,16]", f"init_from={tiny_sac_run.run_dir}", f"run_dir={run}"])
+    with pytest.raises(ConfigError) as err:
+        run_training(plan_run(cfg))
+    message = str(err.value)
+    assert message.startswith("init_from=") and "networks do not fit" in message and "\n" not in message
+    assert not run.exists()

@@ -43,6 +43,7 @@ from torchrl_nav.config import RunPlan, curriculum_of, eval_env_config
 from torchrl_nav.curriculum import StageBroadcast
 from torchrl_nav.early_stop import EarlyStop
 from torchrl_nav.envs.builder import make_env
+from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.best_policy import BestPolicy
 from torchrl_nav.evaluation.evaluate import evaluate, make_eval_env
 from torchrl_nav.kernels import configure_torch, kernel_record
@@ -403,7 +404,12 @@ def final_evaluation(cfg, agent, eval_env, run_dir: Path, progress: RunProgress)
 
 def load_agent_weights(agent, path: str | Path) -> None:
     """Initialise an agent's networks from another run's checkpoint (fine-tuning)."""
-    path = Path(path)
-    if (path / "checkpoints").is_dir():
-        path = path / "checkpoints"
-    VerifiedCheckpoint(loss=agent.loss).load(resolve_verified(path, "init_from"), components={"loss"})
+    source = Path(path)
+    path = source / "checkpoints" if (source / "checkpoints").is_dir() else source
+    try:
+        VerifiedCheckpoint(loss=agent.loss).load(resolve_verified(path, "init_from"), components={"loss"})
+    except RuntimeError as err:  # torch's load_state_dict: other layer sizes, or other layers
+        first = next((ln.strip() for ln in str(err).splitlines()[1:] if ln.strip()), str(err).splitlines()[0])
+        raise ConfigError(
+            "init_from", str(source), f"its networks do not fit this run's ({first[:160]}); give the same network keys"
+        ) from None
