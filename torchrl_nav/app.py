@@ -308,6 +308,11 @@ def train_cli() -> None:
 def evaluate_cli() -> None:
     """``python launch/evaluate.py ...`` and the ``torchrl-nav-evaluate`` console script."""
     argv = sys.argv[1:]
+    if any(a.partition("=")[0] in ("run", "checkpoint") for a in argv):
+        # env.<key>= changes the run's own env (as env_overrides does), whose keys this command's default env
+        # does not have: add them, nested keys included, for score() to apply to the run's env
+        argv = [f"++{a}" if a.startswith("env.") else a for a in argv]
+        sys.argv[1:] = argv
     check_kernel_mode()
     check_group_overrides(argv)
     if not any(a in argv for a in HELP_FLAGS):

@@ -7,6 +7,7 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import cast
 
 from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import RandomPolicy
@@ -69,15 +70,16 @@ def check_evaluate_keys(cfg: DictConfig) -> None:
 
 def env_keys_typed(overrides: list[str]) -> tuple[str | None, dict]:
     """The env group and the env.* keys of a command line (what a user typed, not the defaults)."""
-    group, keys = None, {}
+    group, dotted = None, []
     for override in overrides:
         key, _, value = override.partition("=")
         key = key.lstrip("+")
         if key == "env":
             group = value
         elif key.startswith("env."):
-            keys[key[4:]] = OmegaConf.select(OmegaConf.from_dotlist([f"v={value}"]), "v")
-    return group, keys
+            dotted.append(f"{key[4:]}={value}")
+    keys = OmegaConf.to_container(OmegaConf.from_dotlist(dotted)) if dotted else {}  # nested: reward.collision
+    return group, cast(dict, keys)
 
 
 def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path, str, list[str]]:
@@ -92,6 +94,7 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
         run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
         run_cfg, action_mode, agent, ckpt = load_trained_agent(run, cfg.checkpoint)
         env_cfg, policy = run_cfg.env, agent.eval_policy
+        trained_env = run_cfg.env
         group, typed = env_keys_typed(list(overrides))
         if group is not None and group != env_cfg.name:
             raise ConfigError(
@@ -123,7 +126,7 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
                 "env_overrides", dict(cfg.env_overrides), "it changes a run's env (with run=); set env.<key>= here"
             )
         check_env(cfg.env)
-        env_cfg = cfg.env
+        env_cfg, trained_env = cfg.env, None
         explicit = set(env_keys_typed(list(overrides))[1])
         experts = EXPERT_POLICIES.get(env_cfg.name, {})
         if cfg.policy != "random" and cfg.policy not in experts:
@@ -150,7 +153,34 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
         )
     finally:
         recorder.close()
-    return result, out, label, evaluation_notes(env, explicit)
+    return result, out, label, [env_note(env_cfg, trained_env), *evaluation_notes(env, explicit)]
+
+
+def _flat(tree, prefix: str = "") -> dict:
+    out = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def env_note(ran, trained=None, shown: int = 8) -> str:
+    """What env an evaluation plays: its name, and where it differs from the env the run trained on."""
+    plain = _flat(OmegaConf.to_container(OmegaConf.create(ran), resolve=True))
+    if trained is None:
+        return f"env {plain.get('name')}: the group's defaults and the keys typed here (a scripted policy)"
+    base = _flat(OmegaConf.to_container(OmegaConf.create(trained), resolve=True))
+    diffs = [
+        f"{k}={plain.get(k)!r} (trained: {base.get(k)!r})"
+        for k in sorted(set(plain) | set(base))
+        if plain.get(k) != base.get(k) and k != "num_envs"
+    ]
+    if not diffs:
+        return f"env {plain.get('name')}: the run's own config"
+    more = f" and {len(diffs) - shown} more" if len(diffs) > shown else ""
+    return f"env {plain.get('name')}, other than the run trained in: {', '.join(diffs[:shown])}{more}"
 
 
 def score_suite(cfg: DictConfig, entrant: Entrant, env_cfg, out_dir: Path):
