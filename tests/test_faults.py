@@ -223,3 +223,29 @@ def test_a_second_process_on_a_live_run_is_refused_and_the_first_finishes_intact
 if __name__ == "__main__":  # one life: --life OVERRIDES_JSON RUN RESUME DEATH_JSON STARTED_MARKER
     _, _, overrides, run, resume, death, started = sys.argv
     _train_life(json.loads(overrides), Path(run), resume == "1", json.loads(death), Path(started))
+
+
+@pytest.mark.slow
+def test_a_full_disk_is_one_sentence_and_the_newest_checkpoint_verifies(tmp_path):
+    """A 2 MB tmpfs fills during a SAC run's checkpoints (the replay buffer): exit 2, one line, and the
+    newest published checkpoint is whole."""
+    from torchrl_nav.checkpoints import resolve_verified
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2M", "tmpfs", str(disk)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.decode().strip()}")
+    try:
+        run = disk / "run"
+        args = [*RUNS["sac"], "total_frames=8192", "progress=false", "logger=none", "eval.interval=1000"]
+        args += ["eval.record_envs=0", "checkpoint.interval=1", f"run_dir={run}"]
+        done = subprocess.run(
+            [sys.executable, "launch/train.py", *args], cwd=ROOT, capture_output=True, text=True, timeout=600
+        )
+        errors = [line for line in done.stderr.splitlines() if line.startswith("error: ")]
+        assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr[-2000:]
+        assert len(errors) == 1 and "its disk is full" in errors[0] and errors[0].startswith("error: run_dir=")
+        resolve_verified(run / "checkpoints", "run")  # the newest published checkpoint loads verified
+    finally:
+        subprocess.run(["umount", str(disk)], capture_output=True)

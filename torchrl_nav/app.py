@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 import traceback
@@ -258,6 +259,15 @@ def train_main(cfg: DictConfig) -> float | None:
     except Interrupted as stopped:  # saved, not finished: 143 (SIGTERM) or 130 (SIGINT), as a shell reports them
         print(f"stopped: {stopped}", file=sys.stderr)
         sys.exit(stopped.exit_code)
+    except (OSError, RuntimeError) as err:  # torch's memory-mapped tensors report a full disk as RuntimeError
+        full = getattr(err, "errno", None) in (errno.ENOSPC, errno.EDQUOT) or "No space left on device" in str(err)
+        if not full:
+            raise
+        # a checkpoint is staged then renamed, so the newest one that was published is whole
+        fail(
+            f"run_dir={str(plan.run_dir)!r} is not allowed: its disk is full; the newest checkpoint is intact "
+            f"(the one being written was not published): free space, then resume={plan.run_dir}"
+        )
     headline = [k for k in final if not k.endswith("_ci95")]
     for k in sorted(headline):
         print(f"{k} = {final[k]:.3f} +- {final.get(k + '_ci95', float('nan')):.3f} (95% CI)")
