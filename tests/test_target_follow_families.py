@@ -163,3 +163,11 @@ def test_the_obstacle_family_scores_blind_and_lidar_entrants_on_the_same_cases(t
     assert set(scores) == {"pure_pursuit", "target_follow_obstacles"}  # two tournaments, one table
     assert all("collision" in s for s in scores.values())
     assert (tmp_path / "obstacles.md").is_file() and "--stem obstacles" in d["command"]
+
+
+def test_a_csv_path_with_obstacles_is_not_one_case(tmp_path):
+    """The obstacles are placed per episode where the target passes: the evaluation's "1 distinct case" note
+    must not appear for them."""
+    path = tmp_path / "p.csv"
+    path.write_text("t,x,y\n0,2,2\n100,12,2\n")
+    assert not task_of(n=4, pattern="csv", path_file=str(path), obstacles=2).fixed_case

@@ -301,8 +301,11 @@ class TargetFollowTask(UnicycleCommands, MujocoTask):
             raise ConfigError(
                 "env.path_file", p.path_file, "pattern=csv needs a CSV file of timed waypoints (header t,x,y)"
             )
-        fixed_csv = p.pattern == "csv" and p.path_noise == 0 and p.path_time_offset == 0
-        self.fixed_case = f"the CSV path {p.path_file} (no path_noise, no path_time_offset)" if fixed_csv else ""
+        # obstacles are placed per episode along the path: with them no two episodes are the same case
+        fixed_csv = p.pattern == "csv" and p.path_noise == 0 and p.path_time_offset == 0 and p.obstacles == 0
+        self.fixed_case = (
+            f"the CSV path {p.path_file} (no path_noise, no path_time_offset, no obstacles)" if fixed_csv else ""
+        )
         if p.path_file and getattr(self, "_path_source", None) != p.path_file:
             self.path: WaypointPath | None = load_waypoints(p.path_file)
             self._path_source = p.path_file
