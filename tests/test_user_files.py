@@ -47,12 +47,14 @@ def test_an_oversized_file_is_refused_before_it_is_parsed(tmp_path, monkeypatch)
         ("people:\n  - {route: [[-1.0, 1.0], [1.0, 1.0]], speed: 1.0e6}\n", "<= 4"),
         ("random_people: {count: 2, speed: [0.5, 100.0]}\n", "<= 4"),
         ("walls:\n  - [-1.0, 0.0, 9.0, 0.0]\n", "inside the room"),
+        ("", "at most 100 m"),  # with the room below: 1e9 m wide
         ("people:\n  - {route: [[-1.0, .nan], [1.0, 1.0]]}\n", "finite numbers"),
     ],
 )
 def test_implausible_layouts_are_refused(tmp_path, extra, fragment):
+    room = ROOM if extra else ROOM.replace("[6.0, 4.0]", "[1.0e9, 4.0]")
     with pytest.raises(ConfigError) as err:
-        rooms.load_layout(layout(tmp_path, ROOM + extra))
+        rooms.load_layout(layout(tmp_path, room + extra))
     assert fragment in str(err.value) and "\n" not in str(err.value)
 
 

@@ -48,6 +48,8 @@ PARK = 100.0  # inactive people wait this far away, beyond any LiDAR's range
 # people walk at about 1.3 m/s and run at 3-4 (Weidmann's fit; the suite's fastest walk 1.5): beyond a sprint
 # is a typing error, and a social-force step at that speed jumps through walls
 MAX_PERSON_SPEED = 4.0  # m/s
+# a room the planners' distance grid and the LiDAR's range still cover (the suite's largest is 12 m)
+MAX_ROOM = 100.0  # m
 
 
 @dataclass
@@ -223,8 +225,8 @@ def load_layout(path: str | Path) -> RoomLayout:
             f"{key}:{sorted(set(data) - allowed)[0]}", str(path), f"layout keys are {', '.join(sorted(allowed))}"
         )
     layout = RoomLayout(size=_point(data["room"], 2, f"{path}:room"))
-    if min(layout.size) <= 0:
-        raise ConfigError(f"{path}:room", data["room"], "width and depth must be > 0")
+    if min(layout.size) <= 0 or max(layout.size) > MAX_ROOM:
+        raise ConfigError(f"{path}:room", data["room"], f"width and depth must be > 0 and at most {MAX_ROOM:g} m")
     layout.walls = [_point(w, 4, f"{path}:walls[{i}]") for i, w in enumerate(data.get("walls") or [])]
     layout.obstacles = [
         parse_obstacle(o, f"{path}:obstacles[{i}]", need_pos=True) for i, o in enumerate(data.get("obstacles") or [])
