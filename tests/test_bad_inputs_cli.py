@@ -286,8 +286,9 @@ EVALUATE = [
     ["run={run}", "episodes=0"],
     ["run={run}", "out={a_dir}"],
     ["run={run}", "out=x.txt"],
-    ["run={run}", "out={out_link}"],
+    ["run={run}", "out={out_link}"],  # a link: writing it would overwrite another run's metrics.csv
     ["run={run}", "policy=random"],  # two policies: never silently the one or the other
+    ["checkpoint={binary}"],  # a file, not a checkpoint folder: named as the key typed
     ["env=drone2d", "policy=pid", "env_overrides={game_seconds: 10}"],
     [
         "env=drone2d",

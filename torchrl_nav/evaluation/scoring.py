@@ -91,6 +91,10 @@ def score(cfg: DictConfig, overrides: list[str] = ()) -> tuple[EvalResult, Path,
     if cfg.policy == "trained":
         if not cfg.run and not cfg.checkpoint:
             raise ConfigError("run", None, "policy=trained needs run=<run dir> (or checkpoint=<path>)")
+        if not cfg.run and not (Path(cfg.checkpoint).is_dir() and len(Path(cfg.checkpoint).absolute().parents) > 1):
+            raise ConfigError(
+                "checkpoint", cfg.checkpoint, "it must be a checkpoint folder of a run (<run>/checkpoints/checkpoint-N)"
+            )
         run = Path(cfg.run) if cfg.run else Path(cfg.checkpoint).parents[1]
         run_cfg, action_mode, agent, ckpt = load_trained_agent(run, cfg.checkpoint)
         env_cfg, policy = run_cfg.env, agent.eval_policy
