@@ -3,15 +3,14 @@
 Writes <dir>/policy.onnx (or policy.pt with --format torchscript) and <dir>/policy.json; run it anywhere with
 ``torchrl_nav.deploy`` (NumPy and onnxruntime: pip install .[deploy]).  See docs/deploy.md."""
 
-import argparse
 import json
 import sys
 
-from torchrl_nav.errors import ConfigError
+from torchrl_nav.errors import ConfigError, OneLineArgumentParser
 from torchrl_nav.evaluation.export import FORMATS, export_policy
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = OneLineArgumentParser(description=__doc__)
     parser.add_argument("run", help="a training run or pretrained/ folder, or one checkpoint of a run")
     parser.add_argument("--out", required=True, help="the folder to write (new, empty, or an earlier export)")
     parser.add_argument("--format", default="onnx", help=f"one of {', '.join(FORMATS)}")

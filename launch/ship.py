@@ -1,14 +1,13 @@
 """Ship a run's policy: python launch/ship.py <run dir> <name> -> pretrained/<name>/ with a manifest."""
 
-import argparse
 import json
 import sys
 
-from torchrl_nav.errors import ConfigError
+from torchrl_nav.errors import ConfigError, OneLineArgumentParser
 from torchrl_nav.evaluation.ship import ship_run
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = OneLineArgumentParser(description=__doc__)
     parser.add_argument("run")
     parser.add_argument("name")
     parser.add_argument("--episodes", type=int, default=20)

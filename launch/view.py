@@ -11,12 +11,12 @@ recording streams over gRPC on --grpc-port (default 9876). Stop it with Ctrl-C.
 
 from __future__ import annotations
 
-import argparse
 import os
 import signal
 import subprocess
 import sys
 
+from torchrl_nav.errors import OneLineArgumentParser
 from torchrl_nav.logging.rerun import (
     RrdNotFoundError,
     find_newest_rrd,
@@ -31,7 +31,7 @@ LOOPBACK = ("127.0.0.1", "::1", "localhost")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Open the newest .rrd of a run in the Rerun viewer.")
+    parser = OneLineArgumentParser(description="Open the newest .rrd of a run in the Rerun viewer.")
     parser.add_argument("target", help="a run directory (its rollouts/ is searched) or an .rrd file")
     parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1 instead")
     parser.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")

@@ -289,6 +289,7 @@ EVALUATE = [
     ["run={run}", "out={out_link}"],  # a link: writing it would overwrite another run's metrics.csv
     ["run={run}", "policy=random"],  # two policies: never silently the one or the other
     ["checkpoint={binary}"],  # a file, not a checkpoint folder: named as the key typed
+    ["run={run}", "out={binary}/eval.rrd"],  # under a file: refused before the evaluation
     ["env=drone2d", "policy=pid", "env_overrides={game_seconds: 10}"],
     [
         "env=drone2d",
@@ -331,6 +332,7 @@ EXPORT = [  # {a_dir}/out would be written; {binary} is a file, {run} a folder t
     ["{run}", "--out", "{run}"],
     ["{run}", "--out", "/proc/torchrl_nav_export"],  # unwritable: refused before the 100-episode evaluation
     ["{run}", "--out", "{out_link}"],
+    ["{run}", "--out", "{a_dir}/out", "--episodes", "1e3"],  # argparse's refusal, one line too
     ["{truncated}", "--out", "{a_dir}/out"],
     ["/nonexistent", "--out", "{a_dir}/out"],
     ["{run}", "--out", "{a_dir}/out", "--checkpoint", "{flipped}/checkpoints/checkpoint-000000000002"],
@@ -352,6 +354,7 @@ KEY = {
     "--out {binary}": "--out",
     "--out /proc/torchrl_nav_export": "--out",
     "--out {out_link}": "--out",
+    "--episodes 1e3": "--episodes",
     "--out {run}": "--out",
     "{truncated} --out {a_dir}/out": "run",
     "/nonexistent --out {a_dir}/out": "run",

@@ -12,7 +12,7 @@ from typing import cast
 from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import RandomPolicy
 
-from torchrl_nav.config import SEED, check_env
+from torchrl_nav.config import SEED, check_env, check_writable_dir
 from torchrl_nav.envs.builder import task_of
 from torchrl_nav.errors import ConfigError
 from torchrl_nav.evaluation.evaluate import (
@@ -66,6 +66,11 @@ def check_evaluate_keys(cfg: DictConfig) -> None:
         raise ConfigError("out", out, "it must be the path of an .rrd file to write")
     if out is not None and Path(out).is_symlink():  # writing it would overwrite the link's target
         raise ConfigError("out", out, f"it is a link (to {os.readlink(out)}); give a plain file path")
+    if out is not None:  # before the evaluation, not when its recording is written
+        try:
+            check_writable_dir("out", Path(out).absolute().parent)
+        except ConfigError as err:
+            raise ConfigError("out", out, err.allowed) from None
 
 
 def env_keys_typed(overrides: list[str]) -> tuple[str | None, dict]:
