@@ -459,7 +459,7 @@ def _ending(success: float, person: float, intrusion: float) -> str:
 
 
 def social_nav_targets(d: dict) -> Part:
-    """Per scenario, issue 24's targets against what the bound, each teacher and the shipped policy reach."""
+    """Per scenario, the field's targets against what the bound, each teacher and the shipped policy reach."""
     bound, suite = d["social_nav_bound"], d["social_nav_suite"]
     teachers = {stem: d[stem] for stem in TEACHERS}
     header = ["scenario", "bound: passable", "bound: passable with robot intrusion <= 2%"]

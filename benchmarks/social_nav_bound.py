@@ -1,6 +1,6 @@
 """How many of the suite's cases a robot can pass at all: a privileged search over plans, per scenario.
 
-Issue 24 asks for >= 0.95 success and <= 1% person collisions in every scenario of scenarios/social_nav/.
+The field's targets ask for >= 0.95 success and <= 1% person collisions in every scenario of scenarios/social_nav/.
 A standing robot is hit in 41-65% of the corridor and fast-people cases (the crowd's people turn away
 from a robot late), so this measures what the robot itself can do there, knowing the future: each suite
 case (evaluation seed, episode index: the same draws as the suite's) is copied into K simulations, the
@@ -37,7 +37,7 @@ WAITS_S = (0.0, 3.0, 6.0)
 GRID = (9, 5)  # via-points across the room's width and depth
 MARGIN = 0.35  # m from the room's walls
 WORKERS = min(2, os.cpu_count() or 1)  # processes searching cases side by side
-INTRUSION_TARGET = 0.02  # issue 24: robot-attributable intrusion on at most 2% of steps
+INTRUSION_TARGET = 0.02  # the field's target: robot-attributable intrusion on at most 2% of steps
 
 
 def plans(task) -> tuple[np.ndarray, np.ndarray]:

@@ -1,4 +1,4 @@
-"""Every shell command in README.md is run by this module (issue 22: "each command in it run by a test").
+"""Every shell command in README.md is run by this module (each command in it run by a test).
 
 The README's ```sh blocks are parsed line by line (a ``#`` starts a comment). ``python launch/...`` and
 ``python -m ...`` commands run in a subprocess from the repository root and must exit 0; training and
