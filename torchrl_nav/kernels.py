@@ -27,13 +27,12 @@ import sys
 from torchrl_nav.errors import ConfigError
 
 MODE_VARIABLE = "TORCHRL_NAV_KERNELS"
-# what each mode pins, and the ATen capability torch then reports
+# what each mode pins (torch then reports the pinned ATen capability, upper-cased)
 MODES: dict[str, dict[str, str]] = {
     "portable": {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2"},
     "strict": {"ATEN_CPU_CAPABILITY": "default", "MKL_CBWR": "COMPATIBLE"},
     "native": {},
 }
-CAPABILITY = {"portable": "AVX2", "strict": "DEFAULT"}
 
 
 def mode() -> str:
@@ -77,7 +76,7 @@ def kernel_record() -> dict:
     pinned = MODES[mode()]
     portable = (
         mode() != "native"
-        and capability == CAPABILITY[mode()]  # a CPU without AVX2 falls back to the default kernels
+        and capability == pinned["ATEN_CPU_CAPABILITY"].upper()  # a CPU without AVX2 falls back to the default
         and cbwr == pinned["MKL_CBWR"]
         and not torch.backends.mkldnn.enabled
     )
